@@ -1,0 +1,98 @@
+cmake_minimum_required(VERSION 3.25)
+project(armsim VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless the user asks otherwise: the benchmarks and the demo assume it.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ARMSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ARMSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+find_package(mujoco REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The library: every pipeline stage in src/ and every controller in controllers/.
+# Globbing keeps "add a controller" to one file pair plus one registration line.
+file(GLOB ARMSIM_LIB_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/*.cc ${PROJECT_SOURCE_DIR}/controllers/*.cc)
+add_library(armsim_lib STATIC ${ARMSIM_LIB_SOURCES})
+add_library(armsim::armsim ALIAS armsim_lib)
+set_target_properties(armsim_lib PROPERTIES OUTPUT_NAME armsim EXPORT_NAME armsim)
+target_include_directories(armsim_lib PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/controllers>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armsim>)
+target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlopt_cxx
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
+target_compile_definitions(armsim_lib PUBLIC
+  ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
+
+file(GLOB ARMSIM_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)
+add_executable(armsim ${ARMSIM_CLI_SOURCES})
+target_link_libraries(armsim PRIVATE armsim_lib CLI11::CLI11)
+target_compile_options(armsim PRIVATE -Wall -Wextra)
+
+if(ARMSIM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB ARMSIM_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cc)
+  add_executable(armsim_tests ${ARMSIM_TEST_SOURCES})
+  target_link_libraries(armsim_tests PRIVATE armsim_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(armsim_tests PRIVATE
+    ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ARMSIM_BINARY="$<TARGET_FILE:armsim>")
+  add_dependencies(armsim_tests armsim)
+  include(GoogleTest)
+  gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+endif()
+
+if(ARMSIM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB ARMSIM_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/benchmarks/*.cc)
+  foreach(src ${ARMSIM_BENCH_SOURCES})
+    get_filename_component(stem ${src} NAME_WE)
+    add_executable(bench_${stem} ${src})
+    target_link_libraries(bench_${stem} PRIVATE armsim_lib benchmark::benchmark)
+    target_compile_definitions(bench_${stem} PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
+
+# Installation: the command, the library with its headers, the models and an exported CMake package.
+install(TARGETS armsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS armsim_lib EXPORT armsimTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY src/ controllers/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armsim
+  FILES_MATCHING PATTERN "*.h" PATTERN "cli" EXCLUDE)
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armsim/models)
+install(EXPORT armsimTargets NAMESPACE armsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armsim)
+include(CMakePackageConfigHelpers)
+file(WRITE ${PROJECT_BINARY_DIR}/armsimConfig.cmake.in [=[
+@PACKAGE_INIT@
+include(CMakeFindDependencyMacro)
+find_dependency(mujoco)
+find_dependency(Eigen3 3.4 NO_MODULE)
+find_dependency(NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+find_dependency(tomlplusplus)
+find_dependency(nlohmann_json 3)
+find_dependency(fmt)
+find_dependency(Threads)
+include("${CMAKE_CURRENT_LIST_DIR}/armsimTargets.cmake")
+]=])
+configure_package_config_file(${PROJECT_BINARY_DIR}/armsimConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/armsimConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armsim)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/armsimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/armsimConfig.cmake ${PROJECT_BINARY_DIR}/armsimConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armsim)

@@ -1,0 +1,45 @@
+// Geometric reference paths traversed at constant speed (paper sec. 6: a rectangle at 1 cm/s,
+// a 3-D circle at 2 cm/s). A path is pure geometry plus a speed: it knows nothing of the arm.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+namespace armsim {
+
+// Reference of the end-effector at one instant, in world coordinates (m, m/s, m/s^2).
+struct PathSample {
+  Eigen::Vector3d position;
+  Eigen::Vector3d velocity;
+  Eigen::Vector3d acceleration;
+};
+
+class Path {
+ public:
+  virtual ~Path() = default;
+  // Reference at time t >= 0 (s). The path is traversed from its start point at constant speed
+  // and repeats after one lap. For t < 0 it returns the start point at rest.
+  virtual PathSample sample(double t) const = 0;
+  // Euclidean distance (m) from point p to the path's geometry (not to the moving reference).
+  virtual double distance(const Eigen::Vector3d& p) const = 0;
+  // Length of one lap (m) and the traversal speed (m/s).
+  virtual double length() const = 0;
+  virtual double speed() const = 0;
+  virtual std::string kind() const = 0;
+};
+
+// Rectangle with its first corner at `corner`, sides along the unit vectors u then v (orthogonalised),
+// of lengths `size_u` and `size_v`. Traversal: corner -> +u -> +v -> -u -> -v (back to corner).
+std::unique_ptr<Path> make_rectangle(const Eigen::Vector3d& corner, const Eigen::Vector3d& u,
+                                     const Eigen::Vector3d& v, double size_u, double size_v,
+                                     double speed);
+
+// Circle of `radius` around `center` in the plane with unit normal `normal`, starting at
+// center + radius * (start direction projected onto the plane), turning counter-clockwise about
+// `normal` (right-hand rule).
+std::unique_ptr<Path> make_circle(const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
+                                  const Eigen::Vector3d& start_direction, double radius,
+                                  double speed);
+
+}  // namespace armsim
