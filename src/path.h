@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace armsim {
 
@@ -41,5 +42,11 @@ std::unique_ptr<Path> make_rectangle(const Eigen::Vector3d& corner, const Eigen:
 std::unique_ptr<Path> make_circle(const Eigen::Vector3d& center, const Eigen::Vector3d& normal,
                                   const Eigen::Vector3d& start_direction, double radius,
                                   double speed);
+
+// `points_per_lap` points of the path's geometry, evenly spaced in arc length over one lap
+// (the reference at times k * lap_time / points_per_lap, k = 0 .. points_per_lap - 1; the start
+// point is not repeated at the end). For plots and workspace feasibility checks.
+// Throws std::invalid_argument if points_per_lap < 1.
+std::vector<Eigen::Vector3d> sample_geometry(const Path& path, int points_per_lap);
 
 }  // namespace armsim
