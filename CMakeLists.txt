@@ -39,6 +39,7 @@ target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlop
 target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
 target_compile_definitions(armsim_lib PUBLIC
   ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
+target_compile_definitions(armsim_lib PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 file(GLOB ARMSIM_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(armsim ${ARMSIM_CLI_SOURCES})

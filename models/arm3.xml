@@ -16,7 +16,7 @@
   The gear ratio n is the actuator gear (motor shaft turns n times per joint turn), and the motor
   inertia reflected to the joint, Jm n^2, is the joint armature. Jm = 0.51 kg cm^2 = 5.1e-5 kg m^2.
   Friction (eq. 2): Fv = joint damping (N m s/rad), Fd = joint frictionloss (N m); values are ours
-  (the paper gives none): about 1 % of the motor's own damping and stall torque at the joint.
+  (the paper gives none): Fv about 0.3 % (joints 1-2) and 1.6 % (joint 3) of the motor's own damping, Fd about 0.3 % of the stall torque at 12 V.
 
   The payload body at the end-effector starts massless; scenes set its mass at run time.
 -->
@@ -49,17 +49,17 @@
     <camera name="oblique" pos="1.05 -0.75 0.75" xyaxes="0.58 0.81 0 -0.42 0.3 0.86"/>
 
     <body name="waist" pos="0 0 0">
-      <joint name="waist" type="hinge" axis="0 0 1" damping="1.0" frictionloss="1.0" armature="0.51"/>
+      <joint name="waist" type="hinge" axis="0 0 1" damping="1.0" frictionloss="0.3" armature="0.51"/>
       <inertial pos="0 0 0.05" mass="12.6" diaginertia="0.0307 0.0307 0.0403"/>
       <geom type="cylinder" size="0.08 0.05" pos="0 0 0.05" material="joint"/>
 
       <body name="upper_arm" pos="0 0 0.1">
-        <joint name="shoulder" type="hinge" axis="0 -1 0" damping="1.0" frictionloss="1.0" armature="0.51"/>
+        <joint name="shoulder" type="hinge" axis="0 -1 0" damping="1.0" frictionloss="0.3" armature="0.51"/>
         <inertial pos="0.209 0 0" mass="10.1" diaginertia="0.00808 0.1511 0.1511"/>
         <geom type="capsule" fromto="0 0 0 0.418 0 0" size="0.04" material="link"/>
 
         <body name="forearm" pos="0.418 0 0">
-          <joint name="elbow" type="hinge" axis="0 -1 0" damping="0.05" frictionloss="0.1" armature="0.0051"/>
+          <joint name="elbow" type="hinge" axis="0 -1 0" damping="0.05" frictionloss="0.03" armature="0.0051"/>
           <inertial pos="0.0825 0 0" mass="2.4" diaginertia="0.00108 0.005985 0.005985"/>
           <geom type="capsule" fromto="0 0 0 0.165 0 0" size="0.03" material="link"/>
           <site name="ee" pos="0.165 0 0" size="0.012" rgba="1 .5 .1 1"/>

@@ -1,0 +1,45 @@
+#include "computed_torque.h"
+
+#include <algorithm>
+
+
+namespace armsim {
+
+ComputedTorqueController::ComputedTorqueController(const ControllerSetup& s)
+    : model_(s.nominal_model),
+      data_(make_data(s.nominal_model)),
+      path_(s.path),
+      geometry_(s.geometry),
+      elbow_(s.elbow),
+      motors_(s.motors),
+      voltage_limit_(s.voltage_limit),
+      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 12.0))),
+      kv_(require_nonnegative(s.params, "kv", s.params.number("kv", 7.0))),
+      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001))) {
+  s.params.reject_unknown_keys();
+  reference_ = joint_reference(geometry_, elbow_, path_->sample(0.0),
+                               {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+}
+
+Eigen::VectorXd ComputedTorqueController::compute(const MeasuredState& x) {
+  reference_ = joint_reference(geometry_, elbow_, path_->sample(x.time), reference_);
+  const Eigen::VectorXd qddot_cmd =
+      reference_.qddot + kv_ * (reference_.qdot - x.qdot) + kp_ * (reference_.q - x.q);
+  // Dry friction is compensated along the motion the loop asks for (reference speed plus the
+  // position correction), so a joint at rest with an error breaks away instead of sticking.
+  const Eigen::VectorXd wanted_velocity = reference_.qdot + kp_ / std::max(kv_, 1e-9) * (reference_.q - x.q);
+  const Eigen::VectorXd tau = nominal_joint_torques(model_, data_.get(), x.q, x.qdot, qddot_cmd, &wanted_velocity);
+  Eigen::VectorXd volts = voltages_for_joint_torques(motors_, tau, x.qdot);
+  saturated_ = volts.cwiseAbs().maxCoeff() > voltage_limit_;
+  return volts.cwiseMax(-voltage_limit_).cwiseMin(voltage_limit_);
+}
+
+std::vector<std::string> ComputedTorqueController::diagnostic_names() const {
+  return {"q_ref1", "q_ref2", "q_ref3", "saturated"};
+}
+
+void ComputedTorqueController::diagnostics(std::vector<double>& values) const {
+  values.assign({reference_.q[0], reference_.q[1], reference_.q[2], saturated_ ? 1.0 : 0.0});
+}
+
+}  // namespace armsim

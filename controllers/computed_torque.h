@@ -1,0 +1,35 @@
+// Computed-torque control (paper sec. 6): joint-space PD with exact nominal dynamics,
+//   tau = M(q) (qdd_r + Kv (qd_r - qd) + Kp (q_r - q)) + c(q, qd) + g(q) + f(qd),
+// the joint reference from inverse kinematics of the Cartesian reference, and the motor's
+// inverse model to turn tau into armature voltages, saturated at the motor limit.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include "controller.h"
+#include "dynamics.h"
+#include "model.h"
+
+namespace armsim {
+
+class ComputedTorqueController : public Controller {
+ public:
+  explicit ComputedTorqueController(const ControllerSetup& setup);
+  double sample_time() const override { return sample_time_; }
+  Eigen::VectorXd compute(const MeasuredState& x) override;
+  std::vector<std::string> diagnostic_names() const override;
+  void diagnostics(std::vector<double>& values) const override;
+
+ private:
+  const mjModel* model_;
+  DataPtr data_;
+  const Path* path_;
+  ArmGeometry geometry_;
+  ElbowBranch elbow_;
+  std::vector<MotorParams> motors_;
+  double voltage_limit_, kp_, kv_, sample_time_;
+  JointReference reference_{};
+  bool saturated_ = false;
+};
+
+}  // namespace armsim

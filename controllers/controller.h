@@ -1,0 +1,59 @@
+// The one interface every controller implements. A controller is built from a ControllerSetup
+// (its own nominal model, the task's path and its parameters from the scene), then asked for
+// armature voltages at its own sample time from the measured state. It never sees the plant.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "config.h"
+#include "kinematics.h"
+#include "motor.h"
+#include "path.h"
+
+struct mjModel_;
+typedef struct mjModel_ mjModel;
+
+namespace armsim {
+
+struct MeasuredState {
+  double time = 0;    // s
+  Eigen::VectorXd q;     // joint angles (rad)
+  Eigen::VectorXd qdot;  // joint speeds (rad/s)
+};
+
+struct ControllerSetup {
+  const mjModel* nominal_model;  // the controller's own copy; it may make its own mjData from it
+  const Path* path;              // the task: reference at any time, present or future
+  ArmGeometry geometry;
+  std::vector<MotorParams> motors;
+  ElbowBranch elbow = ElbowBranch::kUp;
+  double voltage_limit = 12.0;
+  TableReader params;  // [controllers.NAME] of the scene; read every key, then reject_unknown_keys()
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual double sample_time() const = 0;  // s; a multiple of the physics timestep
+  // Armature voltages (V) to hold until the next sample.
+  virtual Eigen::VectorXd compute(const MeasuredState& x) = 0;
+  // Per-sample diagnostics (cost, solver status, ...) logged beside the time series.
+  virtual std::vector<std::string> diagnostic_names() const { return {}; }
+  virtual void diagnostics(std::vector<double>& values) const { values.clear(); }
+};
+
+struct ControllerEntry {
+  std::string name, summary;
+  std::function<std::unique_ptr<Controller>(const ControllerSetup&)> make;
+};
+
+// Every controller armsim knows (controllers/registry.cc).
+const std::vector<ControllerEntry>& controller_registry();
+// Throws InputError listing the known names if `name` is not one of them.
+const ControllerEntry& find_controller(const std::string& name);
+
+}  // namespace armsim

@@ -1,0 +1,33 @@
+// The list of controllers. Adding one: write its file pair in controllers/, add one line here.
+#include <fmt/format.h>
+
+#include "computed_torque.h"
+#include "constant_voltage.h"
+#include "controller.h"
+#include "errors.h"
+
+namespace armsim {
+
+template <class C>
+static std::unique_ptr<Controller> make(const ControllerSetup& s) {
+  return std::make_unique<C>(s);
+}
+
+const std::vector<ControllerEntry>& controller_registry() {
+  static const std::vector<ControllerEntry> registry = {
+      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>},
+      {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>},
+  };
+  return registry;
+}
+
+const ControllerEntry& find_controller(const std::string& name) {
+  std::string known;
+  for (const ControllerEntry& e : controller_registry()) {
+    if (e.name == name) return e;
+    known += (known.empty() ? "" : ", ") + e.name;
+  }
+  throw InputError(fmt::format("unknown controller '{}' (known: {})", name, known));
+}
+
+}  // namespace armsim

@@ -1,0 +1,36 @@
+// The armsim command: run, compare and list scenes and controllers.
+// Exit codes: 0 ok, 1 failure at run time, 2 bad input (file, field, value or option).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "commands.h"
+#include "errors.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "armsim: a MuJoCo testbed for robot-arm controllers.\n"
+      "Reproduces Farrokhi & Mazdarani's adaptive neuro-NMPC against computed torque on a\n"
+      "3-DOF arm driven by DC servomotors through their armature voltages.\n"
+      "Scenes are TOML files (models/scenes/*.toml); a scene may be named by its stem.\n"
+      "Exit codes: 0 ok, 1 run-time failure, 2 bad input."};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Show help for every command");
+  armsim::register_commands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    return armsim::run_selected_command(app);
+  } catch (const armsim::InputError& e) {
+    fmt::print(stderr, "armsim: error: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "armsim: run-time failure: {}\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,14 @@
+// Two kinds of failure, mapped to the command's exit codes: bad input (2) and run time (1).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace armsim {
+
+// A file, field or value supplied by the user is wrong. The message names the file and the field.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace armsim

@@ -1,0 +1,43 @@
+// Tracking metrics of one run, computed at the physics rate from the run's raw samples.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace armsim {
+
+// One physics step's tracking state.
+struct TrackingSample {
+  double time;
+  double position_error;  // D_p, eq. (9): distance to the moving reference (m)
+  double velocity_error;  // D_v, eq. (10) (m/s)
+  double path_distance;   // distance to the path's geometry (m)
+};
+
+struct Percentiles {
+  double median = 0, p99 = 0, max = 0;
+};
+Percentiles percentiles(std::vector<double> values);
+
+struct Metrics {
+  // First time after which the end-effector stays within the reach tolerance of the path's
+  // geometry for the hold time (or to the end of the run). Empty if it never does.
+  std::optional<double> transition_time;
+  // After the transition, on D_p (the moving reference, eq. 9), in mm^2 / mm.
+  double mse_after_reach_mm2 = NAN, rmse_after_reach_mm = NAN, max_error_after_reach_mm = NAN;
+  // The same on the distance to the geometry, which ignores lag along the path.
+  double mse_path_distance_after_reach_mm2 = NAN;
+  double rms_velocity_error_after_reach_mm_s = NAN;
+  double control_effort_v2s = 0;     // integral of sum v_i^2 over the run (V^2 s)
+  double fraction_at_voltage_limit = 0;  // controller samples with any |v_i| at the limit
+  Percentiles step_time_us;          // controller compute time per sample
+};
+
+// `voltages` holds one row per controller sample (held for `sample_time`).
+Metrics compute_metrics(const std::vector<TrackingSample>& samples,
+                        const std::vector<Eigen::Vector3d>& voltages, double sample_time,
+                        double voltage_limit, const std::vector<double>& compute_us,
+                        double reach_tolerance, double reach_hold);
+
+}  // namespace armsim

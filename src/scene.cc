@@ -1,0 +1,185 @@
+#include "scene.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "errors.h"
+#include "motor.h"
+
+namespace armsim {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+std::shared_ptr<const Path> read_path(const TableReader& r) {
+  const std::string kind = r.string("kind");
+  const double speed = require_positive(r, "speed_mps", r.number("speed_mps"));
+  std::unique_ptr<Path> path;
+  try {
+    if (kind == "rectangle") {
+      path = make_rectangle(r.vector("corner", 3), r.vector("u", 3), r.vector("v", 3),
+                            require_positive(r, "size_u_m", r.number("size_u_m")),
+                            require_positive(r, "size_v_m", r.number("size_v_m")), speed);
+    } else if (kind == "circle") {
+      path = make_circle(r.vector("center", 3), r.vector("normal", 3), r.vector("start_direction", 3),
+                         require_positive(r, "radius_m", r.number("radius_m")), speed);
+    } else {
+      r.fail("kind", "unknown path kind '" + kind + "' (known: rectangle, circle)");
+    }
+  } catch (const std::invalid_argument& e) {
+    r.fail("kind", e.what());
+  }
+  r.reject_unknown_keys();
+  return path;
+}
+
+// Every point of the path must be reachable on the scene's elbow branch, away from the waist
+// axis singularity: otherwise no controller can follow it and the comparison means nothing.
+void check_reachable(const Scene& s, const TableReader& path_reader) {
+  const int n = 400;
+  const double lap = s.path->length() / s.path->speed();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = s.path->sample(lap * i / n).position;
+    const auto q = inverse_kinematics(s.geometry, p, s.elbow);
+    const double reach = std::hypot(p.x() - s.geometry.base.x(), p.y() - s.geometry.base.y());
+    if (!q || reach < 0.05 || std::abs(std::sin((*q)[2])) < 0.05)
+      path_reader.fail("kind", fmt::format("the path leaves the arm's workspace at ({:.3f}, {:.3f}, {:.3f}) m "
+                                           "(out of reach, or within 3 degrees of a singular pose)",
+                                           p.x(), p.y(), p.z()));
+  }
+}
+
+SceneEvent read_event(const TableReader& r) {
+  SceneEvent e;
+  e.time = require_nonnegative(r, "time_s", r.number("time_s"));
+  if (r.has("payload_kg")) {
+    e.sets_payload = true;
+    e.payload_kg = require_nonnegative(r, "payload_kg", r.number("payload_kg"));
+  }
+  if (r.has("disturbance_nm")) {
+    e.sets_disturbance = true;
+    e.disturbance_nm = r.vector("disturbance_nm", 3);
+    e.disturbance_duration = require_positive(r, "duration_s", r.number("duration_s"));
+  }
+  if (!e.sets_payload && !e.sets_disturbance)
+    r.fail("time_s", "an event needs payload_kg or disturbance_nm (with duration_s)");
+  r.reject_unknown_keys();
+  return e;
+}
+
+// The simulated truth may differ from the nominal model every controller gets: link masses
+// scaled per joint. Controllers never see this table.
+std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const std::optional<TableReader>& r) {
+  ModelPtr plant = copy_model(nominal);
+  if (r) {
+    const Eigen::VectorXd scale = r->vector("link_mass_scale", Eigen::VectorXd::Ones(3));
+    for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", scale[i]);
+    const char* bodies[3] = {"waist", "upper_arm", "forearm"};
+    for (int i = 0; i < 3; ++i) {
+      const int b = mj_name2id(plant.get(), mjOBJ_BODY, bodies[i]);
+      plant->body_mass[b] *= scale[i];
+      for (int k = 0; k < 3; ++k) plant->body_inertia[3 * b + k] *= scale[i];
+    }
+    r->reject_unknown_keys();
+  }
+  return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());
+}
+
+}  // namespace
+
+TableReader Scene::controller_params(const std::string& controller) const {
+  const toml::table* all = document->get_as<toml::table>("controllers");
+  const toml::table* mine = all ? all->get_as<toml::table>(controller) : nullptr;
+  return TableReader(mine, file, "controllers." + controller);
+}
+
+std::vector<std::string> Scene::configured_controllers() const {
+  std::vector<std::string> out;
+  if (const toml::table* all = document->get_as<toml::table>("controllers"))
+    for (const auto& [k, v] : *all) out.emplace_back(k.str());
+  return out;
+}
+
+Scene load_scene(const std::string& scene_path) {
+  auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path));
+  TableReader r(doc.get(), scene_path, "");
+  Scene s;
+  s.file = scene_path;
+  s.document = doc;
+  s.name = r.string("name");
+  s.description = r.string("description", "");
+  const std::string model = r.string("model");
+  s.model_file = (fs::path(scene_path).parent_path() / model).lexically_normal().string();
+  try {
+    s.model = std::shared_ptr<const mjModel>(load_arm_model(s.model_file).release(), ModelDeleter());
+  } catch (const InputError& e) {
+    r.fail("model", e.what());
+  }
+  if (s.model->nu != 3) r.fail("model", "armsim's scenes drive the 3-joint arm (the model has " +
+                                            std::to_string(s.model->nu) + " actuators)");
+  s.geometry = arm_geometry(s.model.get());
+  s.duration = require_positive(r, "duration_s", r.number("duration_s"));
+  s.q0 = r.vector("initial_q_deg", 3) * kDeg;
+  s.qdot0 = r.vector("initial_qdot_deg_s", Eigen::VectorXd::Zero(3)) * kDeg;
+  const std::string elbow = r.string("elbow", "up");
+  if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
+  s.elbow = elbow == "up" ? ElbowBranch::kUp : ElbowBranch::kDown;
+  s.log_interval = require_positive(r, "log_interval_s", r.number("log_interval_s", 0.01));
+  const double dt = s.model->opt.timestep;
+  if (std::abs(s.log_interval / dt - std::round(s.log_interval / dt)) > 1e-9)
+    r.fail("log_interval_s", fmt::format("must be a multiple of the model timestep {} s", dt));
+  s.voltage_limit = s.model->actuator_ctrlrange[1];
+
+  const TableReader path_reader = r.table("path");
+  s.path = read_path(path_reader);
+  check_reachable(s, path_reader);
+
+  if (auto m = r.optional_table("metrics")) {
+    s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002));
+    s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0));
+    m->reject_unknown_keys();
+  }
+  for (const TableReader& e : r.array_of_tables("events")) s.events.push_back(read_event(e));
+  std::stable_sort(s.events.begin(), s.events.end(),
+                   [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
+  s.plant_model = make_plant_model(s.model.get(), r.optional_table("plant"));
+  if (auto c = r.optional_table("controllers"))
+    for (const std::string& k : c->keys())
+      if (!c->optional_table(k)) c->fail(k, "must be a table");
+  r.reject_unknown_keys();
+  return s;
+}
+
+// Where scenes are looked for by name: the working directory, the source tree this binary was
+// built from, then the install prefix.
+static std::vector<fs::path> scene_dirs() {
+  return {fs::path("models/scenes"), fs::path(ARMSIM_SOURCE_DIR) / "models/scenes",
+          fs::path(ARMSIM_DEFAULT_DATA_DIR) / "models/scenes"};
+}
+
+std::string resolve_scene_path(const std::string& name_or_path) {
+  if (fs::is_regular_file(name_or_path)) return name_or_path;
+  for (const fs::path& dir : scene_dirs()) {
+    const fs::path candidate = dir / (name_or_path + ".toml");
+    if (fs::is_regular_file(candidate)) return candidate.string();
+  }
+  throw InputError(name_or_path + ": no such scene file (nor a scene of that name in models/scenes/)");
+}
+
+std::vector<std::string> list_scene_files() {
+  std::vector<std::string> out;
+  for (const fs::path& dir : scene_dirs()) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.path().extension() == ".toml") out.push_back(entry.path().string());
+    if (!out.empty()) break;
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace armsim

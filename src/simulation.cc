@@ -1,0 +1,146 @@
+#include "simulation.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "errors.h"
+
+namespace armsim {
+
+int TimeSeries::column(const std::string& name) const {
+  for (size_t i = 0; i < columns.size(); ++i)
+    if (columns[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
+                                      const mjModel* nominal_copy) {
+  return ControllerSetup{nominal_copy, scene.path.get(), scene.geometry, motor_params(nominal_copy),
+                         scene.elbow, scene.voltage_limit, scene.controller_params(controller)};
+}
+
+namespace {
+
+long steps_per(double interval, double dt, const std::string& what) {
+  const double ratio = interval / dt;
+  const long n = std::lround(ratio);
+  if (n < 1 || std::abs(ratio - n) > 1e-6)
+    throw InputError(fmt::format("{} ({} s) must be a positive multiple of the physics timestep ({} s)",
+                                 what, interval, dt));
+  return n;
+}
+
+std::vector<std::string> base_columns() {
+  return {"t",      "q1",     "q2",     "q3",     "qd1",    "qd2",    "qd3",    "v1",     "v2",
+          "v3",     "ref_x",  "ref_y",  "ref_z",  "ref_vx", "ref_vy", "ref_vz", "ee_x",   "ee_y",
+          "ee_z",   "ee_vx",  "ee_vy",  "ee_vz",  "err_x",  "err_y",  "err_z",  "dp",     "dv",
+          "path_distance", "payload_kg"};
+}
+
+}  // namespace
+
+RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
+  const ControllerEntry& entry = find_controller(controller_name);
+  for (const std::string& configured : scene.configured_controllers()) find_controller(configured);
+
+  ModelPtr nominal = copy_model(scene.model.get());
+  std::unique_ptr<Controller> controller = entry.make(make_controller_setup(scene, controller_name, nominal.get()));
+  Plant plant(scene.plant_model.get());
+  plant.reset(scene.q0, scene.qdot0);
+
+  const double dt = plant.timestep();
+  const double duration = options.duration >= 0 ? options.duration : scene.duration;
+  const long steps = std::lround(duration / dt);
+  const long control_every = steps_per(controller->sample_time(), dt, controller_name + " sample_time_s");
+  const long log_every = steps_per(scene.log_interval, dt, "log_interval_s");
+  const long progress_every = std::max(1L, steps / 100);
+
+  RunResult result;
+  result.scene = scene.name;
+  result.controller = controller_name;
+  result.sample_time = controller->sample_time();
+  result.series.columns = base_columns();
+  const std::vector<std::string> diag_names = controller->diagnostic_names();
+  for (const std::string& d : diag_names) result.series.columns.push_back("diag_" + d);
+  result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
+
+  std::vector<TrackingSample> tracking;
+  tracking.reserve(steps + 1);
+  std::vector<Eigen::Vector3d> applied;
+  std::vector<double> compute_us;
+  std::vector<double> diag(diag_names.size(), NAN);
+  size_t next_event = 0;
+  double disturbance_until = -1;
+  MeasuredState measured;
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  for (long k = 0; k <= steps; ++k) {
+    const double t = k * dt;  // exact sample instants: no drift from summing dt
+    while (next_event < scene.events.size() && scene.events[next_event].time <= t + 0.5 * dt) {
+      const SceneEvent& e = scene.events[next_event++];
+      if (e.sets_payload) plant.set_payload_mass(e.payload_kg);
+      if (e.sets_disturbance) {
+        plant.set_disturbance(e.disturbance_nm);
+        disturbance_until = e.time + e.disturbance_duration;
+      }
+    }
+    if (disturbance_until >= 0 && t >= disturbance_until - 0.5 * dt) {
+      plant.set_disturbance(Eigen::Vector3d::Zero());
+      disturbance_until = -1;
+    }
+    if (k % control_every == 0 && k < steps) {
+      measured.time = t;
+      measured.q = plant.q();
+      measured.qdot = plant.qdot();
+      const auto c0 = std::chrono::steady_clock::now();
+      Eigen::VectorXd volts = controller->compute(measured);
+      const double last_compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
+      if (volts.size() != plant.dofs() || !volts.allFinite())
+        throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
+                                             controller_name, volts.size(), t));
+      volts = volts.cwiseMax(-scene.voltage_limit).cwiseMin(scene.voltage_limit);
+      plant.set_voltages(volts);
+      applied.emplace_back(volts);
+      compute_us.push_back(last_compute_us);
+      result.sample_times.push_back(t);
+      if (!diag_names.empty()) controller->diagnostics(diag);
+    }
+
+    const PathSample ref = scene.path->sample(t);
+    const Eigen::Vector3d ee = plant.ee_position();
+    const Eigen::Vector3d ee_vel = plant.ee_velocity();
+    const Eigen::Vector3d err = ee - ref.position;
+    const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
+    tracking.push_back(sample);
+
+    if (k % log_every == 0) {
+      const Eigen::VectorXd q = plant.q(), qd = plant.qdot(), v = plant.voltages();
+      auto& out = result.series.values;
+      out.push_back(t);
+      out.insert(out.end(), q.data(), q.data() + 3);
+      out.insert(out.end(), qd.data(), qd.data() + 3);
+      out.insert(out.end(), v.data(), v.data() + 3);
+      for (const Eigen::Vector3d* vec : {&ref.position, &ref.velocity, &ee, &ee_vel, &err})
+        out.insert(out.end(), vec->data(), vec->data() + 3);
+      out.insert(out.end(), {sample.position_error, sample.velocity_error, sample.path_distance,
+                             plant.payload_mass()});
+      out.insert(out.end(), diag.begin(), diag.end());
+      if (options.observer) options.observer(plant, ref);
+    }
+    if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
+    if (k < steps) plant.step();
+  }
+
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  result.sim_time = steps * dt;
+  result.physics_steps = steps;
+  result.controller_samples = static_cast<long>(applied.size());
+  result.metrics = compute_metrics(tracking, applied, controller->sample_time(), scene.voltage_limit,
+                                   compute_us, scene.reach_tolerance, scene.reach_hold);
+  result.compute_us = std::move(compute_us);
+  return result;
+}
+
+}  // namespace armsim

@@ -1,0 +1,59 @@
+#include "support.h"
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "motor.h"
+
+namespace armsim::test {
+namespace fs = std::filesystem;
+
+std::string temp_dir(const std::string& name) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path dir = fs::temp_directory_path() / "armsim_tests" /
+                 (info ? std::string(info->test_suite_name()) + "." + info->name() : "global") / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+std::string write_temp_file(const std::string& name, const std::string& text) {
+  const fs::path path = fs::path(temp_dir("files")).parent_path() / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+ModelPtr load_model_text(const std::string& xml) {
+  static int counter = 0;
+  install_motor_callbacks();
+  const std::string path = write_temp_file("model" + std::to_string(counter++) + ".xml", xml);
+  char error[1000] = "";
+  ModelPtr m(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));
+  if (!m) ADD_FAILURE() << "MJCF did not load: " << error;
+  return m;
+}
+
+CommandResult run_armsim(const std::string& args) {
+  const std::string cmd = std::string(ARMSIM_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string output;
+  std::array<char, 4096> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+}  // namespace armsim::test

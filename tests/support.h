@@ -1,0 +1,30 @@
+// Shared helpers of the test suite.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <string>
+
+#include "model.h"
+
+namespace armsim::test {
+
+inline std::string source_path(const std::string& relative) { return std::string(ARMSIM_SOURCE_DIR) + "/" + relative; }
+inline std::string arm_model_path() { return source_path("models/arm3.xml"); }
+
+// Writes `text` to a fresh file under the test's temporary directory and returns its path.
+std::string write_temp_file(const std::string& name, const std::string& text);
+std::string read_file(const std::string& path);
+std::string temp_dir(const std::string& name);
+
+// Loads any MJCF given as text (through a temporary file), with the motor callbacks installed.
+ModelPtr load_model_text(const std::string& xml);
+
+struct CommandResult {
+  int exit_code;
+  std::string output;  // stdout and stderr together
+};
+// Runs the armsim executable with `args` (a shell-quoted string).
+CommandResult run_armsim(const std::string& args);
+
+}  // namespace armsim::test
