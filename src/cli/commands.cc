@@ -23,8 +23,6 @@ struct Options {
   bool quiet = false;
 } opt;
 
-std::map<CLI::App*, std::function<int()>> actions;
-
 std::function<void(double)> progress_printer(const std::string& label, bool quiet) {
   if (quiet) return nullptr;
   return [label, last = -1](double f) mutable {
@@ -114,7 +112,7 @@ int command_compare() {
 
 }  // namespace
 
-void register_commands(CLI::App& app) {
+void add_run_commands(CLI::App& app, CommandActions& actions) {
   CLI::App* list = app.add_subcommand("list", "List the scenes found and the controllers registered");
   actions[list] = command_list;
 
@@ -137,6 +135,12 @@ void register_commands(CLI::App& app) {
   compare->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   actions[compare] = command_compare;
+}
+
+static CommandActions actions;
+
+void register_commands(CLI::App& app) {
+  add_run_commands(app, actions);
 }
 
 int run_selected_command(CLI::App& app) {
