@@ -18,11 +18,16 @@
   Friction (eq. 2): Fv = joint damping (N m s/rad), Fd = joint frictionloss (N m); values are ours
   (the paper gives none): Fv about 0.3 % (joints 1-2) and 1.6 % (joint 3) of the motor's own damping, Fd about 0.3 % of the stall torque at 12 V.
 
+  Integration: MuJoCo's semi-implicit Euler at 1 ms. The motors' mechanical time constant on joints
+  1-2 is only (0.51 + link) / 317.6 ~ 2 ms, so millisecond transients are approximate; at the
+  controllers' time scales (1 ms CTC, 0.2 s NMPC) RK4 changes the states by ~1e-4 rad over 20 s
+  and costs 4x (12 vs 3 us per step here). The closed-form motor tests use a 10 us step.
+
   The payload body at the end-effector starts massless; scenes set its mass at run time.
 -->
 <mujoco model="arm3">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="0.001" integrator="RK4" gravity="0 0 -9.81"/>
+  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81"/>
   <size nuserdata="0"/>
 
   <visual>
