@@ -1,0 +1,147 @@
+// Scenes load, shipped scenes are feasible, and every kind of bad input gets one clear message
+// naming the file and the field, exit code 2 and no crash.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "errors.h"
+#include "feasibility.h"
+#include "scene.h"
+#include "support.h"
+
+namespace armsim {
+namespace {
+
+std::string scene_text() { return test::read_file(test::source_path("models/scenes/rectangle.toml")); }
+
+// Writes a variant of the rectangle scene next to a copy of the model (the scene's model path is relative).
+std::string write_scene(const std::string& text, const std::string& name = "scene") {
+  const std::string dir = test::temp_dir(name);
+  std::filesystem::create_directories(dir + "/scenes");
+  std::filesystem::copy_file(test::arm_model_path(), dir + "/arm3.xml");
+  const std::string path = dir + "/scenes/variant.toml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "the scene no longer contains: " << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+void expect_input_error(const std::string& scene_path, const std::string& field) {
+  try {
+    load_scene(scene_path);
+    ADD_FAILURE() << "no error for a bad " << field;
+  } catch (const InputError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(scene_path), std::string::npos) << message;
+    EXPECT_NE(message.find(field), std::string::npos) << message;
+  }
+}
+
+TEST(Scene, ShippedScenesLoad) {
+  for (const char* name : {"rectangle", "circle"}) {
+    const Scene s = load_scene(test::source_path(std::string("models/scenes/") + name + ".toml"));
+    EXPECT_EQ(s.name, name);
+    EXPECT_GT(s.duration, 0);
+    // Off the path at the start, as in the paper.
+    const Eigen::Vector3d start = forward_kinematics(s.geometry, s.q0);
+    EXPECT_GT(s.path->distance(start), 0.01) << name;
+  }
+}
+
+TEST(Scene, CircleMatchesThePaper) {
+  const Scene s = load_scene(test::source_path("models/scenes/circle.toml"));
+  EXPECT_DOUBLE_EQ(s.path->speed(), 0.02);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.events[0].time, 25.0);
+  EXPECT_DOUBLE_EQ(s.events[0].payload_kg, 8.0);
+  const Scene r = load_scene(test::source_path("models/scenes/rectangle.toml"));
+  EXPECT_DOUBLE_EQ(r.path->speed(), 0.01);
+  EXPECT_TRUE(r.events.empty());
+}
+
+TEST(Scene, ShippedScenesAreFeasibleWithinTheVoltageLimitPayloadIncluded) {
+  for (const char* name : {"rectangle", "circle"}) {
+    const Scene s = load_scene(test::source_path(std::string("models/scenes/") + name + ".toml"));
+    for (double payload : scene_payloads(s)) {
+      const FeasibilityReport f = path_feasibility(s, payload);
+      EXPECT_TRUE(f.feasible(s.voltage_limit)) << name << " with " << payload << " kg needs "
+                                               << f.max_abs_voltage.transpose() << " V";
+      EXPECT_GT(f.max_abs_voltage.maxCoeff(), 0.1);  // the check computed something
+    }
+  }
+  // The same check does flag an infeasible case: the circle with a 14 kg payload overloads the elbow.
+  const Scene s = load_scene(test::source_path("models/scenes/circle.toml"));
+  EXPECT_FALSE(path_feasibility(s, 14.0).feasible(s.voltage_limit));
+}
+
+TEST(Scene, UnknownKeyIsRejected) {
+  expect_input_error(write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = 0.01\nsped_mps = 0.02")),
+                     "path.sped_mps");
+}
+
+TEST(Scene, MissingFieldIsRejected) {
+  expect_input_error(write_scene(replace(scene_text(), "duration_s = 36.0\n", "")), "duration_s");
+}
+
+TEST(Scene, NegativeSpeedIsRejected) {
+  expect_input_error(write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = -0.01")), "path.speed_mps");
+}
+
+TEST(Scene, PathOutsideTheWorkspaceIsRejected) {
+  expect_input_error(write_scene(replace(scene_text(), "corner = [0.42, -0.05, 0.10]", "corner = [0.9, -0.05, 0.10]")),
+                     "path");
+}
+
+TEST(Scene, WrongTypeIsRejected) {
+  expect_input_error(write_scene(replace(scene_text(), "initial_q_deg = [-8.0, 18.0, -72.0]", "initial_q_deg = [1, 2]")),
+                     "initial_q_deg");
+}
+
+TEST(Scene, MalformedModelIsRejected) {
+  const std::string scene = write_scene(scene_text());
+  std::ofstream(std::filesystem::path(scene).parent_path().parent_path() / "arm3.xml") << "<mujoco><worldbody><body>";
+  expect_input_error(scene, "model");
+}
+
+TEST(Scene, MalformedTomlNamesTheLine) {
+  const std::string scene = write_scene(replace(scene_text(), "[path]", "[path"));
+  try {
+    load_scene(scene);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(std::regex_search(e.what(), std::regex(":[0-9]+:[0-9]+: TOML syntax error"))) << e.what();
+  }
+}
+
+// The command line maps all of the above to exit code 2 with one line on stderr.
+TEST(SceneCli, BadInputExitsWithTwo) {
+  struct Case { std::string args, expected; };
+  const std::string bad_speed = write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = -0.01"));
+  const std::string unknown_key = write_scene(replace(scene_text(), "elbow", "elbw"), "scene2");
+  const std::string out = test::temp_dir("out");
+  const std::vector<Case> cases = {
+      {"run /no/such/scene.toml --out " + out, "no such scene file"},
+      {"run " + bad_speed + " --out " + out, "path.speed_mps"},
+      {"run " + unknown_key + " --out " + out, "elbw"},
+      {"run rectangle --controller nosuch --out " + out, "unknown controller 'nosuch'"},
+      {"compare rectangle --controllers ctc,nosuch --out " + out, "unknown controller 'nosuch'"},
+      {"run rectangle --out /proc/forbidden/dir", "/proc/forbidden/dir"},
+      {"run rectangle --duration -3 --out " + out, "--duration"},
+  };
+  for (const Case& c : cases) {
+    const test::CommandResult r = test::run_armsim(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.args << "\n" << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/timeseries.csv"));
+}
+
+}  // namespace
+}  // namespace armsim
