@@ -28,7 +28,8 @@
 <mujoco model="arm3">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
   <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81"/>
-  <size nuserdata="0"/>
+  <!-- A 3-DOF arm has no contacts and three friction constraints: the defaults (njmax 500) make every mjData 3 MB and cost ~10 ms of page faults each. -->
+  <size nstack="50000" njmax="30" nconmax="10"/>
 
   <visual>
     <global offwidth="1920" offheight="1080"/>

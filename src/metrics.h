@@ -1,4 +1,4 @@
-// Tracking metrics of one run, computed at the physics rate from the run's raw samples.
+// Tracking metrics of one run, computed from its samples at the log rate.
 #pragma once
 
 #include <Eigen/Core>
@@ -7,7 +7,7 @@
 
 namespace armsim {
 
-// One physics step's tracking state.
+// The tracking state at one logged instant.
 struct TrackingSample {
   double time;
   double position_error;  // D_p, eq. (9): distance to the moving reference (m)

@@ -38,10 +38,16 @@ void Plant::set_payload_mass(double kg) {
 
 void Plant::step() {
   mj_step(model_.get(), data_.get());
-  // mj_step leaves positions of the step's start (or of an RK4 stage) in xpos and site_xpos:
-  // recompute them so every measurement describes the state at time() exactly.
+  kinematics_current_ = false;
+}
+
+void Plant::refresh_kinematics() const {
+  // mj_step leaves the positions of the step's start in xpos and site_xpos: recompute them, only
+  // when asked, so every measurement describes the state at time() and the bare loop stays lean.
+  if (kinematics_current_) return;
   mj_kinematics(model_.get(), data_.get());
   mj_comPos(model_.get(), data_.get());
+  kinematics_current_ = true;
 }
 
 Eigen::VectorXd Plant::q() const { return Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq); }
@@ -49,10 +55,12 @@ Eigen::VectorXd Plant::qdot() const { return Eigen::Map<const Eigen::VectorXd>(d
 Eigen::VectorXd Plant::voltages() const { return Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu); }
 
 Eigen::Vector3d Plant::ee_position() const {
+  refresh_kinematics();
   return Eigen::Map<const Eigen::Vector3d>(data_->site_xpos + 3 * ee_site_);
 }
 
 Eigen::Vector3d Plant::ee_velocity() const {
+  refresh_kinematics();
   // MuJoCo stores Jacobians row-major: 3 x nv.
   mj_jacSite(model_.get(), data_.get(), jac_.data(), nullptr, ee_site_);
   return jac_ * qdot();

@@ -31,12 +31,14 @@ class Plant {
 
   // Read-only views for rendering and tests.
   const mjModel* model() const { return model_.get(); }
-  const mjData* data() const { return data_.get(); }
+  const mjData* data() const { return refresh_kinematics(), data_.get(); }
 
  private:
   ModelPtr model_;
   DataPtr data_;
+  void refresh_kinematics() const;
   int ee_site_, payload_body_;
+  mutable bool kinematics_current_ = true;
   mutable Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> jac_;  // MuJoCo's layout
 };
 

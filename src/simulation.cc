@@ -67,7 +67,7 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
 
   std::vector<TrackingSample> tracking;
-  tracking.reserve(steps + 1);
+  tracking.reserve(steps / log_every + 2);
   std::vector<Eigen::Vector3d> applied;
   std::vector<double> compute_us;
   std::vector<double> diag(diag_names.size(), NAN);
@@ -108,14 +108,15 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
       if (!diag_names.empty()) controller->diagnostics(diag);
     }
 
-    const PathSample ref = scene.path->sample(t);
-    const Eigen::Vector3d ee = plant.ee_position();
-    const Eigen::Vector3d ee_vel = plant.ee_velocity();
-    const Eigen::Vector3d err = ee - ref.position;
-    const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
-    tracking.push_back(sample);
-
+    // Tracking is measured at the log rate (10 ms by default): fine for metrics of controllers
+    // sampling at 1 ms-0.2 s, and it keeps the per-step cost of the loop close to mj_step's.
     if (k % log_every == 0) {
+      const PathSample ref = scene.path->sample(t);
+      const Eigen::Vector3d ee = plant.ee_position();
+      const Eigen::Vector3d ee_vel = plant.ee_velocity();
+      const Eigen::Vector3d err = ee - ref.position;
+      const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
+      tracking.push_back(sample);
       const Eigen::VectorXd q = plant.q(), qd = plant.qdot(), v = plant.voltages();
       auto& out = result.series.values;
       out.push_back(t);
