@@ -26,6 +26,7 @@ struct MeasuredState {
 };
 
 struct ControllerSetup {
+  std::string scene_file;        // for files named relative to the scene (e.g. network weights)
   const mjModel* nominal_model;  // the controller's own copy; it may make its own mjData from it
   const Path* path;              // the task: reference at any time, present or future
   ArmGeometry geometry;
@@ -44,11 +45,16 @@ class Controller {
   // Per-sample diagnostics (cost, solver status, ...) logged beside the time series.
   virtual std::vector<std::string> diagnostic_names() const { return {}; }
   virtual void diagnostics(std::vector<double>& values) const { values.clear(); }
+  // Wall-clock parts of the last sample (us), logged apart in timing.csv so that the time series
+  // stays bit-identical across runs.
+  virtual std::vector<std::string> timing_names() const { return {}; }
+  virtual void timings(std::vector<double>& values) const { values.clear(); }
 };
 
 struct ControllerEntry {
   std::string name, summary;
   std::function<std::unique_ptr<Controller>(const ControllerSetup&)> make;
+  std::string params_table;  // [controllers.X] it reads; empty: its own name
 };
 
 // Every controller armsim knows (controllers/registry.cc).

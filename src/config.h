@@ -30,6 +30,8 @@ class TableReader {
   std::optional<TableReader> optional_table(const std::string& key) const;
   std::vector<TableReader> array_of_tables(const std::string& key) const;  // [[key]] entries, may be empty
   std::vector<std::string> keys() const;
+  // Marks a key as known without reading it (a table shared by several readers).
+  void ignore(const std::string& key) const { read_.insert(key); }
 
   // Throws InputError for the first key of this table that was never asked for.
   void reject_unknown_keys() const;

@@ -73,9 +73,15 @@ void write_run(const RunResult& r, const std::string& dir) {
   write_text_file(dir + "/timeseries.csv", fmt::to_string(csv));
 
   fmt::memory_buffer timing;
-  fmt::format_to(std::back_inserter(timing), "t,compute_us\n");
-  for (size_t i = 0; i < r.compute_us.size(); ++i)
-    fmt::format_to(std::back_inserter(timing), "{},{:.3f}\n", r.sample_times[i], r.compute_us[i]);
+  fmt::format_to(std::back_inserter(timing), "t,compute_us");
+  for (const std::string& c : r.timing_columns) fmt::format_to(std::back_inserter(timing), ",{}", c);
+  timing.push_back('\n');
+  const size_t extra = r.timing_columns.size();
+  for (size_t i = 0; i < r.compute_us.size(); ++i) {
+    fmt::format_to(std::back_inserter(timing), "{},{:.3f}", r.sample_times[i], r.compute_us[i]);
+    for (size_t c = 0; c < extra; ++c) fmt::format_to(std::back_inserter(timing), ",{:.3f}", r.timing_values[i * extra + c]);
+    timing.push_back('\n');
+  }
   write_text_file(dir + "/timing.csv", fmt::to_string(timing));
   write_text_file(dir + "/summary.json", summary_json(r).dump(2) + "\n");
 }

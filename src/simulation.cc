@@ -17,7 +17,7 @@ int TimeSeries::column(const std::string& name) const {
 
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy) {
-  return ControllerSetup{nominal_copy, scene.path.get(), scene.geometry, motor_params(nominal_copy),
+  return ControllerSetup{scene.file, nominal_copy, scene.path.get(), scene.geometry, motor_params(nominal_copy),
                          scene.elbow, scene.voltage_limit, scene.controller_params(controller)};
 }
 
@@ -43,10 +43,15 @@ std::vector<std::string> base_columns() {
 
 RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
   const ControllerEntry& entry = find_controller(controller_name);
-  for (const std::string& configured : scene.configured_controllers()) find_controller(configured);
+  for (const std::string& configured : scene.configured_controllers()) {
+    bool known = false;
+    for (const ControllerEntry& e : controller_registry()) known = known || e.name == configured || e.params_table == configured;
+    if (!known) find_controller(configured);  // throws, listing the known names
+  }
 
   ModelPtr nominal = copy_model(scene.model.get());
-  std::unique_ptr<Controller> controller = entry.make(make_controller_setup(scene, controller_name, nominal.get()));
+  std::unique_ptr<Controller> controller = entry.make(
+      make_controller_setup(scene, entry.params_table.empty() ? controller_name : entry.params_table, nominal.get()));
   Plant plant(scene.plant_model.get());
   plant.reset(scene.q0, scene.qdot0);
 
@@ -63,6 +68,8 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   result.sample_time = controller->sample_time();
   result.series.columns = base_columns();
   const std::vector<std::string> diag_names = controller->diagnostic_names();
+  result.timing_columns = controller->timing_names();
+  std::vector<double> timing_values;
   for (const std::string& d : diag_names) result.series.columns.push_back("diag_" + d);
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
 
@@ -105,6 +112,10 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
       applied.emplace_back(volts);
       compute_us.push_back(last_compute_us);
       result.sample_times.push_back(t);
+      if (!result.timing_columns.empty()) {
+        controller->timings(timing_values);
+        result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
+      }
       if (!diag_names.empty()) controller->diagnostics(diag);
     }
 

@@ -38,6 +38,8 @@ struct RunResult {
   Metrics metrics;
   // Wall-clock compute time of each controller sample (varies run to run: kept apart).
   std::vector<double> sample_times, compute_us;
+  std::vector<std::string> timing_columns;  // the controller's own parts of compute_us
+  std::vector<double> timing_values;        // row-major, one row per sample
 };
 
 // Builds the controller's setup (its own copy of the nominal model; never the plant's data).
