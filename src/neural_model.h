@@ -1,0 +1,118 @@
+// Neural plant model of the paper (sec. 3, fig. 2). For an n-joint arm with state x = [q; qdot]
+// (2n) and armature voltages u (n), 2n one-hidden-layer MLPs: network i predicts state i at the
+// next sample (i < n: q_i; i >= n: qdot_{i-n}) from all 2n states and the voltage of joint i mod n.
+// The paper has n = 3 and 3 tanh neurons (six networks of 7 inputs).
+//
+// Scaling (our choice; the paper leaves it open). A network works in standardised units:
+//   s        = [(x - state_offset) ./ state_scale ; (u_j - voltage_offset_j) / voltage_scale_j]
+//   y        = W2 tanh(W1 s + b1) + b2                        (j = i mod n)
+//   x_next_i = x_i + delta_offset_i + delta_scale_i * y
+// i.e. it predicts the change of its state over one sample, standardised. Predicting the change
+// rather than the next value takes the identity part (x_next ~ x, which dominates at a 0.2 s
+// sample) out of the three neurons and makes the target O(1), which conditions LM much better.
+// fit_scaling() sets offsets/scales to the mean / standard deviation of the training data.
+//
+// Weights of one network, as one vector of length H (R + 1) + H + 1 (R = 2n + 1 inputs), in the
+// ordering of the paper's appendix: W1 row-major by neuron (W1(h, r) at h*R + r, input r in the
+// order of s above), then b1 (H), then W2 (H), then b2.
+//
+// Thread safety: const members are safe to call concurrently; nothing allocates on the predict paths
+// except the by-value convenience overloads that return a new vector.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace armsim {
+
+// Affine maps of the model (see the header comment). Scales must be positive and finite.
+struct ModelScaling {
+  Eigen::VectorXd state_offset, state_scale;      // 2n
+  Eigen::VectorXd voltage_offset, voltage_scale;  // n
+  Eigen::VectorXd delta_offset, delta_scale;      // 2n: change of each state over one sample
+};
+
+// A weights file that cannot be read, or whose content is malformed or inconsistent. The message
+// names the file and the offending field.
+struct ModelFileError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class NeuralModel {
+ public:
+  // Fixed upper bound so the predict paths can use stack buffers (a robot arm has far fewer joints).
+  static constexpr int kMaxJoints = 16;
+
+  // Identity scaling and all-zero weights (so predict() returns x until trained or initialised).
+  explicit NeuralModel(int joints = 3, int hidden = 3);
+
+  int joints() const { return joints_; }
+  int states() const { return 2 * joints_; }
+  int networks() const { return 2 * joints_; }
+  int hidden() const { return hidden_; }
+  int inputs() const { return 2 * joints_ + 1; }  // per network
+  int weights_per_network() const { return hidden_ * (inputs() + 2) + 1; }
+
+  const ModelScaling& scaling() const { return scaling_; }
+  void set_scaling(const ModelScaling& scaling);  // throws std::invalid_argument on bad sizes/scales
+
+  // Weights of one network in the appendix ordering (see the header comment).
+  Eigen::VectorXd weights(int network) const;
+  void set_weights(int network, const Eigen::VectorXd& w);
+  // Nguyen-Widrow for the hidden layer (as MATLAB's initnw: rows of W1 random directions of norm
+  // 0.7 H^(1/R), b1 spread evenly over +-that norm with the sign of W1's first column), output layer
+  // uniform in [-0.5, 0.5]. Deterministic for a given seed on every platform.
+  void initialize_weights(std::uint64_t seed);
+
+  // Next state (2n) from state x (2n) and voltages u (n).
+  Eigen::VectorXd predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const;
+  // Same, plus the Jacobians d x_next / d x (2n x 2n) and d x_next / d u (2n x n) if non-null
+  // (resized if needed; no allocation when already the right size).
+  Eigen::VectorXd predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+                          Eigen::MatrixXd* dxnext_dx, Eigen::MatrixXd* dxnext_du) const;
+  // Allocation-free forms: outputs may be blocks of larger matrices (e.g. a roll-out's storage).
+  void predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> x_next) const;
+  void predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> x_next,
+                    Eigen::Ref<Eigen::MatrixXd> dxnext_dx, Eigen::Ref<Eigen::MatrixXd> dxnext_du) const;
+
+  // One network: predicted x_next_i, and its gradient with respect to that network's weights
+  // (length weights_per_network(), in x_next_i's units per weight).
+  double predict_state(int network, const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& u) const;
+  double weight_jacobian(int network, const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& u,
+                         Eigen::Ref<Eigen::VectorXd> dxnext_dw) const;
+
+  // The network in its own (scaled) units, for training: s = scaled input (inputs()), target =
+  // standardised change of the state, y = network output for weights w (optionally dy/dw).
+  void scaled_input(int network, const Eigen::Ref<const Eigen::VectorXd>& x,
+                    const Eigen::Ref<const Eigen::VectorXd>& u, Eigen::Ref<Eigen::VectorXd> s) const;
+  double scaled_target(int network, const Eigen::Ref<const Eigen::VectorXd>& x,
+                       const Eigen::Ref<const Eigen::VectorXd>& x_next) const;
+  double network_output(const double* w, const double* s, double* dy_dw = nullptr) const;
+  // Raw pointer to a network's weights (contiguous, appendix ordering), for training loops.
+  double* weights_data(int network) { return weights_.col(network).data(); }
+  const double* weights_data(int network) const { return weights_.col(network).data(); }
+
+  // Versioned JSON weights file ("armsim-neural-model", version 1). save() refuses non-finite
+  // values; load() throws ModelFileError naming the file and field on any problem, and, if
+  // expected_joints > 0, when the file's joint count differs.
+  void save(const std::string& path) const;
+  static NeuralModel load(const std::string& path, int expected_joints = 0);
+
+ private:
+  void check_network(int network) const;
+  void scale_state(const Eigen::Ref<const Eigen::VectorXd>& x, double* s) const;
+
+  int joints_;
+  int hidden_;
+  ModelScaling scaling_;
+  Eigen::VectorXd inv_state_scale_, inv_voltage_scale_;  // cached reciprocals for the hot path
+  Eigen::MatrixXd weights_;                               // column i = network i
+};
+
+}  // namespace armsim
