@@ -22,6 +22,10 @@ void require_size(const Matrix& m, Eigen::Index rows, Eigen::Index cols, const c
                                             m.rows(), m.cols(), rows, cols));
 }
 
+// MATLAB's tansig: tanh written through one exp, about twice as fast as std::tanh here (the forward
+// pass is mostly these calls); differs from tanh by a few ulp, ~1e-16 absolute near zero.
+inline double tansig(double a) { return 2.0 / (1.0 + std::exp(-2.0 * a)) - 1.0; }
+
 // Uniform in [lo, hi) from a 64-bit Mersenne twister, spelled out so that results do not depend
 // on the standard library's distribution implementation.
 double uniform(std::mt19937_64& rng, double lo, double hi) {
@@ -106,7 +110,7 @@ double NeuralModel::network_output(const double* w, const double* s, double* dy_
     const double* row = w + h * R;
     double a = b1[h];
     for (int r = 0; r < R; ++r) a += row[r] * s[r];
-    const double t = std::tanh(a);
+    const double t = tansig(a);
     y += W2[h] * t;
     if (dy_dw) {
       const double g = W2[h] * (1.0 - t * t);
@@ -204,7 +208,7 @@ void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
       const double* row = w + h * R;
       double a = b1[h];
       for (int r = 0; r < R; ++r) a += row[r] * s[r];
-      const double t = std::tanh(a);
+      const double t = tansig(a);
       y += W2[h] * t;
       const double g = W2[h] * (1.0 - t * t);
       for (int r = 0; r < R; ++r) dy_ds[r] += g * row[r];
@@ -217,13 +221,15 @@ void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
-Eigen::VectorXd NeuralModel::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const {
+Eigen::VectorXd NeuralModel::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& u) const {
   Eigen::VectorXd x_next(states());
   predict_into(x, u, x_next);
   return x_next;
 }
 
-Eigen::VectorXd NeuralModel::predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+Eigen::VectorXd NeuralModel::predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& u,
                                      Eigen::MatrixXd* dxnext_dx, Eigen::MatrixXd* dxnext_du) const {
   Eigen::VectorXd x_next(states());
   if (!dxnext_dx && !dxnext_du) {

@@ -5,7 +5,7 @@
 //
 // Scaling (our choice; the paper leaves it open). A network works in standardised units:
 //   s        = [(x - state_offset) ./ state_scale ; (u_j - voltage_offset_j) / voltage_scale_j]
-//   y        = W2 tanh(W1 s + b1) + b2                        (j = i mod n)
+//   y        = W2 tanh(W1 s + b1) + b2                        (j = i mod n; tanh as MATLAB's tansig)
 //   x_next_i = x_i + delta_offset_i + delta_scale_i * y
 // i.e. it predicts the change of its state over one sample, standardised. Predicting the change
 // rather than the next value takes the identity part (x_next ~ x, which dominates at a 0.2 s
@@ -67,10 +67,13 @@ class NeuralModel {
   void initialize_weights(std::uint64_t seed);
 
   // Next state (2n) from state x (2n) and voltages u (n).
-  Eigen::VectorXd predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u) const;
+  // (Eigen::Ref parameters: a VectorXd, a fixed-size vector or a column binds without a copy.)
+  Eigen::VectorXd predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                          const Eigen::Ref<const Eigen::VectorXd>& u) const;
   // Same, plus the Jacobians d x_next / d x (2n x 2n) and d x_next / d u (2n x n) if non-null
   // (resized if needed; no allocation when already the right size).
-  Eigen::VectorXd predict(const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+  Eigen::VectorXd predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                          const Eigen::Ref<const Eigen::VectorXd>& u,
                           Eigen::MatrixXd* dxnext_dx, Eigen::MatrixXd* dxnext_du) const;
   // Allocation-free forms: outputs may be blocks of larger matrices (e.g. a roll-out's storage).
   void predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,

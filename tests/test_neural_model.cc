@@ -127,7 +127,9 @@ TEST_P(InputJacobian, MatchesCentralDifferences) {
   // Network i sees only the voltage of joint i mod n.
   for (int i = 0; i < 2 * joints; ++i)
     for (int j = 0; j < joints; ++j)
-      if (j != i % joints) EXPECT_EQ(du(i, j), 0.0);
+      if (j != i % joints) {
+        EXPECT_EQ(du(i, j), 0.0);
+      }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, InputJacobian,
