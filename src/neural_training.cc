@@ -123,10 +123,9 @@ OnlineTrainer::OnlineTrainer(const NeuralModel& model, const OnlineOptions& opti
   x_.resize(n2, W);
   u_.resize(joints_, W);
   x_next_.resize(n2, W);
-  J_.resize(W, params_);
+  Jt_.resize(params_, W);
   e_.resize(W);
   s_.resize(inputs_);
-  grad_.resize(params_);
   dw_.resize(params_);
   w_trial_.resize(params_);
   A_.resize(W, W);
@@ -152,25 +151,24 @@ OnlineStatus OnlineTrainer::update_network(NeuralModel& model, int network) {
   const double* w = model.weights_data(network);
   for (int k = 0; k < fill_; ++k) {
     model.scaled_input(network, x_.col(k), u_.col(k), s_);
-    const double y = model.network_output(w, s_.data(), grad_.data());
+    const double y = model.network_output(w, s_.data(), Jt_.col(k).data());
     e_(k) = model.scaled_target(network, x_.col(k), x_next_.col(k)) - y;
-    J_.row(k) = grad_.transpose();
   }
   const double mu = options_.mu;
   if (fill_ == 1) {
     // Closed form: J is 1 x p, so J J^T + mu is a scalar.
-    dw_ = grad_ * (e_(0) / (grad_.squaredNorm() + mu));
+    dw_ = Jt_.col(0) * (e_(0) / (Jt_.col(0).squaredNorm() + mu));
   } else {
     // dw = J^T (J J^T + mu I)^-1 e: a W x W system instead of p x p.
-    auto J = J_.topRows(fill_);
     Eigen::Ref<Eigen::MatrixXd> A = A_.topLeftCorner(fill_, fill_);
-    A.noalias() = J * J.transpose();
+    for (int a = 0; a < fill_; ++a)
+      for (int b = 0; b <= a; ++b) A(a, b) = Jt_.col(a).dot(Jt_.col(b));  // lower half is enough
     A.diagonal().array() += mu;
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(A);  // in place: no allocation
     if (llt.info() != Eigen::Success) return status = OnlineStatus::kRejected;
     Eigen::Ref<Eigen::VectorXd> e = e_.head(fill_);
     llt.solveInPlace(e);
-    dw_.noalias() = J.transpose() * e;
+    dw_.noalias() = Jt_.leftCols(fill_) * e;
   }
   w_trial_ = Eigen::Map<const Eigen::VectorXd>(w, params_) + dw_;
   if (!w_trial_.allFinite()) return status = OnlineStatus::kRejected;

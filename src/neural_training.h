@@ -91,8 +91,8 @@ class OnlineTrainer {
   int joints_, inputs_, params_;
   int fill_ = 0, next_ = 0;         // ring buffer state
   Eigen::MatrixXd x_, u_, x_next_;  // window, one transition per column
-  Eigen::MatrixXd J_;               // W x p: d y / d w of each window sample
-  Eigen::VectorXd e_, s_, grad_, dw_, w_trial_;
+  Eigen::MatrixXd Jt_;              // p x W: J^T, column k = d y / d w of window sample k
+  Eigen::VectorXd e_, s_, dw_, w_trial_;
   Eigen::MatrixXd A_;
   std::vector<OnlineStatus> status_;
 };

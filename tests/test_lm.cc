@@ -67,7 +67,9 @@ void expect_mu_rule(const LmResult& r, const LmOptions& o) {
                                         : std::max(r.history[k - 1].mu * std::pow(o.mu_factor, e.rejected_steps) / o.mu_factor, o.mu_min);
     EXPECT_NEAR(e.mu / expected, 1.0, 1e-12) << "epoch " << k;
     EXPECT_LE(e.mu, o.mu_max);
-    if (!last_failed) EXPECT_LT(e.train_mse, r.history[k - 1].train_mse) << "an accepted step lowers the SSE";
+    if (!last_failed) {
+      EXPECT_LT(e.train_mse, r.history[k - 1].train_mse) << "an accepted step lowers the SSE";
+    }
   }
 }
 
