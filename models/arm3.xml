@@ -23,6 +23,10 @@
   controllers' time scales (1 ms CTC, 0.2 s NMPC) RK4 changes the states by ~1e-4 rad over 20 s
   and costs 4x (12 vs 3 us per step here). The closed-form motor tests use a 10 us step.
 
+  Mechanical stops (joint ranges): waist +-170 deg, shoulder -45..120 deg, elbow -160..60 deg. The
+  scenes stay far from them; the open-loop training excitation of eq. (13) does not, and without
+  stops it would wind the elbow through dozens of turns.
+
   The payload body at the end-effector starts massless; scenes set its mass at run time.
 -->
 <mujoco model="arm3">
@@ -55,17 +59,17 @@
     <camera name="oblique" pos="1.05 -0.75 0.75" xyaxes="0.58 0.81 0 -0.42 0.3 0.86"/>
 
     <body name="waist" pos="0 0 0">
-      <joint name="waist" type="hinge" axis="0 0 1" damping="1.0" frictionloss="0.3" armature="0.51"/>
+      <joint name="waist" type="hinge" axis="0 0 1" limited="true" range="-2.967 2.967" damping="1.0" frictionloss="0.3" armature="0.51"/>
       <inertial pos="0 0 0.05" mass="12.6" diaginertia="0.0307 0.0307 0.0403"/>
       <geom type="cylinder" size="0.08 0.05" pos="0 0 0.05" material="joint"/>
 
       <body name="upper_arm" pos="0 0 0.1">
-        <joint name="shoulder" type="hinge" axis="0 -1 0" damping="1.0" frictionloss="0.3" armature="0.51"/>
+        <joint name="shoulder" type="hinge" axis="0 -1 0" limited="true" range="-0.785 2.094" damping="1.0" frictionloss="0.3" armature="0.51"/>
         <inertial pos="0.209 0 0" mass="10.1" diaginertia="0.00808 0.1511 0.1511"/>
         <geom type="capsule" fromto="0 0 0 0.418 0 0" size="0.04" material="link"/>
 
         <body name="forearm" pos="0.418 0 0">
-          <joint name="elbow" type="hinge" axis="0 -1 0" damping="0.05" frictionloss="0.03" armature="0.0051"/>
+          <joint name="elbow" type="hinge" axis="0 -1 0" limited="true" range="-2.793 1.047" damping="0.05" frictionloss="0.03" armature="0.0051"/>
           <inertial pos="0.0825 0 0" mass="2.4" diaginertia="0.00108 0.005985 0.005985"/>
           <geom type="capsule" fromto="0 0 0 0.165 0 0" size="0.03" material="link"/>
           <site name="ee" pos="0.165 0 0" size="0.012" rgba="1 .5 .1 1"/>

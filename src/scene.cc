@@ -46,9 +46,13 @@ void check_reachable(const Scene& s, const TableReader& path_reader) {
     const Eigen::Vector3d p = s.path->sample(lap * i / n).position;
     const auto q = inverse_kinematics(s.geometry, p, s.elbow);
     const double reach = std::hypot(p.x() - s.geometry.base.x(), p.y() - s.geometry.base.y());
-    if (!q || reach < 0.05 || std::abs(std::sin((*q)[2])) < 0.05)
+    bool within_stops = true;
+    for (int j = 0; q && j < 3; ++j)
+      if (s.model->jnt_limited[j])
+        within_stops = within_stops && (*q)[j] > s.model->jnt_range[2 * j] + 0.05 && (*q)[j] < s.model->jnt_range[2 * j + 1] - 0.05;
+    if (!q || !within_stops || reach < 0.05 || std::abs(std::sin((*q)[2])) < 0.05)
       path_reader.fail("kind", fmt::format("the path leaves the arm's workspace at ({:.3f}, {:.3f}, {:.3f}) m "
-                                           "(out of reach, or within 3 degrees of a singular pose)",
+                                           "(out of reach, within 3 degrees of a singular pose or of a joint stop)",
                                            p.x(), p.y(), p.z()));
   }
 }
@@ -147,6 +151,7 @@ Scene load_scene(const std::string& scene_path) {
   std::stable_sort(s.events.begin(), s.events.end(),
                    [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
   s.plant_model = make_plant_model(s.model.get(), r.optional_table("plant"));
+  r.ignore("training");  // read by `armsim train` (training_data.cc)
   if (auto c = r.optional_table("controllers"))
     for (const std::string& k : c->keys())
       if (!c->optional_table(k)) c->fail(k, "must be a table");
