@@ -93,7 +93,7 @@ void NeuralModel::initialize_weights(std::uint64_t seed) {
       } while (row.norm() < 1e-3);  // a direction needs a usable norm
       row *= magnitude / row.norm();
       const double spread = H == 1 ? 0.0 : -1.0 + 2.0 * h / (H - 1);
-      b1[h] = magnitude * spread * (row(0) < 0 ? -1.0 : 1.0);
+      b1[h] = spread == 0.0 ? 0.0 : magnitude * spread * (row(0) < 0 ? -1.0 : 1.0);
     }
     for (int h = 0; h <= H; ++h) W2[h] = uniform(rng, -0.5, 0.5);  // W2 and b2
   }
@@ -283,29 +283,31 @@ Eigen::VectorXd read_vector(const json& v, Eigen::Index size, const std::string&
   return out;
 }
 
-json to_json_array(const Eigen::VectorXd& v, const std::string& path, const std::string& field) {
+nlohmann::ordered_json to_json_array(const Eigen::VectorXd& v, const std::string& path, const std::string& field) {
   if (!v.allFinite()) file_error(path, field, "non-finite value cannot be saved");
-  return json(std::vector<double>(v.data(), v.data() + v.size()));
+  return nlohmann::ordered_json(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
 }  // namespace
 
 void NeuralModel::save(const std::string& path) const {
-  // nlohmann-json writes doubles with the shortest representation that reads back exactly.
-  json scaling = {
+  // nlohmann-json writes doubles with the shortest representation that reads back exactly;
+  // ordered_json keeps the fields in this (readable) order.
+  using ojson = nlohmann::ordered_json;
+  ojson scaling = {
       {"state_offset", to_json_array(scaling_.state_offset, path, "scaling.state_offset")},
       {"state_scale", to_json_array(scaling_.state_scale, path, "scaling.state_scale")},
       {"voltage_offset", to_json_array(scaling_.voltage_offset, path, "scaling.voltage_offset")},
       {"voltage_scale", to_json_array(scaling_.voltage_scale, path, "scaling.voltage_scale")},
       {"delta_offset", to_json_array(scaling_.delta_offset, path, "scaling.delta_offset")},
       {"delta_scale", to_json_array(scaling_.delta_scale, path, "scaling.delta_scale")}};
-  json nets = json::array();
+  ojson nets = ojson::array();
   for (int i = 0; i < networks(); ++i) {
     const std::string name = i < joints_ ? fmt::format("q{}", i + 1) : fmt::format("qdot{}", i - joints_ + 1);
     nets.push_back({{"predicts", name},
                     {"weights", to_json_array(weights(i), path, fmt::format("networks[{}].weights", i))}});
   }
-  const json doc = {{"format", kFormatName},
+  const ojson doc = {{"format", kFormatName},
                     {"version", kFormatVersion},
                     {"joints", joints_},
                     {"hidden", hidden_},

@@ -60,9 +60,10 @@ void row_stats(const Eigen::MatrixXd& m, Eigen::VectorXd& mean, Eigen::VectorXd&
 }  // namespace
 
 TransitionData transitions_from_trajectory(const Eigen::MatrixXd& states, const Eigen::MatrixXd& voltages) {
-  if (states.cols() != voltages.cols() + 1)
-    throw std::invalid_argument(fmt::format("transitions_from_trajectory: {} states need {} voltages, got {}",
-                                            states.cols(), states.cols() - 1, voltages.cols()));
+  if (states.cols() != voltages.cols() + 1 || states.rows() != 2 * voltages.rows())
+    throw std::invalid_argument(fmt::format("transitions_from_trajectory: states {}x{} need voltages {}x{}, got {}x{}",
+                                            states.rows(), states.cols(), states.rows() / 2, states.cols() - 1,
+                                            voltages.rows(), voltages.cols()));
   const Eigen::Index K = voltages.cols();
   return {states.leftCols(K), voltages, states.rightCols(K)};
 }

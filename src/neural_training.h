@@ -61,12 +61,14 @@ struct OnlineOptions {
 
 enum class OnlineStatus {
   kUpdated,
-  kRejected,  // the step was not finite (bad data) or, with mu = 0, the system singular: weights kept
-  kNoData,             // nothing in the window yet
+  kRejected,  // step not finite (bad data) or, with mu = 0, system singular: weights kept
+  kNoData,    // nothing in the window yet
 };
 
 // On-line LM: one step dw = J^T (J J^T + mu I)^-1 e per network on the window (W x W solve;
 // for W = 1 the closed form J^T e / (J J^T + mu)). Buffers are allocated once, at construction.
+// A non-finite transition stays in the window until pushed out, so the W steps that see it are
+// rejected (weights unchanged), after which adaptation resumes.
 class OnlineTrainer {
  public:
   explicit OnlineTrainer(const NeuralModel& model, const OnlineOptions& options = {});
