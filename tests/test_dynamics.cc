@@ -31,6 +31,7 @@ TEST_F(Dynamics, NominalTorquesMatchMjInverse) {
   // then check the dry-friction term on its own.
   ModelPtr frictionless = copy_model(model.get());
   for (int i = 0; i < frictionless->nv; ++i) frictionless->dof_frictionloss[i] = 0;
+  frictionless->opt.disableflags |= mjDSBL_LIMIT;  // random poses lie beyond the joint stops
   DataPtr scratch = make_data(model.get()), inverse = make_data(frictionless.get());
   for (int trial = 0; trial < 100; ++trial) {
     const Eigen::Vector3d q = random(M_PI), qdot = random(1.0), qddot = random(5.0);
@@ -49,7 +50,7 @@ TEST_F(Dynamics, NominalTorquesMatchMjInverse) {
 
 TEST_F(Dynamics, VoltagesFromTheInverseChainProduceTheDesiredAcceleration) {
   // Dry friction off in both: MuJoCo's soft friction constraint is not an exact sgn().
-  model->opt.disableflags |= mjDSBL_FRICTIONLOSS;
+  model->opt.disableflags |= mjDSBL_FRICTIONLOSS | mjDSBL_LIMIT;  // random poses lie beyond the stops
   for (int i = 0; i < model->nv; ++i) model->dof_frictionloss[i] = 0;
   DataPtr scratch = make_data(model.get()), d = make_data(model.get());
   const std::vector<MotorParams> motors = motor_params(model.get());
