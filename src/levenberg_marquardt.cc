@@ -56,7 +56,11 @@ LmResult levenberg_marquardt(const LeastSquaresProblem& problem, Eigen::VectorXd
   grad.noalias() = J.transpose() * e;
   double gradient = 2.0 * grad.norm() / n_train;
   LmResult result;
-  result.history.push_back({0, sse / n_train, best_val, mu, gradient, 0});
+  const auto record = [&](const LmEpoch& entry) {
+    result.history.push_back(entry);
+    if (options.on_epoch) options.on_epoch(entry);
+  };
+  record({0, sse / n_train, best_val, mu, gradient, 0});
   for (int epoch = 1;; ++epoch) {
     if (sse / n_train <= options.goal_mse) { result.stop = LmStop::kGoal; break; }
     if (gradient < options.min_gradient) { result.stop = LmStop::kMinGradient; break; }
@@ -85,7 +89,7 @@ LmResult levenberg_marquardt(const LeastSquaresProblem& problem, Eigen::VectorXd
       mu *= options.mu_factor;
     }
     if (!accepted) {
-      result.history.push_back({epoch, sse / n_train, result.history.back().validation_mse, mu, gradient, rejected});
+      record({epoch, sse / n_train, result.history.back().validation_mse, mu, gradient, rejected});
       result.stop = LmStop::kMuMax;
       break;
     }
@@ -109,7 +113,7 @@ LmResult levenberg_marquardt(const LeastSquaresProblem& problem, Eigen::VectorXd
     } else {
       result.best_epoch = epoch;
     }
-    result.history.push_back({epoch, sse / n_train, val, mu, gradient, rejected});
+    record({epoch, sse / n_train, val, mu, gradient, rejected});
     if (watch_validation && fails >= options.max_validation_fails) {
       result.stop = LmStop::kValidation;
       break;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace armsim {
@@ -27,6 +28,14 @@ class LeastSquaresProblem {
                         Eigen::VectorXd& residuals, Eigen::MatrixXd* jacobian) const = 0;
 };
 
+// State after an epoch (epoch 0 = initial weights). MSEs are in the problem's units; mu is the value
+// after the epoch's update; gradient is the norm of d(train MSE)/dw at the entry's weights.
+struct LmEpoch {
+  int epoch = 0;
+  double train_mse = 0, validation_mse = 0, mu = 0, gradient = 0;
+  int rejected_steps = 0;
+};
+
 struct LmOptions {
   double mu0 = 1e-3;
   double mu_factor = 10.0;  // mu *= factor on a rejected step, mu /= factor on an accepted one
@@ -36,18 +45,12 @@ struct LmOptions {
   double goal_mse = 0.0;
   int max_epochs = 200;
   int max_validation_fails = 6;  // MATLAB's max_fail; ignored without validation samples
+  // Called with each history entry as it is recorded (epoch 0 included), e.g. for progress output.
+  std::function<void(const LmEpoch&)> on_epoch;
 };
 
 enum class LmStop { kMaxEpochs, kMuMax, kMinGradient, kGoal, kValidation };
 const char* to_string(LmStop stop);
-
-// State after an epoch (epoch 0 = initial weights). MSEs are in the problem's units; mu is the value
-// after the epoch's update; gradient is the norm of d(train MSE)/dw at the entry's weights.
-struct LmEpoch {
-  int epoch = 0;
-  double train_mse = 0, validation_mse = 0, mu = 0, gradient = 0;
-  int rejected_steps = 0;
-};
 
 struct LmResult {
   std::vector<LmEpoch> history;

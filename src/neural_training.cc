@@ -98,10 +98,19 @@ OfflineReport train_offline(NeuralModel& model, const TransitionData& data, cons
     const NetworkFit fit(model, i, data);
     Eigen::VectorXd w = model.weights(i);
     NetworkTrainingReport net;
-    net.lm = levenberg_marquardt(fit, w, report.split.train, report.split.validation, options.lm);
-    model.set_weights(i, w);
     // Standardised MSE times scale^2 is the MSE of the predicted state itself.
     const double unit = std::pow(model.scaling().delta_scale(i), 2);
+    LmOptions lm = options.lm;
+    if (options.progress)
+      lm.on_epoch = [&, i, inner = options.lm.on_epoch](const LmEpoch& e) {
+        if (inner) inner(e);
+        LmEpoch scaled = e;
+        scaled.train_mse *= unit;
+        scaled.validation_mse *= unit;
+        options.progress(i, scaled);
+      };
+    net.lm = levenberg_marquardt(fit, w, report.split.train, report.split.validation, lm);
+    model.set_weights(i, w);
     for (LmEpoch& epoch : net.lm.history) {
       epoch.train_mse *= unit;
       epoch.validation_mse *= unit;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "levenberg_marquardt.h"
@@ -36,6 +37,9 @@ struct OfflineOptions {
   std::uint64_t seed = 1;        // for the split and the weight initialisation
   bool fit_scaling = true;       // replace the model's scaling by fit_scaling(data)
   bool initialize_weights = true;  // Nguyen-Widrow (else start from the model's weights)
+  // Called after each LM epoch of network i (epoch 0 included), MSEs in the state's units; the
+  // networks are trained one after the other. (lm.on_epoch, if set, sees standardised units.)
+  std::function<void(int network, const LmEpoch& epoch)> progress;
 };
 
 struct NetworkTrainingReport {

@@ -1,8 +1,12 @@
 #include "training_data.h"
 
 #include <cmath>
+#include <random>
+#include <stdexcept>
 
+#include "dynamics.h"
 #include "excitation.h"
+#include "motor.h"
 #include "plant.h"
 
 namespace armsim {
@@ -18,6 +22,15 @@ TrainingSettings read_training_settings(const Scene& scene) {
   for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", s.link_mass_scale[i]);
   s.friction_scale = require_nonnegative(*r, "friction_scale", r->number("friction_scale", s.friction_scale));
   s.initial_q_deg = r->vector("initial_q_deg", Eigen::VectorXd(s.initial_q_deg));
+  const std::string excitation = r->string("excitation", "paper");
+  if (excitation == "operating_point") s.excitation = TrainingSettings::Excitation::kOperatingPoint;
+  else if (excitation != "paper") r->fail("excitation", "must be \"paper\" or \"operating_point\"");
+  s.wander_deg = r->vector("wander_deg", Eigen::VectorXd(s.wander_deg));
+  s.dither_v = r->vector("dither_v", Eigen::VectorXd(s.dither_v));
+  for (int i = 0; i < 3; ++i) {
+    require_nonnegative(*r, "wander_deg", s.wander_deg[i]);
+    require_nonnegative(*r, "dither_v", s.dither_v[i]);
+  }
   const int seed = r->integer("seed", 1);
   if (seed < 0) r->fail("seed", "must be >= 0");
   s.seed = static_cast<std::uint64_t>(seed);
@@ -30,7 +43,7 @@ TrainingSettings read_training_settings(const Scene& scene) {
   return s;
 }
 
-TrainingTrajectory generate_training_trajectory(const Scene& scene, const TrainingSettings& settings) {
+ModelPtr approximate_model(const Scene& scene, const TrainingSettings& settings) {
   ModelPtr approximate = copy_model(scene.model.get());
   mjModel* m = approximate.get();
   const char* bodies[3] = {"waist", "upper_arm", "forearm"};
@@ -43,8 +56,81 @@ TrainingTrajectory generate_training_trajectory(const Scene& scene, const Traini
     m->dof_damping[i] *= settings.friction_scale;
     m->dof_frictionloss[i] *= settings.friction_scale;
   }
+  return approximate;
+}
+
+Eigen::MatrixXd one_step_rollouts(const mjModel* model, const Eigen::MatrixXd& x, const Eigen::MatrixXd& u,
+                                  double sample_time) {
+  if (x.rows() != 2 * model->nv || u.rows() != model->nu || x.cols() != u.cols())
+    throw std::invalid_argument("one_step_rollouts: expected x 2nv x K and u nu x K");
+  Plant plant(model);
+  const long per_sample = std::lround(sample_time / plant.timestep());
+  Eigen::MatrixXd next(x.rows(), x.cols());
+  for (Eigen::Index k = 0; k < x.cols(); ++k) {
+    plant.reset(x.col(k).head(model->nv), x.col(k).tail(model->nv));
+    plant.set_voltages(u.col(k));
+    for (long s = 0; s < per_sample; ++s) plant.step();
+    next.col(k) << plant.q(), plant.qdot();
+  }
+  return next;
+}
+
+namespace {
+
+// The kOperatingPoint excitation. The motors are nearly velocity sources at this time scale (their
+// mechanical time constant is milliseconds), so the loop asks for a joint speed and converts it to
+// volts through the approximate model's own inverse dynamics and motor model (gravity and friction
+// included): qdot_cmd = (r_{k+1} - r_k) / T + gain (r_k - q_k) / T, which removes half of the
+// position error per sample. The random steps on top are what the networks learn the voltage
+// from; the loop only keeps them from walking the arm away (or into its stops).
+class OperatingPointExcitation {
+ public:
+  OperatingPointExcitation(const Scene& scene, const TrainingSettings& s, const mjModel* m)
+      : scene_(scene), settings_(s), model_(m), data_(make_data(m)), motors_(motor_params(m)),
+        rng_(s.seed ^ 0x9e3779b97f4a7c15ULL) {}
+
+  // Joint reference at t: the path's inverse kinematics plus a slow wander of incommensurate periods.
+  Eigen::Vector3d reference(double t) {
+    previous_ = joint_reference(scene_.geometry, scene_.elbow, scene_.path->sample(t), previous_);
+    const Eigen::Vector3d phase(std::sin(2 * M_PI * t / 41), std::sin(2 * M_PI * t / 29 + 1),
+                                std::sin(2 * M_PI * t / 23 + 2));
+    return previous_.q + (settings_.wander_deg * M_PI / 180).cwiseProduct(phase);
+  }
+
+  Eigen::Vector3d voltages(double t, const Eigen::VectorXd& q) {
+    constexpr double kGain = 0.5;
+    const double T = settings_.sample_time;
+    const Eigen::Vector3d r = reference(t), r_next = reference(t + T);
+    const Eigen::VectorXd qdot_cmd = (r_next - r) / T + kGain * (r - q) / T;
+    const Eigen::VectorXd tau = nominal_joint_torques(model_, data_.get(), q, qdot_cmd, Eigen::Vector3d::Zero());
+    Eigen::Vector3d v = voltages_for_joint_torques(motors_, tau, qdot_cmd);
+    for (int i = 0; i < 3; ++i) v[i] += settings_.dither_v[i] * uniform_pm1();
+    return v.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit);
+  }
+
+ private:
+  // Uniform in [-1, 1) from the raw generator (std distributions differ between libraries).
+  double uniform_pm1() { return 2.0 * static_cast<double>(rng_() >> 11) * 0x1p-53 - 1.0; }
+
+  const Scene& scene_;
+  const TrainingSettings& settings_;
+  const mjModel* model_;
+  DataPtr data_;
+  std::vector<MotorParams> motors_;
+  std::mt19937_64 rng_;
+  JointReference previous_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
+
+}  // namespace
+
+TrainingTrajectory generate_training_trajectory(const Scene& scene, const TrainingSettings& settings) {
+  const ModelPtr approximate = approximate_model(scene, settings);
+  const mjModel* m = approximate.get();
+  const bool paper = settings.excitation == TrainingSettings::Excitation::kPaper;
+  OperatingPointExcitation around_path(scene, settings, m);
   Plant plant(m);
-  plant.reset(settings.initial_q_deg * M_PI / 180, Eigen::Vector3d::Zero());
+  plant.reset(paper ? Eigen::Vector3d(settings.initial_q_deg * M_PI / 180) : around_path.reference(0),
+              Eigen::Vector3d::Zero());
   const long per_sample = std::lround(settings.sample_time / plant.timestep());
   const long samples = std::lround(settings.duration / settings.sample_time);
   TrainingTrajectory out;
@@ -58,7 +144,7 @@ TrainingTrajectory generate_training_trajectory(const Scene& scene, const Traini
     out.states.col(k) << plant.q(), plant.qdot();
     out.ee.col(k) = plant.ee_position();
     if (k == samples) break;
-    out.volts.col(k) = paper_excitation_voltage(t, scene.voltage_limit);
+    out.volts.col(k) = paper ? paper_excitation_voltage(t, scene.voltage_limit) : around_path.voltages(t, plant.q());
     plant.set_voltages(out.volts.col(k));
     for (long s = 0; s < per_sample; ++s) plant.step();
   }

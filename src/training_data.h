@@ -21,7 +21,16 @@ struct TrainingSettings {
   Eigen::Vector3d link_mass_scale{1.0, 1.1, 0.9};
   double friction_scale = 1.5;
   Eigen::Vector3d initial_q_deg{0, 20, -60};
-  std::uint64_t seed = 1;       // split and weight initialisation
+  // What drives the approximate arm (see generate_training_trajectory):
+  //   kPaper: eq. (13) open loop from initial_q_deg (the paper's data; the arm spends most of the
+  //     220 s against its joint stops, far from the scenes' paths);
+  //   kOperatingPoint: a weak sampled position loop holding the arm near the scene's path
+  //     (joint reference of the path plus a slow wander), plus random voltage steps.
+  enum class Excitation { kPaper, kOperatingPoint };
+  Excitation excitation = Excitation::kPaper;
+  Eigen::Vector3d wander_deg{6, 6, 12};   // kOperatingPoint: amplitude of the reference's wander
+  Eigen::Vector3d dither_v{6, 6, 3};      // kOperatingPoint: random steps, uniform in +-dither_v
+  std::uint64_t seed = 1;       // split and weight initialisation (and kOperatingPoint's steps)
   int hidden = 3;
   int max_epochs = 200;
   std::string output;           // default weights file (relative to the scene file)
@@ -38,5 +47,14 @@ struct TrainingTrajectory {
 };
 
 TrainingTrajectory generate_training_trajectory(const Scene& scene, const TrainingSettings& settings);
+
+// The approximate dynamics of `settings`: the scene's nominal arm with the link-mass and friction
+// errors applied.
+ModelPtr approximate_model(const Scene& scene, const TrainingSettings& settings);
+
+// Ground truth for one-step predictions: from each state x_k (column of x, 6 x K) under voltages
+// u_k (3 x K) held for `sample_time`, the state `model` reaches (6 x K). Payload as in `model`.
+Eigen::MatrixXd one_step_rollouts(const mjModel* model, const Eigen::MatrixXd& x, const Eigen::MatrixXd& u,
+                                  double sample_time);
 
 }  // namespace armsim

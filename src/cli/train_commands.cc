@@ -1,0 +1,253 @@
+// `armsim train`: off-line training of the neural plant model (paper sec. 3) on the approximate
+// dynamics driven by eq. (13), with the paper's table 1 and the data of figs. 3-5 as CSV files.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "commands.h"
+#include "errors.h"
+#include "neural_model.h"
+#include "neural_training.h"
+#include "outputs.h"
+#include "scene.h"
+#include "training_data.h"
+
+namespace armsim {
+namespace {
+namespace fs = std::filesystem;
+
+// Table 1 of the paper (MSEs in rad^2 and (rad/s)^2, networks q1..q3 then qdot1..qdot3).
+constexpr std::array<double, 6> kPaperTrainMse{0.0026, 0.0021, 0.0181, 0.1106, 0.2115, 0.252};
+constexpr std::array<double, 6> kPaperTestMse{0.0005, 0.0004, 0.0104, 0.0242, 0.0624, 0.1023};
+
+struct TrainOptions {
+  std::string scene, out, csv_dir;
+  std::optional<std::uint64_t> seed;
+  std::optional<int> epochs;
+  bool quiet = false;
+};
+
+std::string state_name(int i) { return i < 3 ? fmt::format("q{}", i + 1) : fmt::format("qdot{}", i - 2); }
+const char* state_unit(int i) { return i < 3 ? "rad^2" : "(rad/s)^2"; }
+
+// Fails before the (long) training if `path` cannot be written; leaves nothing behind.
+void check_writable(const std::string& path, const std::string& what) {
+  const fs::path parent = fs::path(path).parent_path();
+  if (!parent.empty()) ensure_directory(parent.string());
+  const std::string probe = path + ".partial";
+  {
+    std::ofstream out(probe, std::ios::app);
+    if (!out) throw InputError(fmt::format("{} '{}': cannot write", what, path));
+  }
+  std::error_code ec;
+  fs::remove(probe, ec);
+}
+
+void save_weights(const NeuralModel& model, const std::string& path) {
+  const std::string tmp = path + ".partial";
+  try {
+    model.save(tmp);
+  } catch (const ModelFileError& e) {
+    throw InputError(e.what());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot rename into place ({})", path, ec.message()));
+}
+
+// Appends one CSV row of numbers; 7 significant digits keep the figure data small.
+template <class... Values>
+void csv_row(fmt::memory_buffer& b, const Values&... values) {
+  const char* sep = "";
+  ((fmt::format_to(std::back_inserter(b), "{}{:.7g}", sep, values), sep = ","), ...);
+  b.push_back('\n');
+}
+
+std::string trajectory_csv(const TrainingTrajectory& tr) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "t,q1,q2,q3,qd1,qd2,qd3,v1,v2,v3,ee_x,ee_y,ee_z\n");
+  const Eigen::Index K = tr.volts.cols();
+  for (Eigen::Index k = 0; k <= K; ++k) {
+    const auto& x = tr.states.col(k);
+    // v is held from row k to row k + 1: the last row has none (empty cells).
+    fmt::format_to(std::back_inserter(b), "{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},", tr.time[k], x[0], x[1],
+                   x[2], x[3], x[4], x[5]);
+    if (k < K)
+      fmt::format_to(std::back_inserter(b), "{:.7g},{:.7g},{:.7g},", tr.volts(0, k), tr.volts(1, k), tr.volts(2, k));
+    else
+      fmt::format_to(std::back_inserter(b), ",,,");
+    csv_row(b, tr.ee(0, k), tr.ee(1, k), tr.ee(2, k));
+  }
+  return fmt::to_string(b);
+}
+
+// Fig. 4: each test transition k -> k + 1, at the time of the predicted sample.
+std::string test_predictions_csv(const NeuralModel& model, const TransitionData& data, const Eigen::VectorXd& time,
+                                 const SampleIndices& test) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "t");
+  for (const char* s : {"q1", "q2", "q3", "qd1", "qd2", "qd3"})
+    fmt::format_to(std::back_inserter(b), ",{0}_true,{0}_pred", s);
+  b.push_back('\n');
+  for (const Eigen::Index k : test) {
+    const Eigen::VectorXd pred = model.predict(data.x.col(k), data.u.col(k));
+    fmt::format_to(std::back_inserter(b), "{:.7g}", time[k + 1]);
+    for (int i = 0; i < 6; ++i) fmt::format_to(std::back_inserter(b), ",{:.7g},{:.7g}", data.x_next(i, k), pred[i]);
+    b.push_back('\n');
+  }
+  return fmt::to_string(b);
+}
+
+// Fig. 5: one row per epoch; a network that stopped earlier leaves its cells empty.
+std::string mu_history_csv(const OfflineReport& report) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b), "epoch");
+  std::size_t rows = 0;
+  for (int i = 0; i < 6; ++i) {
+    fmt::format_to(std::back_inserter(b), ",mu_{0},train_mse_{0},validation_mse_{0}", state_name(i));
+    rows = std::max(rows, report.networks[i].lm.history.size());
+  }
+  b.push_back('\n');
+  for (std::size_t r = 0; r < rows; ++r) {
+    fmt::format_to(std::back_inserter(b), "{}", r);
+    for (const NetworkTrainingReport& net : report.networks) {
+      if (r < net.lm.history.size()) {
+        const LmEpoch& e = net.lm.history[r];
+        fmt::format_to(std::back_inserter(b), ",{:.7g},{:.7g},{:.7g}", e.mu, e.train_mse, e.validation_mse);
+      } else {
+        fmt::format_to(std::back_inserter(b), ",,,");
+      }
+    }
+    b.push_back('\n');
+  }
+  return fmt::to_string(b);
+}
+
+std::string table1_csv(const OfflineReport& report) {
+  fmt::memory_buffer b;
+  fmt::format_to(std::back_inserter(b),
+                 "network,unit,train_mse,validation_mse,test_mse,paper_train_mse,paper_test_mse,epochs,best_epoch,stop\n");
+  for (int i = 0; i < 6; ++i) {
+    const NetworkTrainingReport& n = report.networks[i];
+    fmt::format_to(std::back_inserter(b), "{},{},{:.7g},{:.7g},{:.7g},{},{},{},{},{}\n", state_name(i), state_unit(i),
+                   n.train_mse, n.validation_mse, n.test_mse, kPaperTrainMse[i], kPaperTestMse[i],
+                   n.lm.history.back().epoch, n.lm.best_epoch, to_string(n.lm.stop));
+  }
+  return fmt::to_string(b);
+}
+
+// No paths inside: the same seed gives the same files wherever they are written.
+nlohmann::ordered_json table1_json(const Scene& scene, const TrainingSettings& s, const OfflineReport& report) {
+  nlohmann::ordered_json nets = nlohmann::ordered_json::array();
+  for (int i = 0; i < 6; ++i) {
+    const NetworkTrainingReport& n = report.networks[i];
+    nets.push_back({{"network", state_name(i)},
+                    {"unit", state_unit(i)},
+                    {"train_mse", n.train_mse},
+                    {"validation_mse", n.validation_mse},
+                    {"test_mse", n.test_mse},
+                    {"paper_train_mse", kPaperTrainMse[i]},
+                    {"paper_test_mse", kPaperTestMse[i]},
+                    {"epochs", n.lm.history.back().epoch},
+                    {"best_epoch", n.lm.best_epoch},
+                    {"stop", to_string(n.lm.stop)}});
+  }
+  return {{"table", "paper table 1: one-step mean-squared errors of the six networks"},
+          {"scene", scene.name},
+          {"seed", s.seed},
+          {"max_epochs", s.max_epochs},
+          {"hidden_neurons", s.hidden},
+          {"duration_s", s.duration},
+          {"sample_time_s", s.sample_time},
+          {"samples", {{"train", report.split.train.size()},
+                       {"validation", report.split.validation.size()},
+                       {"test", report.split.test.size()}}},
+          {"networks", nets}};
+}
+
+std::string table1_text(const OfflineReport& report) {
+  std::string t = "Table 1: one-step mean-squared errors (q networks in rad^2, qdot networks in (rad/s)^2)\n";
+  t += fmt::format("  {:<6} {:<10} {:>11} {:>11} {:>11}   {:>11} {:>11}  {}\n", "net", "unit", "train", "validation",
+                   "test", "paper train", "paper test", "epochs (stop)");
+  for (int i = 0; i < 6; ++i) {
+    const NetworkTrainingReport& n = report.networks[i];
+    t += fmt::format("  {:<6} {:<10} {:>11.4g} {:>11.4g} {:>11.4g}   {:>11} {:>11}  {} ({})\n", state_name(i),
+                     state_unit(i), n.train_mse, n.validation_mse, n.test_mse, kPaperTrainMse[i], kPaperTestMse[i],
+                     n.lm.history.back().epoch, to_string(n.lm.stop));
+  }
+  t += fmt::format("  samples: {} train, {} validation, {} test\n", report.split.train.size(),
+                   report.split.validation.size(), report.split.test.size());
+  return t;
+}
+
+int command_train(const TrainOptions& o) {
+  const Scene scene = load_scene(resolve_scene_path(o.scene));
+  TrainingSettings settings = read_training_settings(scene);
+  if (o.seed) settings.seed = *o.seed;
+  if (o.epochs) {
+    if (*o.epochs < 1) throw InputError(fmt::format("--epochs: must be >= 1 (got {})", *o.epochs));
+    settings.max_epochs = *o.epochs;
+  }
+  std::string out = o.out;
+  if (out.empty() && !settings.output.empty())
+    out = (fs::path(scene.file).parent_path() / settings.output).lexically_normal().string();
+  if (out.empty()) throw InputError(fmt::format("--out: required ({} has no [training] weights)", scene.file));
+  const fs::path out_dir = fs::path(out).parent_path();
+  const std::string csv_dir = !o.csv_dir.empty() ? o.csv_dir : out_dir.empty() ? "." : out_dir.string();
+  check_writable(out, "--out");
+  ensure_directory(csv_dir);
+  check_writable(csv_dir + "/table1.csv", "--csv-dir");
+
+  const TrainingTrajectory traj = generate_training_trajectory(scene, settings);
+  const TransitionData data = transitions_from_trajectory(traj.states, traj.volts);
+  NeuralModel model(3, settings.hidden);
+  OfflineOptions opts;
+  opts.seed = settings.seed;
+  opts.lm.max_epochs = settings.max_epochs;
+  if (!o.quiet) {
+    fmt::print(stderr, "Training 6 networks of {} neurons on {} transitions ({} s at {} s) of {}\n", settings.hidden,
+               data.size(), settings.duration, settings.sample_time, scene.name);
+    opts.progress = [&](int i, const LmEpoch& e) {
+      if (e.epoch == 0 && i > 0) fmt::print(stderr, "\n");
+      fmt::print(stderr, "\r  {:<6} epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}", state_name(i),
+                 e.epoch, settings.max_epochs, e.mu, e.train_mse, e.validation_mse, state_unit(i));
+    };
+  }
+  const OfflineReport report = train_offline(model, data, opts);
+  if (!o.quiet) fmt::print(stderr, "\n");
+
+  save_weights(model, out);
+  write_text_file(csv_dir + "/training_trajectory.csv", trajectory_csv(traj));
+  write_text_file(csv_dir + "/test_predictions.csv", test_predictions_csv(model, data, traj.time, report.split.test));
+  write_text_file(csv_dir + "/mu_history.csv", mu_history_csv(report));
+  write_text_file(csv_dir + "/table1.csv", table1_csv(report));
+  write_text_file(csv_dir + "/table1.json", table1_json(scene, settings, report).dump(2) + "\n");
+  fmt::print("{}weights: {}\nfigure data: {}/{{training_trajectory,test_predictions,mu_history,table1}}.csv\n",
+             table1_text(report), out, csv_dir);
+  return 0;
+}
+
+}  // namespace
+
+void add_train_commands(CLI::App& app, CommandActions& actions) {
+  auto o = std::make_shared<TrainOptions>();
+  CLI::App* train = app.add_subcommand(
+      "train", "Train the neural plant model off-line (paper sec. 3); prints table 1, writes the weights and figure data");
+  train->add_option("scene", o->scene, "Scene file or name (its [training] table sets the data and training)")->required();
+  train->add_option("--out,-o", o->out, "Weights file to write (default: the scene's [training] weights)");
+  train->add_option("--seed", o->seed, "Seed of the data split and weight initialisation (default: the scene's, else 1)");
+  train->add_option("--epochs", o->epochs, "Maximum LM epochs per network (default: the scene's, else 200)");
+  train->add_option("--csv-dir", o->csv_dir, "Directory of the CSV/JSON outputs (default: the weights file's)");
+  train->add_flag("--quiet,-q", o->quiet, "No progress on stderr");
+  actions[train] = [o] { return command_train(*o); };
+}
+
+}  // namespace armsim
