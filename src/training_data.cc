@@ -1,12 +1,9 @@
 #include "training_data.h"
 
 #include <cmath>
-#include <random>
 #include <stdexcept>
 
-#include "dynamics.h"
 #include "excitation.h"
-#include "motor.h"
 #include "plant.h"
 
 namespace armsim {
@@ -75,59 +72,39 @@ Eigen::MatrixXd one_step_rollouts(const mjModel* model, const Eigen::MatrixXd& x
   return next;
 }
 
-namespace {
+PathHoldingExcitation::PathHoldingExcitation(const Scene& scene, const TrainingSettings& settings,
+                                             const mjModel* inverse_model)
+    : path_(scene.path), geometry_(scene.geometry), elbow_(scene.elbow), limit_(scene.voltage_limit),
+      sample_time_(settings.sample_time), wander_rad_(settings.wander_deg * M_PI / 180),
+      dither_v_(settings.dither_v), model_(inverse_model), data_(make_data(inverse_model)),
+      motors_(motor_params(inverse_model)), rng_(settings.seed ^ 0x9e3779b97f4a7c15ULL) {}
 
-// The kOperatingPoint excitation. The motors are nearly velocity sources at this time scale (their
-// mechanical time constant is milliseconds), so the loop asks for a joint speed and converts it to
-// volts through the approximate model's own inverse dynamics and motor model (gravity and friction
-// included): qdot_cmd = (r_{k+1} - r_k) / T + gain (r_k - q_k) / T, which removes half of the
-// position error per sample. The random steps on top are what the networks learn the voltage
-// from; the loop only keeps them from walking the arm away (or into its stops).
-class OperatingPointExcitation {
- public:
-  OperatingPointExcitation(const Scene& scene, const TrainingSettings& s, const mjModel* m)
-      : scene_(scene), settings_(s), model_(m), data_(make_data(m)), motors_(motor_params(m)),
-        rng_(s.seed ^ 0x9e3779b97f4a7c15ULL) {}
+Eigen::Vector3d PathHoldingExcitation::reference(double t) {
+  previous_ = joint_reference(geometry_, elbow_, path_->sample(t), previous_);
+  const Eigen::Vector3d phase(std::sin(2 * M_PI * t / 41), std::sin(2 * M_PI * t / 29 + 1),
+                              std::sin(2 * M_PI * t / 23 + 2));
+  return previous_.q + wander_rad_.cwiseProduct(phase);
+}
 
-  // Joint reference at t: the path's inverse kinematics plus a slow wander of incommensurate periods.
-  Eigen::Vector3d reference(double t) {
-    previous_ = joint_reference(scene_.geometry, scene_.elbow, scene_.path->sample(t), previous_);
-    const Eigen::Vector3d phase(std::sin(2 * M_PI * t / 41), std::sin(2 * M_PI * t / 29 + 1),
-                                std::sin(2 * M_PI * t / 23 + 2));
-    return previous_.q + (settings_.wander_deg * M_PI / 180).cwiseProduct(phase);
-  }
-
-  Eigen::Vector3d voltages(double t, const Eigen::VectorXd& q) {
-    constexpr double kGain = 0.5;
-    const double T = settings_.sample_time;
-    const Eigen::Vector3d r = reference(t), r_next = reference(t + T);
-    const Eigen::VectorXd qdot_cmd = (r_next - r) / T + kGain * (r - q) / T;
-    const Eigen::VectorXd tau = nominal_joint_torques(model_, data_.get(), q, qdot_cmd, Eigen::Vector3d::Zero());
-    Eigen::Vector3d v = voltages_for_joint_torques(motors_, tau, qdot_cmd);
-    for (int i = 0; i < 3; ++i) v[i] += settings_.dither_v[i] * uniform_pm1();
-    return v.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit);
-  }
-
- private:
+Eigen::Vector3d PathHoldingExcitation::voltages(double t, const Eigen::VectorXd& q) {
+  // Half of the position error removed per sample; the motors are nearly velocity sources at this
+  // time scale (mechanical time constants of milliseconds), so a speed is what the loop asks for.
+  constexpr double kGain = 0.5;
+  const double T = sample_time_;
+  const Eigen::Vector3d r = reference(t), r_next = reference(t + T);
+  const Eigen::VectorXd qdot_cmd = (r_next - r) / T + kGain * (r - q) / T;
+  const Eigen::VectorXd tau = nominal_joint_torques(model_, data_.get(), q, qdot_cmd, Eigen::Vector3d::Zero());
+  Eigen::Vector3d v = voltages_for_joint_torques(motors_, tau, qdot_cmd);
   // Uniform in [-1, 1) from the raw generator (std distributions differ between libraries).
-  double uniform_pm1() { return 2.0 * static_cast<double>(rng_() >> 11) * 0x1p-53 - 1.0; }
-
-  const Scene& scene_;
-  const TrainingSettings& settings_;
-  const mjModel* model_;
-  DataPtr data_;
-  std::vector<MotorParams> motors_;
-  std::mt19937_64 rng_;
-  JointReference previous_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-};
-
-}  // namespace
+  for (int i = 0; i < 3; ++i) v[i] += dither_v_[i] * (2.0 * static_cast<double>(rng_() >> 11) * 0x1p-53 - 1.0);
+  return v.cwiseMax(-limit_).cwiseMin(limit_);
+}
 
 TrainingTrajectory generate_training_trajectory(const Scene& scene, const TrainingSettings& settings) {
   const ModelPtr approximate = approximate_model(scene, settings);
   const mjModel* m = approximate.get();
   const bool paper = settings.excitation == TrainingSettings::Excitation::kPaper;
-  OperatingPointExcitation around_path(scene, settings, m);
+  PathHoldingExcitation around_path(scene, settings, m);
   Plant plant(m);
   plant.reset(paper ? Eigen::Vector3d(settings.initial_q_deg * M_PI / 180) : around_path.reference(0),
               Eigen::Vector3d::Zero());

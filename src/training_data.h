@@ -5,8 +5,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
+#include <random>
 #include <string>
+#include <vector>
 
+#include "dynamics.h"
+#include "motor.h"
 #include "neural_training.h"
 #include "scene.h"
 
@@ -47,6 +52,32 @@ struct TrainingTrajectory {
 };
 
 TrainingTrajectory generate_training_trajectory(const Scene& scene, const TrainingSettings& settings);
+
+// The kOperatingPoint voltages: a weak position loop sampled at settings.sample_time that keeps the
+// arm near the scene's path, qdot_cmd = (r_{k+1} - r_k) / T + 0.5 (r_k - q_k) / T with r the path's
+// joint reference plus a slow wander (settings.wander_deg), converted to volts by the inverse
+// dynamics and motor model of `inverse_model` (gravity and friction included), plus random steps
+// uniform in +-settings.dither_v (seeded by settings.seed), clipped to the scene's voltage limit.
+// The random steps are what the networks learn the voltage from; the loop only keeps them from
+// walking the arm away or into its stops. Also a simple sampled controller for tests.
+class PathHoldingExcitation {
+ public:
+  PathHoldingExcitation(const Scene& scene, const TrainingSettings& settings, const mjModel* inverse_model);
+  Eigen::Vector3d reference(double t);  // call with non-decreasing t (IK continues from the last)
+  Eigen::Vector3d voltages(double t, const Eigen::VectorXd& q);
+
+ private:
+  std::shared_ptr<const Path> path_;
+  ArmGeometry geometry_;
+  ElbowBranch elbow_;
+  double limit_, sample_time_;
+  Eigen::Vector3d wander_rad_, dither_v_;
+  const mjModel* model_;
+  DataPtr data_;
+  std::vector<MotorParams> motors_;
+  std::mt19937_64 rng_;
+  JointReference previous_{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+};
 
 // The approximate dynamics of `settings`: the scene's nominal arm with the link-mass and friction
 // errors applied.

@@ -32,11 +32,15 @@ struct TrainOptions {
   std::string scene, out, csv_dir;
   std::optional<std::uint64_t> seed;
   std::optional<int> epochs;
+  std::string excitation;
   bool quiet = false;
 };
 
 std::string state_name(int i) { return i < 3 ? fmt::format("q{}", i + 1) : fmt::format("qdot{}", i - 2); }
 const char* state_unit(int i) { return i < 3 ? "rad^2" : "(rad/s)^2"; }
+const char* excitation_name(const TrainingSettings& s) {
+  return s.excitation == TrainingSettings::Excitation::kPaper ? "paper" : "operating_point";
+}
 
 // Fails before the (long) training if `path` cannot be written; leaves nothing behind.
 void check_writable(const std::string& path, const std::string& what) {
@@ -162,6 +166,7 @@ nlohmann::ordered_json table1_json(const Scene& scene, const TrainingSettings& s
   }
   return {{"table", "paper table 1: one-step mean-squared errors of the six networks"},
           {"scene", scene.name},
+          {"excitation", excitation_name(s)},
           {"seed", s.seed},
           {"max_epochs", s.max_epochs},
           {"hidden_neurons", s.hidden},
@@ -196,6 +201,8 @@ int command_train(const TrainOptions& o) {
     if (*o.epochs < 1) throw InputError(fmt::format("--epochs: must be >= 1 (got {})", *o.epochs));
     settings.max_epochs = *o.epochs;
   }
+  if (o.excitation == "paper") settings.excitation = TrainingSettings::Excitation::kPaper;
+  if (o.excitation == "operating_point") settings.excitation = TrainingSettings::Excitation::kOperatingPoint;
   std::string out = o.out;
   if (out.empty() && !settings.output.empty())
     out = (fs::path(scene.file).parent_path() / settings.output).lexically_normal().string();
@@ -213,8 +220,9 @@ int command_train(const TrainOptions& o) {
   opts.seed = settings.seed;
   opts.lm.max_epochs = settings.max_epochs;
   if (!o.quiet) {
-    fmt::print(stderr, "Training 6 networks of {} neurons on {} transitions ({} s at {} s) of {}\n", settings.hidden,
-               data.size(), settings.duration, settings.sample_time, scene.name);
+    fmt::print(stderr, "Training 6 networks of {} neurons on {} transitions ({} s at {} s, {} excitation) of {}\n",
+               settings.hidden, data.size(), settings.duration, settings.sample_time, excitation_name(settings),
+               scene.name);
     opts.progress = [&](int i, const LmEpoch& e) {
       if (e.epoch == 0 && i > 0) fmt::print(stderr, "\n");
       fmt::print(stderr, "\r  {:<6} epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}", state_name(i),
@@ -245,6 +253,8 @@ void add_train_commands(CLI::App& app, CommandActions& actions) {
   train->add_option("--out,-o", o->out, "Weights file to write (default: the scene's [training] weights)");
   train->add_option("--seed", o->seed, "Seed of the data split and weight initialisation (default: the scene's, else 1)");
   train->add_option("--epochs", o->epochs, "Maximum LM epochs per network (default: the scene's, else 200)");
+  train->add_option("--excitation", o->excitation, "paper (eq. 13) or operating_point (default: the scene's, else paper)")
+      ->check(CLI::IsMember({"paper", "operating_point"}));
   train->add_option("--csv-dir", o->csv_dir, "Directory of the CSV/JSON outputs (default: the weights file's)");
   train->add_flag("--quiet,-q", o->quiet, "No progress on stderr");
   actions[train] = [o] { return command_train(*o); };
