@@ -81,6 +81,18 @@ TEST(TrainingPipeline, TrainWritesEveryFileAndIsByteIdenticalForTheSameSeed) {
   EXPECT_FALSE(fs::exists(c + "/table1.csv"));
 }
 
+TEST(TrainingPipeline, ShippedDefaultWeightsAreWhatTheDocumentedCommandMakes) {
+  // docs/neural.md: a change to the arm, the data or the training must come with new weights.
+  const std::string dir = test::temp_dir("default");
+  const std::string command = "train " + test::source_path("models/scenes/circle.toml") +
+                              " --excitation operating_point --seed 1 --out " + dir + "/w.json -q";
+  const test::CommandResult r = test::run_armsim(command);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(test::read_file(dir + "/w.json") == test::read_file(test::source_path("models/neural_default.json")))
+      << "models/neural_default.json is stale: regenerate it with armsim " << command
+      << " (--out models/neural_default.json --csv-dir models/training/operating_point)";
+}
+
 TEST(TrainingPipeline, BadInputExitsWithCode2NamingTheProblem) {
   const std::string dir = test::temp_dir("bad");
   const std::string scene = circle_copy("ok.toml", "duration_s = 10\nmax_epochs = 2");
@@ -251,7 +263,8 @@ TEST(TrainingPipeline, OnlineTrainingRecoversThePredictionAfterThePayloadIsAdded
   const double before = window_mean(time, adaptive_error, 15, 25), after = window_mean(time, adaptive_error, 25, 25.4),
                later = window_mean(time, adaptive_error, 35, 50), frozen_later = window_mean(time, frozen_error, 35, 50);
   fmt::print("a priori one-step error (standardised RMS): before {:.3f}, just after {:.3f}, later {:.3f}; "
-             "without on-line training later {:.3f}\n", before, after, later, frozen_later);
+             "without on-line training: before {:.3f}, just after {:.3f}, later {:.3f}\n", before, after, later,
+             window_mean(time, frozen_error, 15, 25), window_mean(time, frozen_error, 25, 25.4), frozen_later);
   EXPECT_GT(after, 5 * before) << "the payload must show in the prediction error";
   EXPECT_LT(later, 0.2 * after) << "on-line training must bring it back down";
   EXPECT_LT(later, 0.2 * frozen_later) << "and do better than the networks left as trained";
