@@ -126,6 +126,30 @@ TEST_F(OfflineTraining, HistoryFollowsTheMuRule) {
   }
 }
 
+TEST_F(OfflineTraining, ProgressSeesEveryEpochInStateUnitsAndChangesNothing) {
+  NeuralModel again(3, 3);
+  OfflineOptions o;
+  std::vector<std::vector<LmEpoch>> seen(6);
+  int raw_calls = 0;
+  o.lm.on_epoch = [&](const LmEpoch&) { ++raw_calls; };  // standardised units, still called
+  o.progress = [&](int network, const LmEpoch& e) { seen.at(network).push_back(e); };
+  const OfflineReport r = train_offline(again, *data_, o);
+  std::size_t total = 0;
+  for (int i = 0; i < 6; ++i) {
+    const std::vector<LmEpoch>& history = report_->networks[i].lm.history;
+    ASSERT_EQ(seen[i].size(), history.size()) << "network " << i;
+    total += history.size();
+    for (std::size_t k = 0; k < history.size(); ++k) {
+      EXPECT_EQ(seen[i][k].epoch, history[k].epoch);
+      EXPECT_EQ(seen[i][k].mu, history[k].mu);
+      EXPECT_DOUBLE_EQ(seen[i][k].train_mse, history[k].train_mse);
+      EXPECT_DOUBLE_EQ(seen[i][k].validation_mse, history[k].validation_mse);
+    }
+    EXPECT_EQ(again.weights(i), model_->weights(i));
+  }
+  EXPECT_EQ(static_cast<std::size_t>(raw_calls), total);
+}
+
 TEST_F(OfflineTraining, IsDeterministic) {
   NeuralModel again(3, 3);
   const OfflineReport r = train_offline(again, *data_);

@@ -67,85 +67,86 @@ void save_weights(const NeuralModel& model, const std::string& path) {
   if (ec) throw InputError(fmt::format("{}: cannot rename into place ({})", path, ec.message()));
 }
 
-// Appends one CSV row of numbers; 7 significant digits keep the figure data small.
-template <class... Values>
-void csv_row(fmt::memory_buffer& b, const Values&... values) {
-  const char* sep = "";
-  ((fmt::format_to(std::back_inserter(b), "{}{:.7g}", sep, values), sep = ","), ...);
-  b.push_back('\n');
-}
+// CSV text of numbers; 7 significant digits keep the figure data small (the weights are exact).
+class Csv {
+ public:
+  explicit Csv(const std::string& header) { fmt::format_to(std::back_inserter(b_), "{}\n", header); }
+  Csv& cell(double v) { return text(fmt::format("{:.7g}", v)); }
+  Csv& text(const std::string& s) {
+    fmt::format_to(std::back_inserter(b_), "{}{}", first_ ? "" : ",", s);
+    first_ = false;
+    return *this;
+  }
+  void end_row() { b_.push_back('\n'), first_ = true; }
+  std::string str() const { return fmt::to_string(b_); }
+
+ private:
+  fmt::memory_buffer b_;
+  bool first_ = true;
+};
 
 std::string trajectory_csv(const TrainingTrajectory& tr) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "t,q1,q2,q3,qd1,qd2,qd3,v1,v2,v3,ee_x,ee_y,ee_z\n");
+  Csv csv("t,q1,q2,q3,qd1,qd2,qd3,v1,v2,v3,ee_x,ee_y,ee_z");
   const Eigen::Index K = tr.volts.cols();
   for (Eigen::Index k = 0; k <= K; ++k) {
-    const auto& x = tr.states.col(k);
+    csv.cell(tr.time[k]);
+    for (int i = 0; i < 6; ++i) csv.cell(tr.states(i, k));
     // v is held from row k to row k + 1: the last row has none (empty cells).
-    fmt::format_to(std::back_inserter(b), "{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},{:.7g},", tr.time[k], x[0], x[1],
-                   x[2], x[3], x[4], x[5]);
-    if (k < K)
-      fmt::format_to(std::back_inserter(b), "{:.7g},{:.7g},{:.7g},", tr.volts(0, k), tr.volts(1, k), tr.volts(2, k));
-    else
-      fmt::format_to(std::back_inserter(b), ",,,");
-    csv_row(b, tr.ee(0, k), tr.ee(1, k), tr.ee(2, k));
+    for (int i = 0; i < 3; ++i) k < K ? csv.cell(tr.volts(i, k)) : csv.text("");
+    for (int i = 0; i < 3; ++i) csv.cell(tr.ee(i, k));
+    csv.end_row();
   }
-  return fmt::to_string(b);
+  return csv.str();
 }
 
 // Fig. 4: each test transition k -> k + 1, at the time of the predicted sample.
 std::string test_predictions_csv(const NeuralModel& model, const TransitionData& data, const Eigen::VectorXd& time,
                                  const SampleIndices& test) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "t");
-  for (const char* s : {"q1", "q2", "q3", "qd1", "qd2", "qd3"})
-    fmt::format_to(std::back_inserter(b), ",{0}_true,{0}_pred", s);
-  b.push_back('\n');
+  std::string header = "t";
+  for (const char* s : {"q1", "q2", "q3", "qd1", "qd2", "qd3"}) header += fmt::format(",{0}_true,{0}_pred", s);
+  Csv csv(header);
   for (const Eigen::Index k : test) {
     const Eigen::VectorXd pred = model.predict(data.x.col(k), data.u.col(k));
-    fmt::format_to(std::back_inserter(b), "{:.7g}", time[k + 1]);
-    for (int i = 0; i < 6; ++i) fmt::format_to(std::back_inserter(b), ",{:.7g},{:.7g}", data.x_next(i, k), pred[i]);
-    b.push_back('\n');
+    csv.cell(time[k + 1]);
+    for (int i = 0; i < 6; ++i) csv.cell(data.x_next(i, k)).cell(pred[i]);
+    csv.end_row();
   }
-  return fmt::to_string(b);
+  return csv.str();
 }
 
 // Fig. 5: one row per epoch; a network that stopped earlier leaves its cells empty.
 std::string mu_history_csv(const OfflineReport& report) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b), "epoch");
+  std::string header = "epoch";
   std::size_t rows = 0;
   for (int i = 0; i < 6; ++i) {
-    fmt::format_to(std::back_inserter(b), ",mu_{0},train_mse_{0},validation_mse_{0}", state_name(i));
+    header += fmt::format(",mu_{0},train_mse_{0},validation_mse_{0}", state_name(i));
     rows = std::max(rows, report.networks[i].lm.history.size());
   }
-  b.push_back('\n');
+  Csv csv(header);
   for (std::size_t r = 0; r < rows; ++r) {
-    fmt::format_to(std::back_inserter(b), "{}", r);
+    csv.cell(static_cast<double>(r));
     for (const NetworkTrainingReport& net : report.networks) {
       if (r < net.lm.history.size()) {
         const LmEpoch& e = net.lm.history[r];
-        fmt::format_to(std::back_inserter(b), ",{:.7g},{:.7g},{:.7g}", e.mu, e.train_mse, e.validation_mse);
+        csv.cell(e.mu).cell(e.train_mse).cell(e.validation_mse);
       } else {
-        fmt::format_to(std::back_inserter(b), ",,,");
+        csv.text("").text("").text("");
       }
     }
-    b.push_back('\n');
+    csv.end_row();
   }
-  return fmt::to_string(b);
+  return csv.str();
 }
 
 std::string table1_csv(const OfflineReport& report) {
-  fmt::memory_buffer b;
-  fmt::format_to(std::back_inserter(b),
-                 "network,unit,train_mse,validation_mse,test_mse,paper_train_mse,paper_test_mse,epochs,best_epoch,stop\n");
+  Csv csv("network,unit,train_mse,validation_mse,test_mse,paper_train_mse,paper_test_mse,epochs,best_epoch,stop");
   for (int i = 0; i < 6; ++i) {
     const NetworkTrainingReport& n = report.networks[i];
-    fmt::format_to(std::back_inserter(b), "{},{},{:.7g},{:.7g},{:.7g},{},{},{},{},{}\n", state_name(i), state_unit(i),
-                   n.train_mse, n.validation_mse, n.test_mse, kPaperTrainMse[i], kPaperTestMse[i],
-                   n.lm.history.back().epoch, n.lm.best_epoch, to_string(n.lm.stop));
+    csv.text(state_name(i)).text(state_unit(i)).cell(n.train_mse).cell(n.validation_mse).cell(n.test_mse);
+    csv.cell(kPaperTrainMse[i]).cell(kPaperTestMse[i]).cell(n.lm.history.back().epoch).cell(n.lm.best_epoch);
+    csv.text(to_string(n.lm.stop)).end_row();
   }
-  return fmt::to_string(b);
+  return csv.str();
 }
 
 // No paths inside: the same seed gives the same files wherever they are written.
