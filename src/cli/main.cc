@@ -1,4 +1,4 @@
-// The armsim command: run, compare and list scenes and controllers.
+// The armsim command: list, check, run and compare scenes and controllers; train the neural model.
 // Exit codes: 0 ok, 1 failure at run time, 2 bad input (file, field, value or option).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
