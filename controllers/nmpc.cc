@@ -11,7 +11,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 
-// phi(D) of eq. (12) and its derivative; flat (zero slope) where clipped.
+// phi(D) of eq. (12) and its derivative. Clipped below at 0 only: clipping at 1 as well would make
+// the cost flat, and its gradient zero, whenever an error exceeds the range (e.g. at the start,
+// far from the path), stalling any gradient-based solver; above the range the map continues.
 struct Normalised {
   double value, slope;
 };
@@ -19,7 +21,6 @@ Normalised normalise(double d, double d_min, double d_max) {
   const double lo = std::exp(d_min), span = std::exp(d_max) - lo;
   const double v = (std::exp(d) - lo) / span;
   if (v <= 0) return {0, 0};
-  if (v >= 1) return {1, 0};
   return {v, std::exp(d) / span};
 }
 

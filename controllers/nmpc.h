@@ -4,8 +4,8 @@
 // to the newest measured transition, and solves
 //   min_U  sum_{j=1..Np}  Q phi_p(D_p(k+j|k)) + R phi_v(D_v(k+j|k))                       (12)
 //   U = [u_0 .. u_{Nc-1}], u_j = u_{Nc-1} for j >= Nc,  |u| <= 12 V,  |qdot(k+j|k)| <= 35 deg/s
-// with phi(D) = (e^D - e^Dmin) / (e^Dmax - e^Dmin) clipped to [0, 1] (our reading of the garbled
-// eq. 12), D_p / D_v the end-effector's position / velocity distance to the reference at the
+// with phi(D) = (e^D - e^Dmin) / (e^Dmax - e^Dmin), clipped below at 0 (our reading of the garbled
+// eq. 12; see nmpc.cc for why not above), D_p / D_v the end-effector's position / velocity distance to the reference at the
 // predicted time (eqs. 9-10, closed-form kinematics), and the weights switched by eq. (41) on the
 // measured D_p. NLopt solves it with analytic gradients through the roll-out (forward
 // sensitivities), warm-started from the shifted previous plan; a failed solve falls back to that
