@@ -32,6 +32,7 @@ struct Metrics {
   double control_effort_v2s = 0;     // integral of sum v_i^2 over the run (V^2 s)
   double fraction_at_voltage_limit = 0;  // controller samples with any |v_i| at the limit
   Percentiles step_time_us;          // controller compute time per sample
+  Eigen::Vector3d max_joint_speed = Eigen::Vector3d::Zero();  // over the logged instants (rad/s)
 };
 
 // `voltages` holds one row per controller sample (held for `sample_time`).

@@ -29,6 +29,8 @@ nlohmann::json summary_json(const RunResult& r) {
   j["rms_velocity_error_after_reach_mm_s"] = number_or_null(m.rms_velocity_error_after_reach_mm_s);
   j["control_effort_v2s"] = m.control_effort_v2s;
   j["fraction_at_voltage_limit"] = m.fraction_at_voltage_limit;
+  j["max_joint_speed_deg_s"] = {m.max_joint_speed[0] * 180 / M_PI, m.max_joint_speed[1] * 180 / M_PI,
+                                m.max_joint_speed[2] * 180 / M_PI};
   j["step_time_us"] = {{"median", m.step_time_us.median}, {"p99", m.step_time_us.p99}, {"max", m.step_time_us.max}};
   j["sample_time_s"] = r.sample_time;
   j["sim_time_s"] = r.sim_time;

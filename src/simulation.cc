@@ -152,6 +152,10 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   result.metrics = compute_metrics(tracking, applied, controller->sample_time(), scene.voltage_limit,
                                    compute_us, scene.reach_tolerance, scene.reach_hold);
   result.compute_us = std::move(compute_us);
+  const int qd1 = result.series.column("qd1");
+  for (size_t row = 0; row < result.series.rows(); ++row)
+    for (int i = 0; i < 3; ++i)
+      result.metrics.max_joint_speed[i] = std::max(result.metrics.max_joint_speed[i], std::abs(result.series.at(row, qd1 + i)));
   return result;
 }
 
