@@ -170,20 +170,21 @@ double NmpcController::nlopt_cost(unsigned n, const double* u, double* grad, voi
   return c->cached_cost_;
 }
 
-// |qdot(k+j|k)_i| <= qdot_max as 2 * 3 Np constraints c <= 0: first +qdot - max, then -qdot - max.
+// |qdot(k+j|k)_i| <= qdot_max as 3 Np smooth constraints qdot^2 - qdot_max^2 <= 0 (half the rows
+// of the +-qdot pairs, which is what SLSQP's subproblem cost grows with), scaled by 1 / qdot_max
+// so that they read in rad/s near the bound.
 void NmpcController::nlopt_speed_constraint(unsigned m, double* result, unsigned n, const double* u, double* grad,
                                             void* self) {
   auto* c = static_cast<NmpcController*>(self);
   c->evaluate_cached(u, n);
-  const unsigned half = m / 2;
-  for (unsigned i = 0; i < half; ++i) {
-    result[i] = c->cached_speeds_[i] - c->settings_.qdot_max;
-    result[half + i] = -c->cached_speeds_[i] - c->settings_.qdot_max;
+  const double max = c->settings_.qdot_max;
+  for (unsigned i = 0; i < m; ++i) {
+    const double w = c->cached_speeds_[i];
+    result[i] = (w * w - max * max) / (2 * max);
   }
   if (grad) {  // row-major m x n
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> G(grad, m, n);
-    G.topRows(half) = c->cached_speed_jacobian_;
-    G.bottomRows(half) = -c->cached_speed_jacobian_;
+    G = (c->cached_speeds_ / max).asDiagonal() * c->cached_speed_jacobian_;
   }
 }
 
@@ -217,7 +218,7 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   opt.set_lower_bounds(std::vector<double>(n, -voltage_limit_));
   opt.set_upper_bounds(std::vector<double>(n, voltage_limit_));
   opt.set_min_objective(&NmpcController::nlopt_cost, this);
-  const int m = 6 * settings_.prediction_horizon;
+  const int m = 3 * settings_.prediction_horizon;
   opt.add_inequality_mconstraint(&NmpcController::nlopt_speed_constraint, this,
                                  std::vector<double>(m, settings_.constraint_tolerance));
   opt.set_maxeval(settings_.max_evaluations);

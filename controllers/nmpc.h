@@ -54,7 +54,7 @@ struct NmpcSettings {
   std::string algorithm = "slsqp";  // slsqp | mma | ccsaq (gradient-based) | cobyla (derivative-free)
   int max_evaluations = 200;
   double max_time = 0;  // s per sample; 0 = none (a time budget makes runs machine-dependent)
-  double xtol_rel = 1e-4, ftol_rel = 1e-6;  // on volts: 0.1 mV at 1 V
+  double xtol_rel = 1e-3, ftol_rel = 1e-4;  // on volts: 1 mV at 1 V, far below what matters
   double constraint_tolerance = 1e-6;  // rad/s
 };
 

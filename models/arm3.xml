@@ -31,7 +31,11 @@
 -->
 <mujoco model="arm3">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81"/>
+  <!-- No contacts: the arm's geoms are visual only (contype 0); skipping collision detection
+       altogether halves the cost of a step. -->
+  <option timestep="0.001" integrator="Euler" gravity="0 0 -9.81">
+    <flag contact="disable"/>
+  </option>
   <!-- A 3-DOF arm has no contacts and three friction constraints: the defaults (njmax 500) make every mjData 3 MB and cost ~10 ms of page faults each. -->
   <size nstack="50000" njmax="30" nconmax="10"/>
 

@@ -36,6 +36,7 @@ nlohmann::json summary_json(const RunResult& r) {
   j["sim_time_s"] = r.sim_time;
   j["wall_time_s"] = r.wall_time;
   j["real_time_factor"] = r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0;
+  for (const auto& [name, value] : r.controller_metrics) j["controller_metrics"][name] = number_or_null(value);
   j["physics_steps"] = r.physics_steps;
   j["controller_samples"] = r.controller_samples;
   return j;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include "errors.h"
@@ -37,6 +38,39 @@ std::vector<std::string> base_columns() {
           "v3",     "ref_x",  "ref_y",  "ref_z",  "ref_vx", "ref_vy", "ref_vz", "ee_x",   "ee_y",
           "ee_z",   "ee_vx",  "ee_vy",  "ee_vz",  "err_x",  "err_y",  "err_z",  "dp",     "dv",
           "path_distance", "payload_kg"};
+}
+
+int index_of(const std::vector<std::string>& names, const std::string& name) {
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+}
+
+// Figures the paper reports from an NMPC's diagnostics: how often dV(k) <= 0 after the transition
+// (figs. 12-13), how often the solver fell back, the worst predicted constraint violation.
+void summarise_diagnostics(RunResult& r, const std::vector<std::string>& names) {
+  const int dv = index_of(names, "delta_v"), fb = index_of(names, "fallback"), viol = index_of(names, "speed_violation");
+  const double reach = r.metrics.transition_time.value_or(INFINITY);
+  if (dv >= 0) {
+    long after = 0, nonpositive = 0;
+    for (size_t i = 0; i < r.sample_diagnostics.size(); ++i) {
+      const double v = r.sample_diagnostics[i][dv];
+      if (r.sample_times[i] < reach || !std::isfinite(v)) continue;
+      ++after;
+      nonpositive += v <= 0;
+    }
+    r.controller_metrics.emplace_back("samples_after_reach", static_cast<double>(after));
+    r.controller_metrics.emplace_back("fraction_delta_v_nonpositive_after_reach", after ? double(nonpositive) / after : NAN);
+  }
+  if (fb >= 0) {
+    double count = 0;
+    for (const auto& d : r.sample_diagnostics) count += d[fb] > 0;
+    r.controller_metrics.emplace_back("solver_fallbacks", count);
+  }
+  if (viol >= 0) {
+    double worst = 0;
+    for (const auto& d : r.sample_diagnostics) worst = std::max(worst, d[viol]);
+    r.controller_metrics.emplace_back("max_predicted_speed_violation_rad_s", worst);
+  }
 }
 
 }  // namespace
@@ -116,7 +150,10 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
         controller->timings(timing_values);
         result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
       }
-      if (!diag_names.empty()) controller->diagnostics(diag);
+      if (!diag_names.empty()) {
+        controller->diagnostics(diag);
+        result.sample_diagnostics.push_back(diag);
+      }
     }
 
     // Tracking is measured at the log rate (10 ms by default): fine for metrics of controllers
@@ -152,6 +189,7 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   result.metrics = compute_metrics(tracking, applied, controller->sample_time(), scene.voltage_limit,
                                    compute_us, scene.reach_tolerance, scene.reach_hold);
   result.compute_us = std::move(compute_us);
+  summarise_diagnostics(result, diag_names);
   const int qd1 = result.series.column("qd1");
   for (size_t row = 0; row < result.series.rows(); ++row)
     for (int i = 0; i < 3; ++i)

@@ -35,6 +35,10 @@ struct RunResult {
   double sample_time = 0, sim_time = 0, wall_time = 0;
   long physics_steps = 0, controller_samples = 0;
   TimeSeries series;  // deterministic: bit-identical across runs of the same scene
+  // One row per controller sample: the controller's diagnostics (diag_* columns of the series).
+  std::vector<std::vector<double>> sample_diagnostics;
+  // Controller-specific figures derived from them (e.g. the NMPC's share of samples with dV <= 0).
+  std::vector<std::pair<std::string, double>> controller_metrics;
   Metrics metrics;
   // Wall-clock compute time of each controller sample (varies run to run: kept apart).
   std::vector<double> sample_times, compute_us;
