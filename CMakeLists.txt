@@ -84,7 +84,7 @@ file(WRITE ${PROJECT_BINARY_DIR}/armsimConfig.cmake.in [=[
 include(CMakeFindDependencyMacro)
 find_dependency(mujoco)
 find_dependency(Eigen3 3.4 NO_MODULE)
-find_dependency(NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+find_dependency(NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 find_dependency(tomlplusplus)
 find_dependency(nlohmann_json 3)
 find_dependency(fmt)

@@ -1,0 +1,67 @@
+// The command line end to end: list, check, run and compare write what they promise.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support.h"
+
+namespace armsim {
+namespace {
+
+TEST(Cli, ListNamesScenesAndControllers) {
+  const test::CommandResult r = test::run_armsim("list");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* name : {"rectangle", "circle", "ctc", "nmpc", "nmpc-model"})
+    EXPECT_NE(r.output.find(name), std::string::npos) << name << "\n" << r.output;
+}
+
+TEST(Cli, CheckReportsFeasibility) {
+  const test::CommandResult r = test::run_armsim("check circle");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("payload  8.0 kg"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("INFEASIBLE"), std::string::npos) << r.output;
+}
+
+TEST(Cli, RunWritesTheTimeSeriesAndASummary) {
+  const std::string out = test::temp_dir("run");
+  const test::CommandResult r = test::run_armsim("run rectangle -c ctc --duration 3 -q --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("rectangle / ctc"), std::string::npos);
+  const std::string csv = test::read_file(out + "/timeseries.csv");
+  EXPECT_EQ(csv.rfind("t,q1,q2,q3,qd1", 0), 0u);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 301);  // header + 0..3 s every 10 ms
+  const auto summary = nlohmann::json::parse(test::read_file(out + "/summary.json"));
+  for (const char* key : {"scene", "controller", "transition_time_s", "mse_after_reach_mm2", "rmse_after_reach_mm",
+                          "max_error_after_reach_mm", "step_time_us", "sample_time_s", "sim_time_s", "wall_time_s"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  EXPECT_EQ(summary["controller"], "ctc");
+  EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 3.0);
+  EXPECT_TRUE(summary["step_time_us"].contains("median") && summary["step_time_us"].contains("p99"));
+}
+
+TEST(Cli, CompareWritesTableFiveForEachController) {
+  const std::string out = test::temp_dir("compare");
+  const test::CommandResult r = test::run_armsim("compare circle --controllers nmpc,ctc --duration 4 -q --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("| Performance factor | nmpc | ctc | nmpc/ctc |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("Mean of squared errors after reaching the path"), std::string::npos);
+  EXPECT_NE(r.output.find("Transition time"), std::string::npos);
+  for (const char* f : {"nmpc/timeseries.csv", "ctc/summary.json", "comparison.md", "comparison.json"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + f)) << f;
+  const auto j = nlohmann::json::parse(test::read_file(out + "/comparison.json"));
+  EXPECT_EQ(j["runs"].size(), 2u);
+  EXPECT_TRUE(j.contains("paper_table5"));
+}
+
+TEST(Cli, HelpExplainsEveryCommand) {
+  const test::CommandResult r = test::run_armsim("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* c : {"list", "check", "run", "compare", "Exit codes"}) EXPECT_NE(r.output.find(c), std::string::npos) << c;
+  EXPECT_EQ(test::run_armsim("").exit_code, 2);  // no command
+  EXPECT_EQ(test::run_armsim("frobnicate").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace armsim
