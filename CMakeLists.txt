@@ -35,7 +35,7 @@ target_include_directories(armsim_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/controllers>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armsim>)
 target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlopt_cxx
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
 target_compile_definitions(armsim_lib PUBLIC
   ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")

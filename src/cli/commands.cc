@@ -141,6 +141,7 @@ static CommandActions actions;
 
 void register_commands(CLI::App& app) {
   add_run_commands(app, actions);
+  add_render_commands(app, actions);
 }
 
 int run_selected_command(CLI::App& app) {

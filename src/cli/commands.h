@@ -11,6 +11,7 @@ using CommandActions = std::map<CLI::App*, std::function<int()>>;
 
 // Each command file adds its subcommands and their actions; register_commands calls them all.
 void add_run_commands(CLI::App& app, CommandActions& actions);  // list, check, run, compare
+void add_render_commands(CLI::App& app, CommandActions& actions);  // render, plot, view
 void register_commands(CLI::App& app);
 int run_selected_command(CLI::App& app);
 

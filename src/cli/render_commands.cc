@@ -1,0 +1,71 @@
+// The commands that show runs: render (side-by-side MP4), plot (the paper's figures).
+#include <fmt/format.h>
+
+#include <memory>
+#include <sstream>
+
+#include "commands.h"
+#include "errors.h"
+#include "render.h"
+#include "scene.h"
+
+namespace armsim {
+namespace {
+
+std::vector<std::string> split_names(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+struct RenderCli {
+  std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa";
+  int width = 1280, height = 720, fps = 25;
+  double duration = -1;
+  bool overlay = true, high_quality = false, quiet = false;
+};
+
+int command_render(const RenderCli& c) {
+  const Scene scene = load_scene(resolve_scene_path(c.scene));
+  VideoOptions o;
+  o.controllers = split_names(c.controllers);
+  o.out = c.out;
+  o.fps = c.fps;
+  o.duration = c.duration;
+  o.quiet = c.quiet;
+  o.frame.width = c.width;
+  o.frame.height = c.height;
+  o.frame.camera = c.camera;
+  o.frame.overlay = c.overlay;
+  o.frame.high_quality = c.high_quality;
+  o.frame.gl = parse_gl_backend(c.gl);
+  const VideoResult r = render_video(scene, o);
+  fmt::print("{}: {} frames, {}x{} at {} fps ({:.1f} s simulating, {:.1f} s rendering and encoding)\n", r.path,
+             r.frames, c.width, c.height, c.fps, r.simulate_seconds, r.render_seconds);
+  return 0;
+}
+
+}  // namespace
+
+void add_render_commands(CLI::App& app, CommandActions& actions) {
+  auto rc = std::make_shared<RenderCli>();
+  CLI::App* render = app.add_subcommand(
+      "render", "Render controllers side by side on one scene into an H.264 MP4 (off-screen, needs ffmpeg)");
+  render->add_option("scene", rc->scene, "Scene file or name")->required();
+  render->add_option("--controllers", rc->controllers, "Comma-separated controller names, one view each")->capture_default_str();
+  render->add_option("--out,-o", rc->out, "Output video (.mp4); parent directories are created")->required();
+  render->add_option("--width", rc->width, "Frame width in pixels (even)")->capture_default_str();
+  render->add_option("--height", rc->height, "Frame height in pixels (even)")->capture_default_str();
+  render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
+  render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
+  render->add_option("--duration", rc->duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
+  render->add_flag("--overlay,!--no-overlay", rc->overlay, "Text overlay and live error plot in each view (default on)");
+  render->add_flag("--hq", rc->high_quality, "Shadows, reflections and anti-aliasing (about 6x slower in software GL)");
+  render->add_option("--gl", rc->gl, "Off-screen OpenGL: osmesa (software) or egl")->capture_default_str();
+  render->add_flag("--quiet,-q", rc->quiet, "No progress on stderr");
+  actions[render] = [rc] { return command_render(*rc); };
+}
+
+}  // namespace armsim

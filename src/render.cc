@@ -1,0 +1,122 @@
+#include "render.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "controller.h"
+#include "errors.h"
+#include "outputs.h"
+#include "run_recorder.h"
+#include "simulation.h"
+#include "video_encoder.h"
+
+namespace armsim {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// Removes the temporary file unless the render got to the rename.
+struct PartialFile {
+  std::string path;
+  bool done = false;
+  ~PartialFile() {
+    std::error_code ec;
+    if (!done) fs::remove(path, ec);
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+long video_frame_count(double duration, int fps) {
+  return std::max(1L, static_cast<long>(std::floor(duration * fps + 1e-9)));
+}
+
+void validate_video_options(const Scene& scene, const VideoOptions& o) {
+  if (o.controllers.empty()) throw InputError("--controllers: give at least one controller name");
+  for (const std::string& c : o.controllers) find_controller(c);
+  if (o.fps < 1 || o.fps > kMaxFps) throw InputError(fmt::format("--fps {}: must be between 1 and {}", o.fps, kMaxFps));
+  const double duration = o.duration >= 0 ? o.duration : scene.duration;
+  if (!(duration > 0)) throw InputError(fmt::format("--duration {}: must be positive", duration));
+  if (!ends_with(o.out, ".mp4")) throw InputError(fmt::format("--out {}: the video file name must end in .mp4", o.out));
+  validate_frame_options(o.frame, scene.plant_model.get(), static_cast<int>(o.controllers.size()));
+  if (find_executable(o.ffmpeg).empty())
+    throw InputError(fmt::format("'{}' not found on PATH: video encoding needs the ffmpeg command (Debian package ffmpeg)",
+                                 o.ffmpeg));
+  if (fs::is_directory(o.out)) throw InputError(fmt::format("--out {}: is a directory", o.out));
+}
+
+VideoResult render_video(const Scene& scene, const VideoOptions& o) {
+  validate_video_options(scene, o);
+  const fs::path out(o.out);
+  if (out.has_parent_path()) ensure_directory(out.parent_path().string());
+  PartialFile partial{o.out + ".partial"};
+  // Fail now, not after minutes of simulation, if the file cannot be written.
+  if (!std::ofstream(partial.path, std::ios::binary | std::ios::trunc))
+    throw InputError(fmt::format("--out {}: cannot write {}", o.out, partial.path));
+
+  VideoResult result;
+  const auto t_sim = std::chrono::steady_clock::now();
+  std::vector<RunRecorder> recorders(o.controllers.size());
+  for (size_t i = 0; i < o.controllers.size(); ++i) {
+    RunOptions ro;
+    ro.duration = o.duration;
+    ro.observer = recorders[i].observer();
+    if (!o.quiet)
+      ro.progress = [&, last = -1](double f) mutable {
+        const int pct = static_cast<int>(f * 100);
+        if (pct / 10 == last / 10 && pct != 100) return;
+        last = pct;
+        fmt::print(stderr, "\r  simulating {:<20} {:3d}%{}", scene.name + " / " + o.controllers[i], pct,
+                   pct >= 100 ? "\n" : "");
+      };
+    run_scene(scene, o.controllers[i], ro);
+  }
+  result.simulate_seconds = seconds_since(t_sim);
+
+  const double duration = o.duration >= 0 ? o.duration : scene.duration;
+  const long frames = video_frame_count(duration, o.fps);
+  std::vector<ViewSource> views;
+  for (size_t i = 0; i < o.controllers.size(); ++i) views.push_back({o.controllers[i], &recorders[i]});
+  FrameOptions frame = o.frame;
+  if (frame.plot_duration <= 0) frame.plot_duration = duration;
+
+  const auto t_render = std::chrono::steady_clock::now();
+  SceneRenderer renderer(scene, views, frame);
+  result.gl = renderer.gl_description();
+  if (!o.quiet) fmt::print(stderr, "  rendering {} frames of {}x{} at {} fps with {}\n", frames, frame.width,
+                           frame.height, o.fps, result.gl);
+  std::vector<unsigned char> rgb(static_cast<size_t>(3) * frame.width * frame.height);
+  VideoEncoder encoder(partial.path, frame.width, frame.height, o.fps, o.ffmpeg);
+  for (long k = 0; k < frames; ++k) {
+    renderer.draw(static_cast<double>(k) / o.fps);
+    renderer.read_rgb(rgb.data());
+    encoder.write(rgb.data());
+    if (!o.quiet && (k % 10 == 9 || k + 1 == frames))
+      fmt::print(stderr, "\r  frame {:>6}/{} ({:.1f} frames/s)", k + 1, frames, (k + 1) / seconds_since(t_render));
+  }
+  encoder.finish();
+  if (!o.quiet) fmt::print(stderr, "\n");
+  result.render_seconds = seconds_since(t_render);
+
+  std::error_code ec;
+  fs::rename(partial.path, o.out, ec);
+  if (ec) throw InputError(fmt::format("--out {}: cannot rename {} into place ({})", o.out, partial.path, ec.message()));
+  partial.done = true;
+  result.path = o.out;
+  result.frames = frames;
+  return result;
+}
+
+}  // namespace armsim

@@ -1,0 +1,286 @@
+#include "scene_renderer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "errors.h"
+
+namespace armsim {
+namespace {
+
+constexpr int kMaxTracePoints = 1500;  // older trace points are thinned beyond this
+constexpr double kTraceSpacing = 0.0005;  // m between trace points (before any thinning)
+constexpr float kPathRgba[4] = {0.25f, 0.95f, 0.45f, 0.9f};
+constexpr float kTraceRgba[4] = {0.15f, 0.65f, 1.0f, 1.0f};
+constexpr float kReferenceRgba[4] = {0.2f, 1.0f, 0.35f, 1.0f};
+
+mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width) {
+  mjvGeom g;
+  mjv_initGeom(&g, mjGEOM_LINE, nullptr, nullptr, nullptr, rgba);
+  mjv_makeConnector(&g, mjGEOM_LINE, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
+  g.category = mjCAT_DECOR;
+  g.emission = 0.6f;
+  return g;
+}
+
+// Text that fits a view: the overlay's widest line is about 250 pixels at scale 100.
+int font_scale(int view_width, int height) {
+  const int by_height = height <= 300 ? 50 : height <= 800 ? 100 : height <= 1200 ? 150 : 200;
+  const int by_width = view_width < 500 ? 50 : view_width < 900 ? 100 : view_width < 1300 ? 150 : 200;
+  return std::min(by_height, by_width);
+}
+
+}  // namespace
+
+std::vector<std::string> camera_choices(const mjModel* model) {
+  std::vector<std::string> names;
+  for (int i = 0; i < model->ncam; ++i) names.emplace_back(mj_id2name(model, mjOBJ_CAMERA, i));
+  names.emplace_back("path");
+  return names;
+}
+
+void validate_frame_options(const FrameOptions& o, const mjModel* model, int views) {
+  auto check_side = [](const char* option, int v, int max) {
+    if (v < 16 || v > max || v % 2 != 0)
+      throw InputError(fmt::format("{} {}: must be even and between 16 and {} pixels (H.264 with yuv420p "
+                                   "needs even sizes)", option, v, max));
+  };
+  check_side("--width", o.width, kMaxFrameWidth);
+  check_side("--height", o.height, kMaxFrameHeight);
+  if (views < 1) throw InputError("--controllers: give at least one controller");
+  if (o.width / views < 16)
+    throw InputError(fmt::format("--width {}: too narrow for {} side-by-side views (at least 16 pixels each)",
+                                 o.width, views));
+  const std::vector<std::string> cams = camera_choices(model);
+  if (std::find(cams.begin(), cams.end(), o.camera) == cams.end()) {
+    std::string known;
+    for (const std::string& c : cams) known += (known.empty() ? "" : ", ") + c;
+    throw InputError(fmt::format("--camera: the model has no camera '{}' (known: {})", o.camera, known));
+  }
+}
+
+struct SceneRenderer::View {
+  std::string label;
+  const RunRecorder* run = nullptr;
+  mjvScene scn;
+  std::unique_ptr<mjvFigure> figure;
+  // The trace: points already laid down, and the recording index reached.
+  std::vector<Eigen::Vector3d> trace;
+  std::vector<mjvGeom> trace_geoms;
+  double spacing = kTraceSpacing, traced_until = -1;
+  size_t next_record = 0;
+  RecordedState now;
+};
+
+SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, const FrameOptions& options)
+    : width_(options.width), height_(options.height), options_(options) {
+  validate_frame_options(options, scene.plant_model.get(), static_cast<int>(views.size()));
+  gl_ = std::make_unique<GlContext>(options.gl);
+
+  model_ = copy_model(scene.plant_model.get());
+  // Size the offscreen buffer to the frame: no limit from the model file, no wasted pixels.
+  model_->vis.global.offwidth = width_;
+  model_->vis.global.offheight = height_;
+  // Software GL (llvmpipe on two cores) renders 4x multisampling, shadows and floor reflections
+  // at about a sixth of the plain speed: the plain look is the default.
+  if (!options.high_quality) model_->vis.quality.offsamples = 0;
+  data_ = make_data(model_.get());
+
+  mjv_defaultOption(&vopt_);
+  mjv_defaultCamera(&camera_);
+  const int cam_id = mj_name2id(model_.get(), mjOBJ_CAMERA, options.camera.c_str());
+  if (cam_id >= 0) {
+    camera_.type = mjCAMERA_FIXED;
+    camera_.fixedcamid = cam_id;
+  } else {
+    // "path": look at the path's centre from the outside front-right, slightly from above, where the
+    // forearm hides little of it, and far enough to see all of it with the hand.
+    const std::vector<Eigen::Vector3d> pts = sample_geometry(*scene.path, 64);
+    Eigen::Vector3d lo = pts[0], hi = pts[0], mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), mean += p;
+    mean /= pts.size();
+    camera_.type = mjCAMERA_FREE;
+    for (int k = 0; k < 3; ++k) camera_.lookat[k] = mean[k];
+    camera_.distance = std::max(0.35, 4.2 * (hi - lo).norm());
+    camera_.azimuth = 155;
+    camera_.elevation = -25;
+  }
+
+  mjr_defaultContext(&con_);
+  mjr_makeContext(model_.get(), &con_, font_scale(width_ / static_cast<int>(views.size()), height_));
+  mjr_setBuffer(mjFB_OFFSCREEN, &con_);
+  if (con_.currentBuffer != mjFB_OFFSCREEN || con_.offWidth < width_ || con_.offHeight < height_) {
+    mjr_freeContext(&con_);
+    throw std::runtime_error(fmt::format("OpenGL: no {}x{} offscreen buffer ({})", width_, height_, gl_->description()));
+  }
+
+  // The desired path, as one lap of line segments (about 2 mm each).
+  const int n = std::clamp(static_cast<int>(scene.path->length() / 0.002), 64, 600);
+  const std::vector<Eigen::Vector3d> pts = sample_geometry(*scene.path, n);
+  for (int i = 0; i < n; ++i) path_geoms_.push_back(line_geom(pts[i], pts[(i + 1) % n], kPathRgba, 2));
+
+  double longest = 0;
+  for (const ViewSource& src : views) {
+    if (!src.run || src.run->empty()) throw std::invalid_argument("SceneRenderer: a view has no recording");
+    auto v = std::make_unique<View>();
+    v->label = src.label;
+    v->run = src.run;
+    mjv_defaultScene(&v->scn);
+    mjv_makeScene(model_.get(), &v->scn, model_->ngeom + model_->nsite + n + kMaxTracePoints + 64);
+    if (!options.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
+    v->figure = std::make_unique<mjvFigure>();
+    mjv_defaultFigure(v->figure.get());
+    longest = std::max(longest, src.run->end_time());
+    views_.push_back(std::move(v));
+  }
+  const double plot_t = options.plot_duration > 0 ? options.plot_duration : longest;
+  for (auto& v : views_) {
+    mjvFigure& f = *v->figure;
+    f.flg_extend = 1;
+    f.flg_ticklabel[0] = 1;
+    f.flg_ticklabel[1] = 1;
+    f.gridsize[0] = 5;
+    f.gridsize[1] = 3;
+    f.range[0][0] = 0;
+    f.range[0][1] = static_cast<float>(plot_t);
+    f.range[1][0] = 0;
+    f.range[1][1] = 1;
+    f.figurergba[3] = 0.5f;
+    f.panergba[3] = 0.5f;
+    f.linergb[0][0] = kTraceRgba[0], f.linergb[0][1] = kTraceRgba[1], f.linergb[0][2] = kTraceRgba[2];
+    std::snprintf(f.title, sizeof(f.title), "position error (mm)");
+    std::snprintf(f.xlabel, sizeof(f.xlabel), "t (s)");
+    std::snprintf(f.xformat, sizeof(f.xformat), "%%.3g");
+    std::snprintf(f.yformat, sizeof(f.yformat), "%%.3g");
+    std::snprintf(f.minwidth, sizeof(f.minwidth), "00.00");
+  }
+  readback_.resize(static_cast<size_t>(3) * width_ * height_);
+}
+
+SceneRenderer::~SceneRenderer() {
+  for (auto& v : views_) mjv_freeScene(&v->scn);
+  mjr_freeContext(&con_);
+}
+
+std::string SceneRenderer::gl_description() const { return gl_->description(); }
+
+void SceneRenderer::update_view(View& v, double t) {
+  const std::vector<RecordedState>& states = v.run->states();
+  v.now = v.run->at(t);
+
+  // Replay: the recorded joint angles into the scratch data, then positions only.
+  set_payload_mass(model_.get(), v.now.payload_kg);  // shows the payload sphere when it has mass
+  for (int k = 0; k < 3; ++k) data_->qpos[k] = v.now.q[k];
+  mj_kinematics(model_.get(), data_.get());
+  mj_comPos(model_.get(), data_.get());
+  mj_camlight(model_.get(), data_.get());
+  mjv_updateScene(model_.get(), data_.get(), &vopt_, nullptr, &camera_, mjCAT_ALL, &v.scn);
+
+  // The trace: extend it incrementally (frames usually move forward); start over if not.
+  if (t < v.traced_until) {
+    v.trace.clear();
+    v.trace_geoms.clear();
+    v.spacing = kTraceSpacing;
+    v.next_record = 0;
+  }
+  for (; v.next_record < states.size() && states[v.next_record].t <= t; ++v.next_record) {
+    const Eigen::Vector3d& p = states[v.next_record].ee;
+    if (!v.trace.empty() && (p - v.trace.back()).norm() < v.spacing) continue;
+    if (!v.trace.empty()) v.trace_geoms.push_back(line_geom(v.trace.back(), p, kTraceRgba, 3));
+    v.trace.push_back(p);
+    if (static_cast<int>(v.trace.size()) > kMaxTracePoints) {  // thin: keep every other point
+      std::vector<Eigen::Vector3d> kept;
+      for (size_t i = 0; i < v.trace.size(); i += 2) kept.push_back(v.trace[i]);
+      if (kept.back() != v.trace.back()) kept.push_back(v.trace.back());
+      v.trace = std::move(kept);
+      v.spacing *= 2;
+      v.trace_geoms.clear();
+      for (size_t i = 1; i < v.trace.size(); ++i) v.trace_geoms.push_back(line_geom(v.trace[i - 1], v.trace[i], kTraceRgba, 3));
+    }
+  }
+  v.traced_until = t;
+
+  // Decorations after the model's geoms: path, trace (up to the hand), reference point.
+  auto add = [&v](const mjvGeom& g) {
+    if (v.scn.ngeom < v.scn.maxgeom) v.scn.geoms[v.scn.ngeom++] = g;
+  };
+  for (const mjvGeom& g : path_geoms_) add(g);
+  for (const mjvGeom& g : v.trace_geoms) add(g);
+  if (!v.trace.empty()) add(line_geom(v.trace.back(), v.now.ee, kTraceRgba, 3));
+  mjvGeom ref;
+  const mjtNum size[3] = {0.007, 0.007, 0.007};
+  const mjtNum pos[3] = {v.now.ref.x(), v.now.ref.y(), v.now.ref.z()};
+  mjv_initGeom(&ref, mjGEOM_SPHERE, size, pos, nullptr, kReferenceRgba);
+  ref.category = mjCAT_DECOR;
+  ref.emission = 0.4f;
+  add(ref);
+
+  // The live error plot: at most mjMAXLINEPNT points, evenly thinned.
+  mjvFigure& f = *v.figure;
+  const size_t upto = v.next_record;
+  const size_t stride = std::max<size_t>(1, (upto + mjMAXLINEPNT - 2) / (mjMAXLINEPNT - 1));
+  int npt = 0;
+  float ymax = 1;
+  for (size_t i = 0; i < upto && npt < mjMAXLINEPNT - 1; i += stride) {
+    const float e = static_cast<float>(states[i].error_mm());
+    f.linedata[0][2 * npt] = static_cast<float>(states[i].t);
+    f.linedata[0][2 * npt + 1] = e;
+    ymax = std::max(ymax, e);
+    ++npt;
+  }
+  f.linedata[0][2 * npt] = static_cast<float>(t);
+  f.linedata[0][2 * npt + 1] = static_cast<float>(v.now.error_mm());
+  ymax = std::max(ymax, static_cast<float>(v.now.error_mm()));
+  f.linepnt[0] = npt + 1;
+  f.range[1][1] = 1.1f * ymax;
+}
+
+void SceneRenderer::draw_overlay(const View& v, const mjrRect& vp, double t) {
+  // The big font would run into the numbers in narrow views.
+  mjr_overlay(vp.width >= 500 ? mjFONT_BIG : mjFONT_NORMAL, mjGRID_TOPLEFT, vp, v.label.c_str(), nullptr, &con_);
+  std::string titles = "time\nerror\nvoltages";
+  std::string values = fmt::format("{:.2f} s\n{:.3f} mm\n{:+.2f} {:+.2f} {:+.2f} V", t, v.now.error_mm(),
+                                   v.now.volts[0], v.now.volts[1], v.now.volts[2]);
+  if (v.now.payload_kg > 0) {
+    titles += "\npayload";
+    values += fmt::format("\n{:.1f} kg", v.now.payload_kg);
+  }
+  mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
+  // mjr_figure needs room for title, ticks and axis label: a third of the view, at least 120 px.
+  const mjrRect plot{vp.left, vp.bottom, vp.width, std::min(vp.height / 2, std::max(120, vp.height * 3 / 10))};
+  mjr_figure(plot, v.figure.get(), &con_);
+}
+
+void SceneRenderer::draw(double t) {
+  mjr_setBuffer(mjFB_OFFSCREEN, &con_);
+  const int n = static_cast<int>(views_.size());
+  for (int i = 0; i < n; ++i) {
+    View& v = *views_[i];
+    const int left = i * width_ / n, right = (i + 1) * width_ / n;
+    const mjrRect vp{left, 0, right - left, height_};
+    update_view(v, t);
+    mjr_render(vp, &v.scn, &con_);
+    if (options_.overlay) draw_overlay(v, vp, t);
+    if (i > 0) mjr_rectangle(mjrRect{left - 1, 0, 2, height_}, 0.05f, 0.05f, 0.05f, 1);  // divider
+  }
+}
+
+void SceneRenderer::render_only() {
+  const int n = static_cast<int>(views_.size());
+  for (int i = 0; i < n; ++i) {
+    const int left = i * width_ / n, right = (i + 1) * width_ / n;
+    mjr_render(mjrRect{left, 0, right - left, height_}, &views_[i]->scn, &con_);
+  }
+}
+
+void SceneRenderer::read_rgb(unsigned char* rgb) {
+  mjr_readPixels(readback_.data(), nullptr, mjrRect{0, 0, width_, height_}, &con_);
+  const size_t row = static_cast<size_t>(3) * width_;
+  for (int y = 0; y < height_; ++y)  // OpenGL's rows run bottom-up; video rows top-down
+    std::memcpy(rgb + row * y, readback_.data() + row * (height_ - 1 - y), row);
+}
+
+}  // namespace armsim

@@ -1,0 +1,128 @@
+#include "video_encoder.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "errors.h"
+
+extern char** environ;
+
+namespace armsim {
+
+std::string find_executable(const std::string& name) {
+  auto executable = [](const std::string& p) {
+    struct stat st;
+    return stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && access(p.c_str(), X_OK) == 0;
+  };
+  if (name.find('/') != std::string::npos) return executable(name) ? name : "";
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = (dir.empty() ? "." : dir) + "/" + name;
+    if (executable(candidate)) return candidate;
+  }
+  return "";
+}
+
+VideoEncoder::VideoEncoder(const std::string& path, int width, int height, int fps, const std::string& ffmpeg)
+    : width_(width), height_(height) {
+  const std::string exe = find_executable(ffmpeg);
+  if (exe.empty())
+    throw InputError(fmt::format("'{}' not found on PATH: video encoding needs the ffmpeg command (Debian package ffmpeg)",
+                                 ffmpeg));
+  const std::vector<std::string> args = {
+      exe, "-hide_banner", "-loglevel", "error", "-y",
+      "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", fmt::format("{}x{}", width, height), "-r", std::to_string(fps),
+      "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-preset", "veryfast",
+      "-movflags", "+faststart", "-f", "mp4", path};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(fmt::format("pipe: {}", std::strerror(errno)));
+  // A frame is megabytes; a bigger pipe lets ffmpeg and the renderer overlap more (best effort).
+  fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+  const int rc = posix_spawn(&pid_, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[0]);
+  if (rc != 0) {
+    close(fds[1]);
+    pid_ = -1;
+    throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
+  }
+  fd_ = fds[1];
+}
+
+VideoEncoder::~VideoEncoder() {
+  if (pid_ <= 0) return;
+  kill(pid_, SIGTERM);
+  close_pipe();
+  int status;
+  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  }
+}
+
+void VideoEncoder::close_pipe() {
+  if (fd_ >= 0) close(fd_);
+  fd_ = -1;
+}
+
+void VideoEncoder::write(const unsigned char* rgb) {
+  if (fd_ < 0) throw std::logic_error("VideoEncoder::write after finish");
+  // If ffmpeg dies the write fails with EPIPE; block SIGPIPE on this thread meanwhile and drop any
+  // it raised, instead of changing the process's signal disposition.
+  sigset_t pipe_set, old_set;
+  sigemptyset(&pipe_set);
+  sigaddset(&pipe_set, SIGPIPE);
+  pthread_sigmask(SIG_BLOCK, &pipe_set, &old_set);
+  size_t left = static_cast<size_t>(3) * width_ * height_;
+  int err = 0;
+  while (left > 0) {
+    const ssize_t n = ::write(fd_, rgb, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    rgb += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (err == EPIPE) {
+    const timespec zero{0, 0};
+    sigtimedwait(&pipe_set, nullptr, &zero);
+  }
+  pthread_sigmask(SIG_SETMASK, &old_set, nullptr);
+  if (err) throw std::runtime_error(fmt::format("ffmpeg stopped reading frames ({}); see its message above", std::strerror(err)));
+  ++frames_;
+}
+
+void VideoEncoder::finish() {
+  close_pipe();
+  int status = 0;
+  pid_t r;
+  while ((r = waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
+  }
+  pid_ = -1;
+  if (r < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(fmt::format("ffmpeg failed (exit status {}); see its message above",
+                                         WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+}
+
+}  // namespace armsim
