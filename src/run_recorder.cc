@@ -1,6 +1,7 @@
 #include "run_recorder.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace armsim {
@@ -8,7 +9,10 @@ namespace armsim {
 std::function<void(const Plant&, const PathSample&)> RunRecorder::observer() {
   return [this](const Plant& plant, const PathSample& ref) {
     RecordedState s;
-    s.t = plant.time();
+    // run_scene logs t = k * dt; MuJoCo's time is a running sum of dt that drifts from it in the
+    // last bits, so recover k.
+    const double dt = plant.timestep();
+    s.t = std::lround(plant.time() / dt) * dt;
     s.q = plant.q().head<3>();
     s.ee = plant.ee_position();
     s.ref = ref.position;

@@ -1,0 +1,236 @@
+// Tests of `armsim render` (through the binary, headless) and of the pieces behind it: the frame
+// count, the recorder, and that observing a run changes none of its numbers.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "render.h"
+#include "run_recorder.h"
+#include "scene.h"
+#include "simulation.h"
+#include "support.h"
+#include "video_encoder.h"
+
+namespace armsim {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr int kWidth = 320, kHeight = 240, kFps = 25;
+constexpr double kClipSeconds = 2;
+// Frames at t = k / fps, k = 0 .. floor(duration * fps) - 1 (render.h): exactly 50 here.
+constexpr long kClipFrames = 50;
+
+// stdout of a shell command and its exit status.
+struct Shell {
+  int status;
+  std::string out;
+};
+Shell shell(const std::string& cmd) {
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 65536> buf;
+  while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string quoted(const std::string& s) { return "'" + s + "'"; }
+
+bool have_ffmpeg() { return !find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(); }
+
+#define REQUIRE_FFMPEG() \
+  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not installed (Debian package ffmpeg): video tests skipped"
+
+// Everything in `dir` whose name ends in .mp4 or .partial.
+std::vector<std::string> video_files(const std::string& dir) {
+  std::vector<std::string> found;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() >= 4 && (name.rfind(".mp4") == name.size() - 4 || name.find(".partial") != std::string::npos))
+      found.push_back(e.path().string());
+  }
+  return found;
+}
+
+std::string clip_args(const std::string& out) {
+  return fmt::format("render rectangle --controllers ctc,constant --duration {} --width {} --height {} --fps {} -q --out {}",
+                     kClipSeconds, kWidth, kHeight, kFps, quoted(out));
+}
+
+TEST(VideoFrameCount, IsDurationTimesFpsRoundedDown) {
+  EXPECT_EQ(video_frame_count(kClipSeconds, kFps), kClipFrames);
+  EXPECT_EQ(video_frame_count(36.0, 30), 1080);
+  EXPECT_EQ(video_frame_count(0.07, 25), 1);  // 1.75 frames: the one at t = 0
+  EXPECT_EQ(video_frame_count(0.001, 25), 1);  // never empty
+  EXPECT_EQ(video_frame_count(0.1, 30), 3);    // 3.0000000000000004 in floating point
+}
+
+// A two-second, two-controller clip rendered headless: a real H.264 stream with the exact frame
+// count, and a decoded frame that shows something (not one flat colour).
+TEST(RenderCommand, TwoSecondComparisonClip) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("clip");
+  const std::string out = dir + "/renders/clip.mp4";  // the parent directory is created
+  const test::CommandResult r = test::run_armsim(clip_args(out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(out)) << r.output;
+  EXPECT_FALSE(fs::exists(out + ".partial"));
+
+  const Shell probe = shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                            "stream=codec_name,width,height,nb_read_frames -of default=noprint_wrappers=1 " + quoted(out));
+  ASSERT_EQ(probe.status, 0) << probe.out;
+  EXPECT_NE(probe.out.find("codec_name=h264"), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("width={}", kWidth)), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("height={}", kHeight)), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("nb_read_frames={}\n", kClipFrames)), std::string::npos) << probe.out;
+
+  const Shell frame = shell("ffmpeg -v error -ss 1 -i " + quoted(out) + " -frames:v 1 -f rawvideo -pix_fmt rgb24 -");
+  ASSERT_EQ(frame.status, 0);
+  ASSERT_EQ(frame.out.size(), static_cast<size_t>(3 * kWidth * kHeight));
+  // Variance of the grey levels, and of the two halves' difference: the picture has content, and
+  // the two views (different controllers) are not copies of each other.
+  double sum = 0, sum2 = 0, diff = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const unsigned char* p = reinterpret_cast<const unsigned char*>(frame.out.data()) + 3 * (y * kWidth + x);
+      const double g = (p[0] + p[1] + p[2]) / 3.0;
+      sum += g;
+      sum2 += g * g;
+      if (x < kWidth / 2) {
+        const unsigned char* q = p + 3 * (kWidth / 2);
+        diff += std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]);
+      }
+    }
+  const double n = kWidth * kHeight;
+  const double variance = sum2 / n - (sum / n) * (sum / n);
+  EXPECT_GT(variance, 100.0) << "decoded frame is (nearly) uniform: mean " << sum / n;
+  EXPECT_GT(diff / (n / 2 * 3), 1.0) << "the two views look identical";
+}
+
+// Bad input: exit code 2, a message naming the option or file, and no video or partial file left.
+TEST(RenderCommand, BadInputsExitWithTwoAndLeaveNoVideo) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("bad");
+  const std::string out = dir + "/bad.mp4";
+  std::ofstream(dir + "/a_file") << "not a directory";
+  const struct {
+    std::string args, mentions;
+  } cases[] = {
+      {"--width 321 --out " + out, "--width"},
+      {"--width 8 --out " + out, "--width"},
+      {"--height 2162 --out " + out, "--height"},
+      {"--width 4000 --out " + out, "--width"},
+      {"--fps 0 --out " + out, "--fps"},
+      {"--fps 1000 --out " + out, "--fps"},
+      {"--camera nowhere --out " + out, "--camera"},
+      {"--gl vulkan --out " + out, "--gl"},
+      {"--controllers ctc,nobody --out " + out, "nobody"},
+      {"--out " + dir + "/bad.avi", ".mp4"},
+      {"--out " + dir + "/a_file/bad.mp4", "a_file"},
+      {"--out /proc/armsim_test.mp4", "/proc/armsim_test.mp4"},
+  };
+  for (const auto& c : cases) {
+    const test::CommandResult r = test::run_armsim("render rectangle --duration 0.2 -q " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_TRUE(video_files(dir).empty()) << c.args;
+  }
+  EXPECT_FALSE(fs::exists("/proc/armsim_test.mp4.partial"));
+}
+
+// ffmpeg missing from PATH: exit 2 before anything is simulated, nothing written.
+TEST(RenderCommand, MissingFfmpegExitsWithTwo) {
+  const std::string dir = test::temp_dir("noffmpeg");
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", (dir + "/empty").c_str(), 1);  // the shell and armsim are found by full path
+  const test::CommandResult r = test::run_armsim("render rectangle --duration 0.2 -q --out " + dir + "/v.mp4");
+  setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("ffmpeg"), std::string::npos) << r.output;
+  EXPECT_TRUE(video_files(dir).empty());
+}
+
+// An encoder that fails mid-way: a run-time failure (1), and the partial file is removed.
+TEST(RenderCommand, FailingEncoderLeavesNoVideo) {
+  const std::string dir = test::temp_dir("badffmpeg");
+  fs::create_directories(dir + "/bin");
+  const std::string fake = dir + "/bin/ffmpeg";
+  std::ofstream(fake) << "#!/bin/sh\necho 'fake ffmpeg: refusing' >&2\nexit 3\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const std::string saved = std::getenv("PATH") ? std::getenv("PATH") : "";
+  setenv("PATH", (dir + "/bin:" + saved).c_str(), 1);
+  const test::CommandResult r = test::run_armsim("render rectangle --duration 0.4 --width 64 --height 48 -q --out " + dir + "/v.mp4");
+  setenv("PATH", saved.c_str(), 1);
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("ffmpeg"), std::string::npos) << r.output;
+  EXPECT_TRUE(video_files(dir).empty());
+}
+
+// Rendering hooks into the run as an observer: the time series with the recorder attached is
+// byte for byte the one without, and the recorder saw exactly the logged states.
+TEST(RunRecorder, ObservingChangesNoSimulatedNumber) {
+  const Scene scene = load_scene(resolve_scene_path("circle"));  // with a payload event
+  for (const std::string controller : {"ctc", "constant"}) {
+    RunOptions plain;
+    plain.duration = 26;  // past the payload change at 25 s
+    const RunResult a = run_scene(scene, controller, plain);
+    RunRecorder recorder;
+    RunOptions observed = plain;
+    observed.observer = recorder.observer();
+    const RunResult b = run_scene(scene, controller, observed);
+
+    ASSERT_EQ(a.series.columns, b.series.columns);
+    ASSERT_EQ(a.series.values.size(), b.series.values.size());
+    EXPECT_EQ(std::memcmp(a.series.values.data(), b.series.values.data(), a.series.values.size() * sizeof(double)), 0)
+        << controller;
+
+    ASSERT_EQ(recorder.states().size(), b.series.rows());
+    const int q1 = b.series.column("q1"), ee_x = b.series.column("ee_x"), ref_x = b.series.column("ref_x"),
+              v1 = b.series.column("v1"), payload = b.series.column("payload_kg"), t = b.series.column("t");
+    for (size_t row = 0; row < b.series.rows(); ++row) {
+      const RecordedState& s = recorder.states()[row];
+      ASSERT_EQ(s.t, b.series.at(row, t));
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(s.q[k], b.series.at(row, q1 + k));
+        ASSERT_EQ(s.ee[k], b.series.at(row, ee_x + k));
+        ASSERT_EQ(s.ref[k], b.series.at(row, ref_x + k));
+        ASSERT_EQ(s.volts[k], b.series.at(row, v1 + k));
+      }
+      ASSERT_EQ(s.payload_kg, b.series.at(row, payload));
+    }
+    EXPECT_EQ(recorder.states().back().payload_kg, 8.0);
+  }
+}
+
+TEST(RunRecorder, InterpolatesPositionsAndHoldsVoltagesAndPayload) {
+  const Scene scene = load_scene(resolve_scene_path("rectangle"));
+  RunRecorder rec;
+  RunOptions o;
+  o.duration = 0.05;
+  o.observer = rec.observer();
+  run_scene(scene, "ctc", o);
+  ASSERT_EQ(rec.states().size(), 6u);  // t = 0, 0.01, ..., 0.05
+  const RecordedState& a = rec.states()[2];
+  const RecordedState& b = rec.states()[3];
+  const RecordedState mid = rec.at(0.5 * (a.t + b.t));
+  EXPECT_NEAR((mid.q - 0.5 * (a.q + b.q)).norm(), 0, 1e-12);
+  EXPECT_NEAR((mid.ee - 0.5 * (a.ee + b.ee)).norm(), 0, 1e-12);
+  EXPECT_NEAR((mid.ref - 0.5 * (a.ref + b.ref)).norm(), 0, 1e-12);
+  EXPECT_EQ(mid.volts, a.volts);
+  EXPECT_EQ(rec.at(-1).t, 0);
+  EXPECT_EQ(rec.at(99).t, rec.states().back().t);
+  EXPECT_EQ(rec.index_at(b.t), 3u);
+  EXPECT_EQ(rec.index_at(b.t - 1e-9), 2u);
+}
+
+}  // namespace
+}  // namespace armsim
