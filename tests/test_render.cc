@@ -4,12 +4,15 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -230,6 +233,92 @@ TEST(RunRecorder, InterpolatesPositionsAndHoldsVoltagesAndPayload) {
   EXPECT_EQ(rec.at(99).t, rec.states().back().t);
   EXPECT_EQ(rec.index_at(b.t), 3u);
   EXPECT_EQ(rec.index_at(b.t - 1e-9), 2u);
+}
+
+// ---- armsim plot
+
+bool have_gnuplot() { return !find_executable("gnuplot").empty(); }
+
+// A run of `armsim run`, and beside it a stand-in for an NMPC run: the same numbers with NMPC's
+// diagnostic columns (cost, delta V, its bound, the adaptive weights) in place of CTC's.
+void make_runs(const std::string& dir) {
+  const test::CommandResult r = test::run_armsim("run rectangle -c ctc --duration 12 -q -o " + dir + "/ctc");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  fs::create_directories(dir + "/nmpc");
+  std::ifstream in(dir + "/ctc/timeseries.csv");
+  std::ofstream out(dir + "/nmpc/timeseries.csv");
+  std::string line;
+  std::getline(in, line);
+  const size_t cut = line.find(",diag_");  // the base columns end here
+  const long base_columns = std::count(line.begin(), line.begin() + static_cast<long>(cut), ',') + 1;
+  out << line.substr(0, cut) << ",diag_cost,diag_delta_v,diag_bound,diag_q_weight,diag_r_weight\n";
+  while (std::getline(in, line)) {
+    size_t pos = 0;
+    for (long c = 0; c < base_columns; ++c) pos = line.find(',', pos) + 1;
+    const double t = std::stod(line);
+    out << line.substr(0, pos - 1)
+        << fmt::format(",{},{},{},{},{}\n", std::exp(-t), -0.2 * std::exp(-t), -0.1 * std::exp(-t), 1 / (1 + t), t / (1 + t));
+  }
+  std::ofstream(dir + "/nmpc/summary.json") << R"({"controller": "nmpc", "scene": "rectangle", "sample_time_s": 0.2})";
+  std::ofstream timing(dir + "/nmpc/timing.csv");
+  timing << "t,compute_us\n";
+  for (int k = 0; k < 60; ++k) timing << 0.2 * k << "," << 40000 + 500 * (k % 5) << "\n";
+}
+
+TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  const std::string dir = test::temp_dir("plot");
+  make_runs(dir);
+  const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc " + dir + "/ctc --out " + dir + "/figs");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("arning"), std::string::npos) << "gnuplot warned:\n" << r.output;
+  for (const char* fig : {"fig06_path_3d", "fig07_position_errors", "fig08_ee_velocities", "fig09_joint_velocities_voltages",
+                          "fig11_compute_time", "fig12_lyapunov", "fig13_lyapunov_difference", "fig14_corner_xy",
+                          "fig21_squared_error_sum", "diagnostics_ctc", "diagnostics_nmpc"}) {
+    const std::string png = test::read_file(dir + "/figs/" + fig + ".png");
+    ASSERT_GT(png.size(), 1000u) << fig;
+    EXPECT_EQ(png.substr(1, 3), "PNG") << fig;
+    const std::string svg = test::read_file(dir + "/figs/" + fig + ".svg");
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << fig;
+    if (std::string(fig).rfind("fig", 0) == 0 && std::string(fig) != "fig12_lyapunov" && std::string(fig) != "fig13_lyapunov_difference") {
+      EXPECT_NE(svg.find(">ctc"), std::string::npos) << fig << ": legend lacks ctc";
+      EXPECT_NE(svg.find(">nmpc"), std::string::npos) << fig << ": legend lacks nmpc";
+    }
+  }
+  EXPECT_NE(test::read_file(dir + "/figs/fig07_position_errors.svg").find("e_x (mm)"), std::string::npos);
+  EXPECT_NE(test::read_file(dir + "/figs/plots.gp").find("pngcairo"), std::string::npos);
+}
+
+TEST(PlotCommand, SmoothPathHasNoCornerFigure) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  const std::string dir = test::temp_dir("plot_circle");
+  ASSERT_EQ(test::run_armsim("run circle -c ctc --duration 3 -q -o " + dir + "/ctc").exit_code, 0);
+  const test::CommandResult r = test::run_armsim("plot " + dir + "/ctc --out " + dir + "/figs");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir + "/figs/fig06_path_3d.png"));
+  EXPECT_FALSE(fs::exists(dir + "/figs/fig14_corner_xy.png"));
+  EXPECT_FALSE(fs::exists(dir + "/figs/fig12_lyapunov.png"));  // CTC has no Lyapunov function
+}
+
+TEST(PlotCommand, BadRunDirectoriesExitWithTwo) {
+  const std::string dir = test::temp_dir("plot_bad");
+  fs::create_directories(dir + "/empty");
+  fs::create_directories(dir + "/nosummary");
+  std::ofstream(dir + "/nosummary/timeseries.csv") << "t,dp\n0,0\n";
+  fs::create_directories(dir + "/short");
+  std::ofstream(dir + "/short/timeseries.csv") << "t,dp\n0,0\n0.01,0\n";
+  std::ofstream(dir + "/short/summary.json") << R"({"controller": "x"})";
+  const struct {
+    std::string run, mentions;
+  } cases[] = {{dir + "/missing", "missing: not a run directory"},
+               {dir + "/empty", "empty/timeseries.csv"},
+               {dir + "/nosummary", "nosummary/summary.json"},
+               {dir + "/short", "no column 'ref_x'"}};
+  for (const auto& c : cases) {
+    const test::CommandResult r = test::run_armsim("plot " + c.run + " --out " + dir + "/figs");
+    EXPECT_EQ(r.exit_code, 2) << c.run << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << r.output;
+  }
 }
 
 }  // namespace

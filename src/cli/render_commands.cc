@@ -1,4 +1,4 @@
-// The commands that show runs: render (side-by-side MP4), plot (the paper's figures).
+// The commands that show runs: render (side-by-side MP4), plot (the paper's figures), view.
 #include <fmt/format.h>
 
 #include <memory>
@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "errors.h"
+#include "plots.h"
 #include "render.h"
 #include "scene.h"
 
@@ -47,6 +48,17 @@ int command_render(const RenderCli& c) {
   return 0;
 }
 
+struct PlotCli {
+  std::vector<std::string> runs;
+  std::string out;
+};
+
+int command_plot(const PlotCli& c) {
+  const PlotResult r = plot_runs(c.runs, c.out);
+  fmt::print("{} figures (PNG and SVG) in {}; script {}\n", r.figures.size() / 2, c.out, r.script);
+  return 0;
+}
+
 }  // namespace
 
 void add_render_commands(CLI::App& app, CommandActions& actions) {
@@ -66,6 +78,13 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_option("--gl", rc->gl, "Off-screen OpenGL: osmesa (software) or egl")->capture_default_str();
   render->add_flag("--quiet,-q", rc->quiet, "No progress on stderr");
   actions[render] = [rc] { return command_render(*rc); };
+
+  auto pc = std::make_shared<PlotCli>();
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Draw the paper's figures (PNG and SVG, with gnuplot) from run directories of `armsim run` or `compare`");
+  plot->add_option("runs", pc->runs, "Run directories (timeseries.csv, timing.csv, summary.json)")->required();
+  plot->add_option("--out,-o", pc->out, "Output directory for the figures and plots.gp")->required();
+  actions[plot] = [pc] { return command_plot(*pc); };
 }
 
 }  // namespace armsim

@@ -1,0 +1,30 @@
+// The paper's figures (6-21) drawn by gnuplot from run directories (timeseries.csv, timing.csv,
+// summary.json as written by write_run). The gnuplot script is left in the output directory
+// beside the PNG and SVG files, so a figure can be restyled and redrawn with `gnuplot plots.gp`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace armsim {
+
+struct PlotOptions {
+  std::string gnuplot = "gnuplot";  // the command (Debian package gnuplot-nox)
+  int width = 1100, height = 750;   // pixels (PNG) / points (SVG)
+};
+
+struct PlotResult {
+  std::string script;                // OUT/plots.gp
+  std::vector<std::string> figures;  // every PNG and SVG written
+};
+
+// One figure per paper figure that the runs have data for (the Lyapunov figures need NMPC's
+// diag_cost / diag_delta_v / diag_bound columns, the corner figure a path with corners), plus one
+// figure of the diag_* columns of each run that has any. Controllers are named in legends by
+// summary.json's "controller". Throws InputError naming the file if a run directory lacks
+// timeseries.csv or summary.json or a needed column, or if gnuplot is missing; runtime_error if
+// gnuplot fails.
+PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir,
+                     const PlotOptions& options = {});
+
+}  // namespace armsim
