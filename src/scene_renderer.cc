@@ -6,25 +6,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "decor.h"
 #include "errors.h"
 
 namespace armsim {
 namespace {
 
-constexpr int kMaxTracePoints = 1500;  // older trace points are thinned beyond this
-constexpr double kTraceSpacing = 0.0005;  // m between trace points (before any thinning)
-constexpr float kPathRgba[4] = {0.25f, 0.95f, 0.45f, 0.9f};
-constexpr float kTraceRgba[4] = {0.15f, 0.65f, 1.0f, 1.0f};
-constexpr float kReferenceRgba[4] = {0.2f, 1.0f, 0.35f, 1.0f};
-
-mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width) {
-  mjvGeom g;
-  mjv_initGeom(&g, mjGEOM_LINE, nullptr, nullptr, nullptr, rgba);
-  mjv_makeConnector(&g, mjGEOM_LINE, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
-  g.category = mjCAT_DECOR;
-  g.emission = 0.6f;
-  return g;
-}
+constexpr float kPlotRgb[3] = {0.15f, 0.65f, 1.0f};  // the trace's colour
 
 // Text that fits a view: the overlay's widest line is about 250 pixels at scale 100.
 int font_scale(int view_width, int height) {
@@ -67,10 +55,9 @@ struct SceneRenderer::View {
   const RunRecorder* run = nullptr;
   mjvScene scn;
   std::unique_ptr<mjvFigure> figure;
-  // The trace: points already laid down, and the recording index reached.
-  std::vector<Eigen::Vector3d> trace;
-  std::vector<mjvGeom> trace_geoms;
-  double spacing = kTraceSpacing, traced_until = -1;
+  // The trace so far, and the recording index it has reached.
+  Trace trace;
+  double traced_until = -1;
   size_t next_record = 0;
   RecordedState now;
 };
@@ -96,17 +83,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = cam_id;
   } else {
-    // "path": look at the path's centre from the outside front-right, slightly from above, where the
-    // forearm hides little of it, and far enough to see all of it with the hand.
-    const std::vector<Eigen::Vector3d> pts = sample_geometry(*scene.path, 64);
-    Eigen::Vector3d lo = pts[0], hi = pts[0], mean = Eigen::Vector3d::Zero();
-    for (const Eigen::Vector3d& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), mean += p;
-    mean /= pts.size();
-    camera_.type = mjCAMERA_FREE;
-    for (int k = 0; k < 3; ++k) camera_.lookat[k] = mean[k];
-    camera_.distance = std::max(0.35, 4.2 * (hi - lo).norm());
-    camera_.azimuth = 155;
-    camera_.elevation = -25;
+    frame_path(*scene.path, camera_);  // "path"
   }
 
   mjr_defaultContext(&con_);
@@ -117,10 +94,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     throw std::runtime_error(fmt::format("OpenGL: no {}x{} offscreen buffer ({})", width_, height_, gl_->description()));
   }
 
-  // The desired path, as one lap of line segments (about 2 mm each).
-  const int n = std::clamp(static_cast<int>(scene.path->length() / 0.002), 64, 600);
-  const std::vector<Eigen::Vector3d> pts = sample_geometry(*scene.path, n);
-  for (int i = 0; i < n; ++i) path_geoms_.push_back(line_geom(pts[i], pts[(i + 1) % n], kPathRgba, 2));
+  path_geoms_ = path_geoms(*scene.path);
 
   double longest = 0;
   for (const ViewSource& src : views) {
@@ -129,7 +103,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     v->label = src.label;
     v->run = src.run;
     mjv_defaultScene(&v->scn);
-    mjv_makeScene(model_.get(), &v->scn, model_->ngeom + model_->nsite + n + kMaxTracePoints + 64);
+    mjv_makeScene(model_.get(), &v->scn, model_->ngeom + model_->nsite + static_cast<int>(path_geoms_.size()) + Trace::kMaxPoints + 64);
     if (!options.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
     v->figure = std::make_unique<mjvFigure>();
     mjv_defaultFigure(v->figure.get());
@@ -150,7 +124,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     f.range[1][1] = 1;
     f.figurergba[3] = 0.5f;
     f.panergba[3] = 0.5f;
-    f.linergb[0][0] = kTraceRgba[0], f.linergb[0][1] = kTraceRgba[1], f.linergb[0][2] = kTraceRgba[2];
+    std::copy(kPlotRgb, kPlotRgb + 3, f.linergb[0]);
     std::snprintf(f.title, sizeof(f.title), "position error (mm)");
     std::snprintf(f.xlabel, sizeof(f.xlabel), "t (s)");
     std::snprintf(f.xformat, sizeof(f.xformat), "%%.3g");
@@ -182,41 +156,15 @@ void SceneRenderer::update_view(View& v, double t) {
   // The trace: extend it incrementally (frames usually move forward); start over if not.
   if (t < v.traced_until) {
     v.trace.clear();
-    v.trace_geoms.clear();
-    v.spacing = kTraceSpacing;
     v.next_record = 0;
   }
-  for (; v.next_record < states.size() && states[v.next_record].t <= t; ++v.next_record) {
-    const Eigen::Vector3d& p = states[v.next_record].ee;
-    if (!v.trace.empty() && (p - v.trace.back()).norm() < v.spacing) continue;
-    if (!v.trace.empty()) v.trace_geoms.push_back(line_geom(v.trace.back(), p, kTraceRgba, 3));
-    v.trace.push_back(p);
-    if (static_cast<int>(v.trace.size()) > kMaxTracePoints) {  // thin: keep every other point
-      std::vector<Eigen::Vector3d> kept;
-      for (size_t i = 0; i < v.trace.size(); i += 2) kept.push_back(v.trace[i]);
-      if (kept.back() != v.trace.back()) kept.push_back(v.trace.back());
-      v.trace = std::move(kept);
-      v.spacing *= 2;
-      v.trace_geoms.clear();
-      for (size_t i = 1; i < v.trace.size(); ++i) v.trace_geoms.push_back(line_geom(v.trace[i - 1], v.trace[i], kTraceRgba, 3));
-    }
-  }
+  for (; v.next_record < states.size() && states[v.next_record].t <= t; ++v.next_record) v.trace.add(states[v.next_record].ee);
   v.traced_until = t;
 
   // Decorations after the model's geoms: path, trace (up to the hand), reference point.
-  auto add = [&v](const mjvGeom& g) {
-    if (v.scn.ngeom < v.scn.maxgeom) v.scn.geoms[v.scn.ngeom++] = g;
-  };
-  for (const mjvGeom& g : path_geoms_) add(g);
-  for (const mjvGeom& g : v.trace_geoms) add(g);
-  if (!v.trace.empty()) add(line_geom(v.trace.back(), v.now.ee, kTraceRgba, 3));
-  mjvGeom ref;
-  const mjtNum size[3] = {0.007, 0.007, 0.007};
-  const mjtNum pos[3] = {v.now.ref.x(), v.now.ref.y(), v.now.ref.z()};
-  mjv_initGeom(&ref, mjGEOM_SPHERE, size, pos, nullptr, kReferenceRgba);
-  ref.category = mjCAT_DECOR;
-  ref.emission = 0.4f;
-  add(ref);
+  for (const mjvGeom& g : path_geoms_) add_geom(v.scn, g);
+  v.trace.append_to(v.scn, v.now.ee);
+  add_geom(v.scn, reference_geom(v.now.ref));
 
   // The live error plot: at most mjMAXLINEPNT points, evenly thinned.
   mjvFigure& f = *v.figure;
