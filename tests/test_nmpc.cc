@@ -144,3 +144,69 @@ TEST(Nmpc, BadParametersAreInputErrors) {
 
 }  // namespace
 }  // namespace armsim
+
+namespace armsim {
+namespace {
+
+// A prediction model that breaks after a while: the controller must fall back, count it, go on.
+class BrokenPrediction : public PredictionModel {
+ public:
+  explicit BrokenPrediction(const double* clock) : clock_(clock) {}
+  void step(const State& x, const Eigen::Vector3d& u, State& x_next, StateMatrix* A, InputMatrix* B) override {
+    x_next = x;
+    x_next.tail<3>() += 0.01 * u;
+    if (*clock_ >= 1.0) x_next[0] = NAN;
+    if (A) A->setIdentity();
+    if (B) {
+      B->setZero();
+      B->bottomRows<3>() = 0.01 * Eigen::Matrix3d::Identity();
+    }
+  }
+
+ private:
+  const double* clock_;
+};
+
+TEST(Nmpc, SolverFailureFallsBackToTheShiftedPlan) {
+  const Scene scene = load_scene(test::source_path("models/scenes/rectangle.toml"));
+  ModelPtr nominal = copy_model(scene.model.get());
+  const ControllerSetup setup = make_controller_setup(scene, "nmpc", nominal.get());
+  double clock = 0;
+  NmpcController c(setup, NmpcSettings{}, std::make_unique<BrokenPrediction>(&clock));
+  MeasuredState x{0, scene.q0, Eigen::Vector3d::Zero()};
+  Eigen::VectorXd last;
+  for (int k = 0; k < 10; ++k) {
+    clock = x.time = 0.2 * k;
+    const Eigen::VectorXd v = c.compute(x);
+    ASSERT_TRUE(v.allFinite()) << "t = " << x.time;
+    EXPECT_LE(v.cwiseAbs().maxCoeff(), 12.0);
+    if (clock >= 1.0) {
+      EXPECT_EQ(v, last.size() ? last : v) << "a fallback repeats the held move of the shifted plan";
+    }
+    last = v;
+  }
+  EXPECT_EQ(c.fallbacks(), 5);
+}
+
+TEST(Nmpc, DerivativeFreeCobylaIsSelectable) {
+  std::string text = test::read_file(test::source_path("models/scenes/rectangle.toml"));
+  text.replace(text.find("prediction_horizon = 5"), 22, "prediction_horizon = 5\nalgorithm = \"cobyla\"");
+  text.replace(text.find("\"../arm3.xml\""), 13, "\"" + test::arm_model_path() + "\"");
+  text.replace(text.find("[controllers.nmpc]"), 18,
+               "[controllers.nmpc]\nweights = \"" + test::source_path("models/neural_default.json") + "\"");
+  const Scene scene = load_scene(test::write_temp_file("cobyla.toml", text));
+  RunOptions o;
+  o.duration = 3;
+  const RunResult r = run_scene(scene, "nmpc", o);
+  const TimeSeries& ts = r.series;
+  double first = NAN, last = NAN;
+  for (size_t row = 0; row < ts.rows(); ++row) {
+    for (const char* v : {"v1", "v2", "v3"}) EXPECT_LE(std::abs(ts.at(row, ts.column(v))), 12.0);
+    if (row == 0) first = ts.at(row, ts.column("dp"));
+    last = ts.at(row, ts.column("dp"));
+  }
+  EXPECT_LT(last, 0.5 * first);  // it steers towards the path
+}
+
+}  // namespace
+}  // namespace armsim
