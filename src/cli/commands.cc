@@ -11,6 +11,7 @@
 #include "errors.h"
 #include "feasibility.h"
 #include "outputs.h"
+#include "plots.h"
 #include "scene.h"
 #include "simulation.h"
 
@@ -20,7 +21,7 @@ namespace {
 struct Options {
   std::string scene, controller = "ctc", controllers = "ctc", out;
   double duration = -1;
-  bool quiet = false;
+  bool quiet = false, no_figures = false;
 } opt;
 
 std::function<void(double)> progress_printer(const std::string& label, bool quiet) {
@@ -107,6 +108,12 @@ int command_compare() {
   write_text_file(opt.out + "/comparison.md", table);
   write_text_file(opt.out + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
   fmt::print("{}", table);
+  if (!opt.no_figures) {
+    std::vector<std::string> dirs;
+    for (const std::string& n : names) dirs.push_back(opt.out + "/" + n);
+    const PlotResult plots = plot_runs(dirs, opt.out + "/figures");
+    fmt::print("\n{} figures in {}/figures (gnuplot script: {})\n", plots.figures.size(), opt.out, plots.script);
+  }
   return 0;
 }
 
@@ -134,6 +141,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("--out,-o", opt.out, "Output directory (one sub-directory per controller)")->required();
   compare->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
+  compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
   actions[compare] = command_compare;
 }
 
