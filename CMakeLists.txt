@@ -35,7 +35,7 @@ target_include_directories(armsim_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/controllers>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armsim>)
 target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlopt_cxx
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads)
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
 target_compile_definitions(armsim_lib PUBLIC
   ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
@@ -84,7 +84,7 @@ file(WRITE ${PROJECT_BINARY_DIR}/armsimConfig.cmake.in [=[
 include(CMakeFindDependencyMacro)
 find_dependency(mujoco)
 find_dependency(Eigen3 3.4 NO_MODULE)
-find_dependency(NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx)
+find_dependency(NLopt PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 find_dependency(tomlplusplus)
 find_dependency(nlohmann_json 3)
 find_dependency(fmt)

@@ -29,11 +29,14 @@ nlohmann::json summary_json(const RunResult& r) {
   j["rms_velocity_error_after_reach_mm_s"] = number_or_null(m.rms_velocity_error_after_reach_mm_s);
   j["control_effort_v2s"] = m.control_effort_v2s;
   j["fraction_at_voltage_limit"] = m.fraction_at_voltage_limit;
+  j["max_joint_speed_deg_s"] = {m.max_joint_speed[0] * 180 / M_PI, m.max_joint_speed[1] * 180 / M_PI,
+                                m.max_joint_speed[2] * 180 / M_PI};
   j["step_time_us"] = {{"median", m.step_time_us.median}, {"p99", m.step_time_us.p99}, {"max", m.step_time_us.max}};
   j["sample_time_s"] = r.sample_time;
   j["sim_time_s"] = r.sim_time;
   j["wall_time_s"] = r.wall_time;
   j["real_time_factor"] = r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0;
+  for (const auto& [name, value] : r.controller_metrics) j["controller_metrics"][name] = number_or_null(value);
   j["physics_steps"] = r.physics_steps;
   j["controller_samples"] = r.controller_samples;
   return j;
