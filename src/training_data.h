@@ -34,7 +34,10 @@ struct TrainingSettings {
   enum class Excitation { kPaper, kOperatingPoint };
   Excitation excitation = Excitation::kPaper;
   Eigen::Vector3d wander_deg{6, 6, 12};   // kOperatingPoint: amplitude of the reference's wander
-  Eigen::Vector3d dither_v{6, 6, 3};      // kOperatingPoint: random steps, uniform in +-dither_v
+  // kOperatingPoint: random steps uniform in +-dither_v. 8 V spans the holding voltages of the
+  // circle's 8 kg payload (shoulder 8.1 V, elbow 7.3 V) around the unloaded ones: the networks
+  // then know the voltages the payload needs before on-line training has to extrapolate to them.
+  Eigen::Vector3d dither_v{8, 8, 8};
   std::uint64_t seed = 1;       // split and weight initialisation (and kOperatingPoint's steps)
   int hidden = 3;
   int max_epochs = 200;

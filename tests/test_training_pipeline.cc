@@ -136,7 +136,12 @@ TEST(TrainingPipeline, PaperExcitationLeavesThePathRegionAndOperatingPointStaysN
   s.excitation = TrainingSettings::Excitation::kOperatingPoint;
   const TrainingTrajectory op = generate_training_trajectory(scene, s);
   EXPECT_LT(near_path(paper), 0.05);
-  EXPECT_EQ(near_path(op), 1.0);
+  EXPECT_GT(near_path(op), 0.9);
+  // ... and never within 0.1 rad of a stop (shoulder -0.785..2.094, elbow -2.793..1.047 rad).
+  EXPECT_GT(op.states.row(1).minCoeff(), -0.785 + 0.1);
+  EXPECT_LT(op.states.row(1).maxCoeff(), 2.094 - 0.1);
+  EXPECT_GT(op.states.row(2).minCoeff(), -2.793 + 0.1);
+  EXPECT_LT(op.states.row(2).maxCoeff(), 1.047 - 0.1);
   // It still excites: the voltages vary over several volts on every motor.
   for (int i = 0; i < 3; ++i) {
     const auto v = op.volts.row(i).array();
