@@ -252,7 +252,7 @@ void add_train_commands(CLI::App& app, CommandActions& actions) {
       "train", "Train the neural plant model off-line (paper sec. 3); prints table 1, writes the weights and figure data");
   train->add_option("scene", o->scene, "Scene file or name (its [training] table sets the data and training)")->required();
   train->add_option("--out,-o", o->out, "Weights file to write (default: the scene's [training] weights)");
-  train->add_option("--seed", o->seed, "Seed of the data split and weight initialisation (default: the scene's, else 1)");
+  train->add_option("--seed", o->seed, "Seed of the split, the initial weights and the operating-point steps (default: the scene's, else 1)");
   train->add_option("--epochs", o->epochs, "Maximum LM epochs per network (default: the scene's, else 200)");
   train->add_option("--excitation", o->excitation, "paper (eq. 13) or operating_point (default: the scene's, else paper)")
       ->check(CLI::IsMember({"paper", "operating_point"}));
