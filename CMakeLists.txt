@@ -22,6 +22,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(glfw3 3.3 REQUIRED)  # the live viewer's window; off-screen GL is opened at run time
 
 # The library: every pipeline stage in src/ and every controller in controllers/.
 # Globbing keeps "add a controller" to one file pair plus one registration line.
@@ -35,7 +36,7 @@ target_include_directories(armsim_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/controllers>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armsim>)
 target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlopt_cxx
-  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+  tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads glfw ${CMAKE_DL_LIBS})
 target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
 target_compile_definitions(armsim_lib PUBLIC
   ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
@@ -89,6 +90,7 @@ find_dependency(tomlplusplus)
 find_dependency(nlohmann_json 3)
 find_dependency(fmt)
 find_dependency(Threads)
+find_dependency(glfw3 3.3)
 include("${CMAKE_CURRENT_LIST_DIR}/armsimTargets.cmake")
 ]=])
 configure_package_config_file(${PROJECT_BINARY_DIR}/armsimConfig.cmake.in

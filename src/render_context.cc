@@ -23,20 +23,20 @@ GlBackend parse_gl_backend(const std::string& name) {
 
 const char* gl_backend_name(GlBackend backend) { return backend == GlBackend::kEgl ? "egl" : "osmesa"; }
 
-namespace {
-
-// The backend this process committed to. MuJoCo's GL loader is one-shot per process (see the
+// The platform this process committed to. MuJoCo's GL loader is one-shot per process (see the
 // header), so this is process-wide state by nature, not by choice.
-void claim_backend(GlBackend backend) {
+void claim_gl_platform(const std::string& platform) {
   static std::mutex mutex;
-  static std::optional<GlBackend> claimed;
+  static std::optional<std::string> claimed;
   std::lock_guard<std::mutex> lock(mutex);
-  if (claimed && *claimed != backend)
-    throw std::runtime_error(fmt::format("OpenGL backend '{}' requested, but this process already uses '{}' "
+  if (claimed && *claimed != platform)
+    throw std::runtime_error(fmt::format("OpenGL platform '{}' requested, but this process already uses '{}' "
                                          "(MuJoCo loads GL functions once per process)",
-                                         gl_backend_name(backend), gl_backend_name(*claimed)));
-  claimed = backend;
+                                         platform, *claimed));
+  claimed = platform;
 }
+
+namespace {
 
 // dlopen with RTLD_GLOBAL so that MuJoCo's loader finds *GetProcAddress among the global symbols.
 void* open_library(const std::vector<const char*>& names, const char* package) {
@@ -188,7 +188,7 @@ class EglImpl : public GlContext::Impl {
 }  // namespace
 
 GlContext::GlContext(GlBackend backend) : backend_(backend) {
-  claim_backend(backend);
+  claim_gl_platform(gl_backend_name(backend));
   if (backend == GlBackend::kEgl)
     impl_ = std::make_unique<EglImpl>();
   else

@@ -15,6 +15,10 @@ namespace armsim {
 
 enum class GlBackend { kOsmesa, kEgl };
 
+// Commits this process to one GL platform ("osmesa", "egl", "glfw" for the live viewer's window);
+// throws std::runtime_error if another one was claimed before. See the note above.
+void claim_gl_platform(const std::string& platform);
+
 // "osmesa" or "egl"; anything else is an InputError naming the option.
 GlBackend parse_gl_backend(const std::string& name);
 const char* gl_backend_name(GlBackend backend);

@@ -321,5 +321,27 @@ TEST(PlotCommand, BadRunDirectoriesExitWithTwo) {
   }
 }
 
+// ---- armsim view (needs an X server: Xvfb through xvfb-run)
+
+TEST(ViewCommand, OpensRunsScriptedKeysAndCloses) {
+  if (find_executable("xvfb-run").empty()) GTEST_SKIP() << "xvfb-run not installed (Debian package xvfb)";
+  // Every key once (speed, payload, next controller, pause, step, resume, reset, help), then close.
+  const Shell r = shell(std::string("xvfb-run -a -s '-screen 0 800x600x24' ") + ARMSIM_BINARY +
+                        " view rectangle --width 640 --height 480 --frames 40 "
+                        "--keys plus,p,tab,space,right,right,space,backspace,minus,h 2>&1");
+  EXPECT_EQ(r.status, 0) << r.out;
+}
+
+TEST(ViewCommand, BadOptionsExitWithTwoBeforeOpeningAWindow) {
+  const struct {
+    std::string args, mentions;
+  } cases[] = {{"--keys space,warp", "warp"}, {"--controller nobody", "nobody"}, {"--speed 0", "--speed"}};
+  for (const auto& c : cases) {
+    const test::CommandResult r = test::run_armsim("view rectangle " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace armsim

@@ -9,6 +9,7 @@
 #include "plots.h"
 #include "render.h"
 #include "scene.h"
+#include "viewer.h"
 
 namespace armsim {
 namespace {
@@ -59,6 +60,19 @@ int command_plot(const PlotCli& c) {
   return 0;
 }
 
+struct ViewCli {
+  std::string scene, controller = "ctc", keys;
+  ViewerOptions options;
+};
+
+int command_view(ViewCli& c) {
+  const Scene scene = load_scene(resolve_scene_path(c.scene));
+  c.options.controller = c.controller;
+  c.options.keys = split_names(c.keys);
+  run_viewer(scene, c.options);
+  return 0;
+}
+
 }  // namespace
 
 void add_render_commands(CLI::App& app, CommandActions& actions) {
@@ -85,6 +99,19 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   plot->add_option("runs", pc->runs, "Run directories (timeseries.csv, timing.csv, summary.json)")->required();
   plot->add_option("--out,-o", pc->out, "Output directory for the figures and plots.gp")->required();
   actions[plot] = [pc] { return command_plot(*pc); };
+
+  auto vc = std::make_shared<ViewCli>();
+  CLI::App* view = app.add_subcommand(
+      "view", "Watch a controller live in a window (GLFW). Keys: space pause, right step, backspace reset, "
+              "+/- speed, tab next controller, p payload on/off, h help, esc close; mouse rotates, moves, zooms");
+  view->add_option("scene", vc->scene, "Scene file or name")->required();
+  view->add_option("--controller,-c", vc->controller, "Controller to start with (tab cycles through all)")->capture_default_str();
+  view->add_option("--width", vc->options.width, "Window width")->capture_default_str();
+  view->add_option("--height", vc->options.height, "Window height")->capture_default_str();
+  view->add_option("--speed", vc->options.speed, "Simulated seconds per second")->capture_default_str();
+  view->add_option("--frames", vc->options.max_frames, "Close after this many frames (0: when the window is closed)");
+  view->add_option("--keys", vc->keys, "Comma-separated keys replayed one per frame at the start, e.g. tab,p,space");
+  actions[view] = [vc] { return command_view(*vc); };
 }
 
 }  // namespace armsim
