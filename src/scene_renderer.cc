@@ -187,19 +187,23 @@ void SceneRenderer::update_view(View& v, double t) {
 }
 
 void SceneRenderer::draw_overlay(const View& v, const mjrRect& vp, double t) {
-  // The big font would run into the numbers in narrow views.
-  mjr_overlay(vp.width >= 500 ? mjFONT_BIG : mjFONT_NORMAL, mjGRID_TOPLEFT, vp, v.label.c_str(), nullptr, &con_);
-  std::string titles = "time\nerror\nvoltages";
-  std::string values = fmt::format("{:.2f} s\n{:.3f} mm\n{:+.2f} {:+.2f} {:+.2f} V", t, v.now.error_mm(),
-                                   v.now.volts[0], v.now.volts[1], v.now.volts[2]);
-  if (v.now.payload_kg > 0) {
-    titles += "\npayload";
-    values += fmt::format("\n{:.1f} kg", v.now.payload_kg);
+  const std::string values = fmt::format("{:.2f} s\n{:.3f} mm\n{:+.2f} {:+.2f} {:+.2f} V{}", t, v.now.error_mm(),
+                                         v.now.volts[0], v.now.volts[1], v.now.volts[2],
+                                         v.now.payload_kg > 0 ? fmt::format("\n{:.1f} kg", v.now.payload_kg) : "");
+  if (vp.width < 500) {
+    // Narrow: name and numbers in one column, or they run into each other.
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, vp, (v.label + "\n" + values).c_str(), nullptr, &con_);
+  } else {
+    mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, vp, v.label.c_str(), nullptr, &con_);
+    const std::string titles = std::string("time\nerror\nvoltages") + (v.now.payload_kg > 0 ? "\npayload" : "");
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
   }
-  mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
-  // mjr_figure needs room for title, ticks and axis label: a third of the view, at least 120 px.
-  const mjrRect plot{vp.left, vp.bottom, vp.width, std::min(vp.height / 2, std::max(120, vp.height * 3 / 10))};
-  mjr_figure(plot, v.figure.get(), &con_);
+  // mjr_figure needs room for title, ticks and axis label (about 120 px): only in views tall
+  // enough to keep the arm visible above it.
+  if (vp.height >= 360) {
+    const mjrRect plot{vp.left, vp.bottom, vp.width, std::max(120, vp.height * 3 / 10)};
+    mjr_figure(plot, v.figure.get(), &con_);
+  }
 }
 
 void SceneRenderer::draw(double t) {

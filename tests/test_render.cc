@@ -16,7 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "errors.h"
 #include "render.h"
+#include "render_context.h"
 #include "run_recorder.h"
 #include "scene.h"
 #include "simulation.h"
@@ -117,6 +119,28 @@ TEST(RenderCommand, TwoSecondComparisonClip) {
   const double variance = sum2 / n - (sum / n) * (sum / n);
   EXPECT_GT(variance, 100.0) << "decoded frame is (nearly) uniform: mean " << sum / n;
   EXPECT_GT(diff / (n / 2 * 3), 1.0) << "the two views look identical";
+}
+
+// The same clip through EGL (Mesa's software device here, a GPU elsewhere): only where EGL works.
+TEST(RenderCommand, EglBackendRendersTheSameClip) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("egl");
+  const test::CommandResult r = test::run_armsim(clip_args(dir + "/egl.mp4") + " --gl egl");
+  if (r.exit_code == 1 && r.output.find("EGL") != std::string::npos) GTEST_SKIP() << "no usable EGL here:\n" << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Shell probe = shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames "
+                            "-of csv=p=0 " + quoted(dir + "/egl.mp4"));
+  EXPECT_EQ(probe.out, fmt::format("{}\n", kClipFrames));
+}
+
+// MuJoCo loads GL functions once per process, so a second platform must be refused.
+TEST(GlContext, OneBackendPerProcess) {
+  GlContext osmesa(GlBackend::kOsmesa);
+  EXPECT_NE(osmesa.description().find("osmesa"), std::string::npos);
+  EXPECT_THROW(GlContext{GlBackend::kEgl}, std::runtime_error);
+  EXPECT_THROW(claim_gl_platform("glfw"), std::runtime_error);
+  GlContext again(GlBackend::kOsmesa);  // the same one again is fine
+  EXPECT_THROW(parse_gl_backend("vulkan"), InputError);
 }
 
 // Bad input: exit code 2, a message naming the option or file, and no video or partial file left.
