@@ -414,11 +414,11 @@ void run_gnuplot(const std::string& exe, const std::string& script) {
 
 PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir, const PlotOptions& o) {
   if (run_dirs.empty()) throw InputError("plot: give at least one run directory");
+  std::vector<RunData> runs;
+  for (const std::string& d : run_dirs) runs.push_back(load_run(d));
   const std::string gnuplot = find_executable(o.gnuplot);
   if (gnuplot.empty())
     throw InputError(fmt::format("'{}' not found on PATH: figures need gnuplot (Debian package gnuplot-nox)", o.gnuplot));
-  std::vector<RunData> runs;
-  for (const std::string& d : run_dirs) runs.push_back(load_run(d));
   // The same controller from several directories: tell them apart in legends and file names.
   std::map<std::string, int> uses;
   for (const RunData& r : runs) ++uses[r.label];

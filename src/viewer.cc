@@ -66,7 +66,9 @@ class LiveRun {
     if (k_ % control_every_ == 0) {
       MeasuredState x{t, plant_.q(), plant_.qdot()};
       Eigen::VectorXd v = controller_->compute(x);
-      if (v.size() != plant_.dofs() || !v.allFinite()) v = Eigen::VectorXd::Zero(plant_.dofs());
+      if (v.size() != plant_.dofs() || !v.allFinite())
+        throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
+                                             name_, v.size(), t));
       plant_.set_voltages(v.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit));
     }
     plant_.step();
