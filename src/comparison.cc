@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <map>
 
 #include "outputs.h"
 
@@ -63,11 +64,16 @@ std::string comparison_table_markdown(const Scene& scene, const std::vector<RunR
     if (ratio) fmt::format_to(out, " {} |", cell("{:.3g}", row.value(runs[0].metrics) / row.value(runs[1].metrics)));
     fmt::format_to(out, "\n");
   }
-  for (const RunResult& r : runs)
-    for (const auto& [name, value] : r.controller_metrics)
-      if (name == "fraction_delta_v_nonpositive_after_reach")
-        fmt::format_to(out, "\n{}: dV(k) <= 0 on {:.1f}% of the samples after reaching the path (paper, figs. 12-13: mostly negative).",
-                       r.controller, 100 * value);
+  for (const RunResult& r : runs) {
+    std::map<std::string, double> m(r.controller_metrics.begin(), r.controller_metrics.end());
+    if (m.count("fraction_delta_v_nonpositive_after_reach"))
+      fmt::format_to(out,
+                     "\n{}: dV(k) <= 0 on {:.1f}% of the samples before reaching the path and {:.1f}% after "
+                     "(paper, figs. 12-13: mostly negative); dV(k) within the bound (39) on {:.1f}%; {} solver fallbacks.",
+                     r.controller, 100 * m["fraction_delta_v_nonpositive_before_reach"],
+                     100 * m["fraction_delta_v_nonpositive_after_reach"], 100 * m["fraction_delta_v_within_bound_39"],
+                     m["solver_fallbacks"]);
+  }
   if (const PaperColumn* p = paper_values(scene.name)) {
     fmt::format_to(out,
                    "\nThe paper's table 5 for this scene (units not stated): mean of squared errors NMPC {} / "

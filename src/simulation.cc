@@ -49,6 +49,7 @@ int index_of(const std::vector<std::string>& names, const std::string& name) {
 // (figs. 12-13), how often the solver fell back, the worst predicted constraint violation.
 void summarise_diagnostics(RunResult& r, const std::vector<std::string>& names) {
   const int dv = index_of(names, "delta_v"), fb = index_of(names, "fallback"), viol = index_of(names, "speed_violation");
+  const int bound = index_of(names, "bound");
   const double reach = r.metrics.transition_time.value_or(INFINITY);
   if (dv >= 0) {
     long after = 0, nonpositive = 0;
@@ -60,6 +61,17 @@ void summarise_diagnostics(RunResult& r, const std::vector<std::string>& names) 
     }
     r.controller_metrics.emplace_back("samples_after_reach", static_cast<double>(after));
     r.controller_metrics.emplace_back("fraction_delta_v_nonpositive_after_reach", after ? double(nonpositive) / after : NAN);
+    long before = 0, decreasing = 0, within_bound = 0, all = 0;
+    for (size_t i = 0; i < r.sample_diagnostics.size(); ++i) {
+      const double v = r.sample_diagnostics[i][dv];
+      if (!std::isfinite(v)) continue;
+      ++all;
+      // Eq. (39) bounds dV(k) by L_Np - L_0 of the previous sample's plan.
+      if (bound >= 0 && i > 0 && v <= r.sample_diagnostics[i - 1][bound] + 1e-12) ++within_bound;
+      if (r.sample_times[i] < reach) ++before, decreasing += v <= 0;
+    }
+    r.controller_metrics.emplace_back("fraction_delta_v_nonpositive_before_reach", before ? double(decreasing) / before : NAN);
+    if (bound >= 0) r.controller_metrics.emplace_back("fraction_delta_v_within_bound_39", all ? double(within_bound) / all : NAN);
   }
   if (fb >= 0) {
     double count = 0;
