@@ -50,6 +50,11 @@ void Plant::refresh_kinematics() const {
   kinematics_current_ = true;
 }
 
+void Plant::read_state(Eigen::VectorXd& q, Eigen::VectorXd& qdot) const {
+  q = Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq);
+  qdot = Eigen::Map<const Eigen::VectorXd>(data_->qvel, model_->nv);
+}
+
 Eigen::VectorXd Plant::q() const { return Eigen::Map<const Eigen::VectorXd>(data_->qpos, model_->nq); }
 Eigen::VectorXd Plant::qdot() const { return Eigen::Map<const Eigen::VectorXd>(data_->qvel, model_->nv); }
 Eigen::VectorXd Plant::voltages() const { return Eigen::Map<const Eigen::VectorXd>(data_->ctrl, model_->nu); }

@@ -23,6 +23,8 @@ class Plant {
   double timestep() const { return model_->opt.timestep; }
   int dofs() const { return model_->nv; }
   Eigen::VectorXd q() const;
+  // Copies the state into existing vectors (no allocation once they have the right size).
+  void read_state(Eigen::VectorXd& q, Eigen::VectorXd& qdot) const;
   Eigen::VectorXd qdot() const;
   Eigen::VectorXd voltages() const;
   Eigen::Vector3d ee_position() const;

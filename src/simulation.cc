@@ -122,11 +122,13 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   std::vector<TrackingSample> tracking;
   tracking.reserve(steps / log_every + 2);
   std::vector<Eigen::Vector3d> applied;
+  applied.reserve(steps / control_every + 1);
   std::vector<double> compute_us;
   std::vector<double> diag(diag_names.size(), NAN);
   size_t next_event = 0;
   double disturbance_until = -1;
   MeasuredState measured;
+  Eigen::VectorXd volts;
   const auto wall_start = std::chrono::steady_clock::now();
 
   for (long k = 0; k <= steps; ++k) {
@@ -145,10 +147,9 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
     }
     if (k % control_every == 0 && k < steps) {
       measured.time = t;
-      measured.q = plant.q();
-      measured.qdot = plant.qdot();
+      plant.read_state(measured.q, measured.qdot);
       const auto c0 = std::chrono::steady_clock::now();
-      Eigen::VectorXd volts = controller->compute(measured);
+      volts = controller->compute(measured);
       const double last_compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
       if (volts.size() != plant.dofs() || !volts.allFinite())
         throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
