@@ -87,34 +87,72 @@ void summarise_diagnostics(RunResult& r, const std::vector<std::string>& names) 
 
 }  // namespace
 
-RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
-  const ControllerEntry& entry = find_controller(controller_name);
+SceneStepper::SceneStepper(const Scene& scene, const std::string& controller)
+    : scene_(scene), name_(controller), nominal_(copy_model(scene.model.get())), plant_(scene.plant_model.get()) {
+  const ControllerEntry& entry = find_controller(controller);
   for (const std::string& configured : scene.configured_controllers()) {
     bool known = false;
     for (const ControllerEntry& e : controller_registry()) known = known || e.name == configured || e.params_table == configured;
     if (!known) find_controller(configured);  // throws, listing the known names
   }
+  controller_ = entry.make(
+      make_controller_setup(scene, entry.params_table.empty() ? controller : entry.params_table, nominal_.get()));
+  control_every_ = steps_per(controller_->sample_time(), plant_.timestep(), controller + " sample_time_s");
+  plant_.reset(scene.q0, scene.qdot0);
+  volts_ = Eigen::VectorXd::Zero(plant_.dofs());
+}
 
-  ModelPtr nominal = copy_model(scene.model.get());
-  std::unique_ptr<Controller> controller = entry.make(
-      make_controller_setup(scene, entry.params_table.empty() ? controller_name : entry.params_table, nominal.get()));
-  Plant plant(scene.plant_model.get());
-  plant.reset(scene.q0, scene.qdot0);
+bool SceneStepper::prepare(bool allow_control) {
+  const double dt = plant_.timestep(), t = time();
+  while (next_event_ < scene_.events.size() && scene_.events[next_event_].time <= t + 0.5 * dt) {
+    const SceneEvent& e = scene_.events[next_event_++];
+    if (e.sets_payload) plant_.set_payload_mass(e.payload_kg);
+    if (e.sets_disturbance) {
+      plant_.set_disturbance(e.disturbance_nm);
+      disturbance_until_ = e.time + e.disturbance_duration;
+    }
+  }
+  if (disturbance_until_ >= 0 && t >= disturbance_until_ - 0.5 * dt) {
+    plant_.set_disturbance(Eigen::Vector3d::Zero());
+    disturbance_until_ = -1;
+  }
+  if (!allow_control || k_ % control_every_ != 0) return false;
+  measured_.time = t;
+  plant_.read_state(measured_.q, measured_.qdot);
+  const auto c0 = std::chrono::steady_clock::now();
+  volts_ = controller_->compute(measured_);
+  compute_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
+  if (volts_.size() != plant_.dofs() || !volts_.allFinite())
+    throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
+                                         name_, volts_.size(), t));
+  volts_ = volts_.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit);
+  plant_.set_voltages(volts_);
+  return true;
+}
 
+void SceneStepper::advance() {
+  plant_.step();
+  ++k_;
+}
+
+RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
+  SceneStepper stepper(scene, controller_name);
+  const Controller& controller = stepper.controller();
+  const Plant& plant = stepper.plant();
   const double dt = plant.timestep();
   const double duration = options.duration >= 0 ? options.duration : scene.duration;
   const long steps = std::lround(duration / dt);
-  const long control_every = steps_per(controller->sample_time(), dt, controller_name + " sample_time_s");
+  const long control_every = steps_per(controller.sample_time(), dt, controller_name + " sample_time_s");
   const long log_every = steps_per(scene.log_interval, dt, "log_interval_s");
   const long progress_every = std::max(1L, steps / 100);
 
   RunResult result;
   result.scene = scene.name;
   result.controller = controller_name;
-  result.sample_time = controller->sample_time();
+  result.sample_time = controller.sample_time();
   result.series.columns = base_columns();
-  const std::vector<std::string> diag_names = controller->diagnostic_names();
-  result.timing_columns = controller->timing_names();
+  const std::vector<std::string> diag_names = controller.diagnostic_names();
+  result.timing_columns = controller.timing_names();
   std::vector<double> timing_values;
   for (const std::string& d : diag_names) result.series.columns.push_back("diag_" + d);
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
@@ -125,46 +163,20 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   applied.reserve(steps / control_every + 1);
   std::vector<double> compute_us;
   std::vector<double> diag(diag_names.size(), NAN);
-  size_t next_event = 0;
-  double disturbance_until = -1;
-  MeasuredState measured;
-  Eigen::VectorXd volts;
   const auto wall_start = std::chrono::steady_clock::now();
 
   for (long k = 0; k <= steps; ++k) {
-    const double t = k * dt;  // exact sample instants: no drift from summing dt
-    while (next_event < scene.events.size() && scene.events[next_event].time <= t + 0.5 * dt) {
-      const SceneEvent& e = scene.events[next_event++];
-      if (e.sets_payload) plant.set_payload_mass(e.payload_kg);
-      if (e.sets_disturbance) {
-        plant.set_disturbance(e.disturbance_nm);
-        disturbance_until = e.time + e.disturbance_duration;
-      }
-    }
-    if (disturbance_until >= 0 && t >= disturbance_until - 0.5 * dt) {
-      plant.set_disturbance(Eigen::Vector3d::Zero());
-      disturbance_until = -1;
-    }
-    if (k % control_every == 0 && k < steps) {
-      measured.time = t;
-      plant.read_state(measured.q, measured.qdot);
-      const auto c0 = std::chrono::steady_clock::now();
-      volts = controller->compute(measured);
-      const double last_compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
-      if (volts.size() != plant.dofs() || !volts.allFinite())
-        throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
-                                             controller_name, volts.size(), t));
-      volts = volts.cwiseMax(-scene.voltage_limit).cwiseMin(scene.voltage_limit);
-      plant.set_voltages(volts);
-      applied.emplace_back(volts);
-      compute_us.push_back(last_compute_us);
+    const double t = stepper.time();
+    if (stepper.prepare(k < steps)) {
+      applied.emplace_back(stepper.applied_voltages());
+      compute_us.push_back(stepper.last_compute_us());
       result.sample_times.push_back(t);
       if (!result.timing_columns.empty()) {
-        controller->timings(timing_values);
+        controller.timings(timing_values);
         result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
       }
       if (!diag_names.empty()) {
-        controller->diagnostics(diag);
+        controller.diagnostics(diag);
         result.sample_diagnostics.push_back(diag);
       }
     }
@@ -192,14 +204,14 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
       if (options.observer) options.observer(plant, ref);
     }
     if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
-    if (k < steps) plant.step();
+    if (k < steps) stepper.advance();
   }
 
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.sim_time = steps * dt;
   result.physics_steps = steps;
   result.controller_samples = static_cast<long>(applied.size());
-  result.metrics = compute_metrics(tracking, applied, controller->sample_time(), scene.voltage_limit,
+  result.metrics = compute_metrics(tracking, applied, controller.sample_time(), scene.voltage_limit,
                                    compute_us, scene.reach_tolerance, scene.reach_hold);
   result.compute_us = std::move(compute_us);
   summarise_diagnostics(result, diag_names);

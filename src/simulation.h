@@ -50,6 +50,40 @@ struct RunResult {
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy);
 
+// One controller driving the scene's plant one physics step at a time: scene events at their
+// times, the controller at its sample instants with zero-order hold, voltages clipped to the
+// scene's limit. run_scene logs and measures around it; the live viewer drives it by hand.
+class SceneStepper {
+ public:
+  SceneStepper(const Scene& scene, const std::string& controller);
+  // Applies what is due at the current instant: events and, if `allow_control`, a controller
+  // sample. Returns true when the controller sampled. advance() then steps the physics.
+  bool prepare(bool allow_control = true);
+  void advance();
+  void step() { prepare(), advance(); }
+
+  long step_index() const { return k_; }
+  double time() const { return k_ * plant_.timestep(); }  // exact: no drift from summing dt
+  const std::string& name() const { return name_; }
+  Plant& plant() { return plant_; }
+  const Plant& plant() const { return plant_; }
+  const Controller& controller() const { return *controller_; }
+  const Eigen::VectorXd& applied_voltages() const { return volts_; }
+  double last_compute_us() const { return compute_us_; }
+
+ private:
+  const Scene& scene_;
+  std::string name_;
+  ModelPtr nominal_;  // the controller's own copy
+  std::unique_ptr<Controller> controller_;
+  Plant plant_;
+  long k_ = 0, control_every_ = 1;
+  size_t next_event_ = 0;
+  double disturbance_until_ = -1, compute_us_ = 0;
+  MeasuredState measured_;
+  Eigen::VectorXd volts_;
+};
+
 RunResult run_scene(const Scene& scene, const std::string& controller, const RunOptions& options = {});
 
 }  // namespace armsim

@@ -32,65 +32,22 @@ const std::map<std::string, int>& key_codes() {
   return codes;
 }
 
-// One controller on the scene's plant, advanced one physics step at a time with the same rules as
-// run_scene (events at their times, control at the controller's sample times with zero-order
-// hold, voltages clipped to the scene's limit). Kept separate from run_scene, whose loop also
-// logs and measures, because here the user may pause, step or change the payload at any time.
+// One controller on the scene's plant: SceneStepper (the rules of run_scene) plus what the window
+// needs, since here the user may pause, step or change the payload at any time.
 class LiveRun {
  public:
-  LiveRun(const Scene& scene, const std::string& controller)
-      : scene_(scene), name_(controller), nominal_(copy_model(scene.model.get())), plant_(scene.plant_model.get()) {
-    controller_ = find_controller(controller).make(make_controller_setup(scene, controller, nominal_.get()));
-    const double ratio = controller_->sample_time() / plant_.timestep();
-    control_every_ = std::lround(ratio);
-    if (control_every_ < 1 || std::abs(ratio - control_every_) > 1e-6)
-      throw InputError(fmt::format("{} sample_time_s ({} s) must be a positive multiple of the physics timestep ({} s)",
-                                   controller, controller_->sample_time(), plant_.timestep()));
-    plant_.reset(scene.q0, scene.qdot0);
-  }
-
-  void step() {
-    const double dt = plant_.timestep(), t = k_ * dt;
-    while (next_event_ < scene_.events.size() && scene_.events[next_event_].time <= t + 0.5 * dt) {
-      const SceneEvent& e = scene_.events[next_event_++];
-      if (e.sets_payload) plant_.set_payload_mass(e.payload_kg);
-      if (e.sets_disturbance) {
-        plant_.set_disturbance(e.disturbance_nm);
-        disturbance_until_ = e.time + e.disturbance_duration;
-      }
-    }
-    if (disturbance_until_ >= 0 && t >= disturbance_until_ - 0.5 * dt) {
-      plant_.set_disturbance(Eigen::Vector3d::Zero());
-      disturbance_until_ = -1;
-    }
-    if (k_ % control_every_ == 0) {
-      MeasuredState x{t, plant_.q(), plant_.qdot()};
-      Eigen::VectorXd v = controller_->compute(x);
-      if (v.size() != plant_.dofs() || !v.allFinite())
-        throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
-                                             name_, v.size(), t));
-      plant_.set_voltages(v.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit));
-    }
-    plant_.step();
-    ++k_;
-  }
-
-  double time() const { return k_ * plant_.timestep(); }
-  double sample_time() const { return controller_->sample_time(); }
-  const std::string& name() const { return name_; }
-  const Plant& plant() const { return plant_; }
+  LiveRun(const Scene& scene, const std::string& controller) : scene_(scene), stepper_(scene, controller) {}
+  void step() { stepper_.step(); }
+  double time() const { return stepper_.time(); }
+  double sample_time() const { return stepper_.controller().sample_time(); }
+  const std::string& name() const { return stepper_.name(); }
+  const Plant& plant() const { return stepper_.plant(); }
   Eigen::Vector3d reference() const { return scene_.path->sample(time()).position; }
-  void set_payload(double kg) { plant_.set_payload_mass(kg); }
+  void set_payload(double kg) { stepper_.plant().set_payload_mass(kg); }
 
  private:
   const Scene& scene_;
-  std::string name_;
-  ModelPtr nominal_;
-  std::unique_ptr<Controller> controller_;
-  Plant plant_;
-  long k_ = 0, control_every_ = 1;
-  size_t next_event_ = 0;
-  double disturbance_until_ = -1;
+  SceneStepper stepper_;
 };
 
 // Window state reached from GLFW's callbacks through the window's user pointer.
