@@ -5,10 +5,16 @@
 namespace armsim {
 namespace {
 constexpr float kPathRgba[4] = {0.25f, 0.95f, 0.45f, 0.9f};
-constexpr float kTraceRgba[4] = {0.15f, 0.65f, 1.0f, 1.0f};
+constexpr NamedColour kColours[kControllerColours] = {
+    {"blue", {0.15f, 0.65f, 1.0f, 1.0f}},  {"orange", {1.0f, 0.5f, 0.05f, 1.0f}},
+    {"magenta", {0.95f, 0.2f, 0.85f, 1.0f}}, {"yellow", {1.0f, 0.92f, 0.15f, 1.0f}},
+    {"white", {0.97f, 0.97f, 0.97f, 1.0f}},
+};
 constexpr float kReferenceRgba[4] = {0.2f, 1.0f, 0.35f, 1.0f};
 constexpr double kPathWidth = 2, kTraceWidth = 3;  // pixels
 }  // namespace
+
+const NamedColour& controller_colour(int i) { return kColours[std::clamp(i, 0, kControllerColours - 1)]; }
 
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width) {
   mjvGeom g;
@@ -53,9 +59,21 @@ void frame_path(const Path& path, mjvCamera& cam) {
   cam.elevation = -25;
 }
 
+Trace::Trace(double spacing) : initial_spacing_(spacing), spacing_(spacing) { set_rgba(kColours[0].rgba); }
+
+void Trace::set_rgba(const float rgba[4]) {
+  std::copy(rgba, rgba + 4, rgba_.begin());
+  rebuild();
+}
+
+void Trace::rebuild() {
+  geoms_.clear();
+  for (size_t i = 1; i < points_.size(); ++i) geoms_.push_back(line_geom(points_[i - 1], points_[i], rgba_.data(), kTraceWidth));
+}
+
 void Trace::add(const Eigen::Vector3d& p) {
   if (!points_.empty() && (p - points_.back()).norm() < spacing_) return;
-  if (!points_.empty()) geoms_.push_back(line_geom(points_.back(), p, kTraceRgba, kTraceWidth));
+  if (!points_.empty()) geoms_.push_back(line_geom(points_.back(), p, rgba_.data(), kTraceWidth));
   points_.push_back(p);
   if (static_cast<int>(points_.size()) <= kMaxPoints) return;
   std::vector<Eigen::Vector3d> kept;
@@ -63,8 +81,7 @@ void Trace::add(const Eigen::Vector3d& p) {
   if (kept.back() != points_.back()) kept.push_back(points_.back());
   points_ = std::move(kept);
   spacing_ *= 2;
-  geoms_.clear();
-  for (size_t i = 1; i < points_.size(); ++i) geoms_.push_back(line_geom(points_[i - 1], points_[i], kTraceRgba, kTraceWidth));
+  rebuild();
 }
 
 void Trace::clear() {
@@ -75,7 +92,7 @@ void Trace::clear() {
 
 void Trace::append_to(mjvScene& scn, const Eigen::Vector3d& hand) const {
   for (const mjvGeom& g : geoms_) add_geom(scn, g);
-  if (!points_.empty()) add_geom(scn, line_geom(points_.back(), hand, kTraceRgba, kTraceWidth));
+  if (!points_.empty()) add_geom(scn, line_geom(points_.back(), hand, rgba_.data(), kTraceWidth));
 }
 
 }  // namespace armsim

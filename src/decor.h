@@ -6,11 +6,21 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "path.h"
 
 namespace armsim {
+
+// Colours that tell controllers apart in one view (overlay videos): the first is the trace's
+// usual blue. The name goes into the text overlay, which MuJoCo draws in one colour only.
+struct NamedColour {
+  const char* name;
+  float rgba[4];
+};
+constexpr int kControllerColours = 5;
+const NamedColour& controller_colour(int i);  // i in [0, kControllerColours)
 
 // One line segment from a to b, `width` pixels wide.
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width);
@@ -26,11 +36,12 @@ void frame_path(const Path& path, mjvCamera& cam);
 
 // The end-effector's trace: a polyline of points at least `spacing` apart, thinned (every other
 // point dropped, spacing doubled) when it grows beyond `max_points`, so long runs keep a bounded
-// number of geoms.
+// number of geoms. Blue (controller_colour(0)) unless set_rgba says otherwise.
 class Trace {
  public:
   static constexpr int kMaxPoints = 1500;
-  explicit Trace(double spacing = 0.0005) : initial_spacing_(spacing), spacing_(spacing) {}
+  explicit Trace(double spacing = 0.0005);
+  void set_rgba(const float rgba[4]);
   void add(const Eigen::Vector3d& p);
   void clear();
   bool empty() const { return points_.empty(); }
@@ -39,7 +50,9 @@ class Trace {
   void append_to(mjvScene& scn, const Eigen::Vector3d& hand) const;
 
  private:
+  void rebuild();
   double initial_spacing_, spacing_;
+  std::array<float, 4> rgba_;
   std::vector<Eigen::Vector3d> points_;
   std::vector<mjvGeom> geoms_;
 };
