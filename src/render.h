@@ -1,6 +1,7 @@
-// `armsim render`: a side-by-side MP4 of several controllers on one scene. Each controller's run
-// is simulated first with a RunRecorder observer (so the simulated numbers are exactly those of
-// `armsim run`), then the recordings are replayed frame by frame and piped to ffmpeg.
+// `armsim render`: an MP4 of several controllers on one scene, side by side or overlaid. Each
+// controller's run is simulated first with a RunRecorder observer (so the simulated numbers are
+// exactly those of `armsim run`), then the recordings are replayed frame by frame and piped to
+// ffmpeg.
 #pragma once
 
 #include <string>

@@ -12,7 +12,7 @@
 namespace armsim {
 namespace {
 
-constexpr float kPlotRgb[3] = {0.15f, 0.65f, 1.0f};  // the trace's colour
+constexpr float kGhostAlpha = 0.4f;  // the overlaid arms: see-through
 
 // Text that fits a view: the overlay's widest line is about 250 pixels at scale 100.
 int font_scale(int view_width, int height) {
@@ -21,7 +21,39 @@ int font_scale(int view_width, int height) {
   return std::min(by_height, by_width);
 }
 
+// Colours the arm geoms from scn.geoms[from] on as a see-through arm; drops invisible ones (the
+// payload sphere before it has mass). Each overlaid arm is a little larger than the last
+// (`inflate`), so arms in the same place (the waist always, arms on the path often) show as
+// tinted shells instead of flickering surfaces fighting for the same depth.
+void tint_arm(mjvScene& scn, int from, const float rgb[3], float inflate) {
+  int kept = from;
+  for (int i = from; i < scn.ngeom; ++i) {
+    mjvGeom g = scn.geoms[i];
+    if (g.rgba[3] <= 0) continue;
+    for (float& size : g.size) size *= inflate;
+    std::copy(rgb, rgb + 3, g.rgba);
+    g.rgba[3] = kGhostAlpha;
+    g.emission = 0.25f;
+    g.texid = -1;
+    scn.geoms[kept++] = g;
+  }
+  scn.ngeom = kept;
+}
+
+// The error plot along the bottom. mjr_figure needs room for title, ticks and axis label (about
+// 120 px): only in views tall enough to keep the arm visible above it.
+void draw_plot(mjvFigure* figure, const mjrRect& vp, const mjrContext* con) {
+  if (vp.height < 360) return;
+  mjr_figure(mjrRect{vp.left, vp.bottom, vp.width, std::max(120, vp.height * 3 / 10)}, figure, con);
+}
+
 }  // namespace
+
+Layout parse_layout(const std::string& name) {
+  if (name == "side-by-side") return Layout::kSideBySide;
+  if (name == "overlay") return Layout::kOverlay;
+  throw InputError(fmt::format("--layout: unknown layout '{}' (known: side-by-side, overlay)", name));
+}
 
 std::vector<std::string> camera_choices(const mjModel* model) {
   std::vector<std::string> names;
@@ -39,7 +71,10 @@ void validate_frame_options(const FrameOptions& o, const mjModel* model, int vie
   check_side("--width", o.width, kMaxFrameWidth);
   check_side("--height", o.height, kMaxFrameHeight);
   if (views < 1) throw InputError("--controllers: give at least one controller");
-  if (o.width / views < 16)
+  if (o.layout == Layout::kOverlay && views > kMaxOverlaid)
+    throw InputError(fmt::format("--controllers: the overlay layout draws at most {} controllers (one colour each), "
+                                 "not {}", kMaxOverlaid, views));
+  if (o.layout == Layout::kSideBySide && o.width / views < 16)
     throw InputError(fmt::format("--width {}: too narrow for {} side-by-side views (at least 16 pixels each)",
                                  o.width, views));
   const std::vector<std::string> cams = camera_choices(model);
@@ -87,7 +122,8 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
   }
 
   mjr_defaultContext(&con_);
-  mjr_makeContext(model_.get(), &con_, font_scale(width_ / static_cast<int>(views.size()), height_));
+  const int n = static_cast<int>(views.size());
+  mjr_makeContext(model_.get(), &con_, font_scale(overlaid() ? width_ : width_ / n, height_));
   mjr_setBuffer(mjFB_OFFSCREEN, &con_);
   if (con_.currentBuffer != mjFB_OFFSCREEN || con_.offWidth < width_ || con_.offHeight < height_) {
     mjr_freeContext(&con_);
@@ -96,23 +132,30 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
 
   path_geoms_ = path_geoms(*scene.path);
 
+  // A scene per viewport: every view's side by side, the first view's alone for the overlay (room
+  // for every arm and trace). add_geom drops decorations that do not fit, never the model's geoms.
+  const int arms = overlaid() ? n : 1;
+  const int maxgeom = (model_->ngeom + model_->nsite) * arms + static_cast<int>(path_geoms_.size()) +
+                      arms * (Trace::kMaxPoints + 1) + 64;
   double longest = 0;
-  for (const ViewSource& src : views) {
+  for (int i = 0; i < n; ++i) {
+    const ViewSource& src = views[i];
     if (!src.run || src.run->empty()) throw std::invalid_argument("SceneRenderer: a view has no recording");
     auto v = std::make_unique<View>();
     v->label = src.label;
     v->run = src.run;
     mjv_defaultScene(&v->scn);
-    mjv_makeScene(model_.get(), &v->scn, model_->ngeom + model_->nsite + static_cast<int>(path_geoms_.size()) + Trace::kMaxPoints + 64);
+    if (!overlaid() || i == 0) mjv_makeScene(model_.get(), &v->scn, maxgeom);
     if (!options.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
-    v->figure = std::make_unique<mjvFigure>();
-    mjv_defaultFigure(v->figure.get());
+    if (overlaid()) v->trace.set_rgba(controller_colour(i).rgba);
     longest = std::max(longest, src.run->end_time());
     views_.push_back(std::move(v));
   }
   const double plot_t = options.plot_duration > 0 ? options.plot_duration : longest;
-  for (auto& v : views_) {
-    mjvFigure& f = *v->figure;
+  for (int i = 0; i < (overlaid() ? 1 : n); ++i) {
+    views_[i]->figure = std::make_unique<mjvFigure>();
+    mjvFigure& f = *views_[i]->figure;
+    mjv_defaultFigure(&f);
     f.flg_extend = 1;
     f.flg_ticklabel[0] = 1;
     f.flg_ticklabel[1] = 1;
@@ -124,7 +167,14 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     f.range[1][1] = 1;
     f.figurergba[3] = 0.5f;
     f.panergba[3] = 0.5f;
-    std::copy(kPlotRgb, kPlotRgb + 3, f.linergb[0]);
+    // Side by side one line; overlaid one per controller in its colour, with a legend.
+    const int lines = overlaid() ? n : 1;
+    for (int line = 0; line < lines; ++line) {
+      const float* rgb = controller_colour(overlaid() ? line : 0).rgba;
+      std::copy(rgb, rgb + 3, f.linergb[line]);
+      std::snprintf(f.linename[line], sizeof(f.linename[line]), "%s", views_[i + line]->label.c_str());
+    }
+    f.flg_legend = lines > 1;
     std::snprintf(f.title, sizeof(f.title), "position error (mm)");
     std::snprintf(f.xlabel, sizeof(f.xlabel), "t (s)");
     std::snprintf(f.xformat, sizeof(f.xformat), "%%.3g");
@@ -141,17 +191,11 @@ SceneRenderer::~SceneRenderer() {
 
 std::string SceneRenderer::gl_description() const { return gl_->description(); }
 
-void SceneRenderer::update_view(View& v, double t) {
+// The recorded state at t, the trace up to t and the error plot's line of this view.
+void SceneRenderer::advance(size_t index, double t) {
+  View& v = *views_[index];
   const std::vector<RecordedState>& states = v.run->states();
   v.now = v.run->at(t);
-
-  // Replay: the recorded joint angles into the scratch data, then positions only.
-  set_payload_mass(model_.get(), v.now.payload_kg);  // shows the payload sphere when it has mass
-  for (int k = 0; k < 3; ++k) data_->qpos[k] = v.now.q[k];
-  mj_kinematics(model_.get(), data_.get());
-  mj_comPos(model_.get(), data_.get());
-  mj_camlight(model_.get(), data_.get());
-  mjv_updateScene(model_.get(), data_.get(), &vopt_, nullptr, &camera_, mjCAT_ALL, &v.scn);
 
   // The trace: extend it incrementally (frames usually move forward); start over if not.
   if (t < v.traced_until) {
@@ -161,29 +205,52 @@ void SceneRenderer::update_view(View& v, double t) {
   for (; v.next_record < states.size() && states[v.next_record].t <= t; ++v.next_record) v.trace.add(states[v.next_record].ee);
   v.traced_until = t;
 
-  // Decorations after the model's geoms: path, trace (up to the hand), reference point.
-  for (const mjvGeom& g : path_geoms_) add_geom(v.scn, g);
-  v.trace.append_to(v.scn, v.now.ee);
-  add_geom(v.scn, reference_geom(v.now.ref));
-
-  // The live error plot: at most mjMAXLINEPNT points, evenly thinned.
-  mjvFigure& f = *v.figure;
+  // The live error plot: at most mjMAXLINEPNT points, evenly thinned. Side by side each view has
+  // its own figure; the overlay's is the first view's, with line i for view i (views advance in
+  // order, so line 0 resets the y range and the others widen it).
+  mjvFigure& f = overlaid() ? *views_[0]->figure : *v.figure;
+  const int k = overlaid() ? static_cast<int>(index) : 0;
   const size_t upto = v.next_record;
   const size_t stride = std::max<size_t>(1, (upto + mjMAXLINEPNT - 2) / (mjMAXLINEPNT - 1));
   int npt = 0;
-  float ymax = 1;
+  float ymax = k == 0 ? 1 : f.range[1][1] / 1.1f;
   for (size_t i = 0; i < upto && npt < mjMAXLINEPNT - 1; i += stride) {
     const float e = static_cast<float>(states[i].error_mm());
-    f.linedata[0][2 * npt] = static_cast<float>(states[i].t);
-    f.linedata[0][2 * npt + 1] = e;
+    f.linedata[k][2 * npt] = static_cast<float>(states[i].t);
+    f.linedata[k][2 * npt + 1] = e;
     ymax = std::max(ymax, e);
     ++npt;
   }
-  f.linedata[0][2 * npt] = static_cast<float>(t);
-  f.linedata[0][2 * npt + 1] = static_cast<float>(v.now.error_mm());
+  f.linedata[k][2 * npt] = static_cast<float>(t);
+  f.linedata[k][2 * npt + 1] = static_cast<float>(v.now.error_mm());
   ymax = std::max(ymax, static_cast<float>(v.now.error_mm()));
-  f.linepnt[0] = npt + 1;
+  f.linepnt[k] = npt + 1;
   f.range[1][1] = 1.1f * ymax;
+}
+
+// The scratch data at the view's recorded pose: the recorded joint angles, then positions only.
+void SceneRenderer::pose(const View& v) {
+  set_payload_mass(model_.get(), v.now.payload_kg);  // shows the payload sphere when it has mass
+  for (int k = 0; k < 3; ++k) data_->qpos[k] = v.now.q[k];
+  mj_kinematics(model_.get(), data_.get());
+  mj_comPos(model_.get(), data_.get());
+  mj_camlight(model_.get(), data_.get());
+}
+
+// Views [first, last) in one scene: the first view's model as is, the others' arms (the moving
+// geoms and sites) tinted; then the path, every view's trace, and the reference (the same for all).
+void SceneRenderer::build_scene(mjvScene& scn, size_t first, size_t last) {
+  pose(*views_[first]);
+  mjv_updateScene(model_.get(), data_.get(), &vopt_, nullptr, &camera_, mjCAT_ALL, &scn);
+  for (size_t i = first + 1; i < last; ++i) {
+    pose(*views_[i]);
+    const int from = scn.ngeom;
+    mjv_addGeoms(model_.get(), data_.get(), &vopt_, nullptr, mjCAT_DYNAMIC, &scn);
+    tint_arm(scn, from, controller_colour(static_cast<int>(i)).rgba, 1.0f + 0.03f * static_cast<float>(i - first));
+  }
+  for (const mjvGeom& g : path_geoms_) add_geom(scn, g);
+  for (size_t i = first; i < last; ++i) views_[i]->trace.append_to(scn, views_[i]->now.ee);
+  add_geom(scn, reference_geom(views_[first]->now.ref));
 }
 
 void SceneRenderer::draw_overlay(const View& v, const mjrRect& vp, double t) {
@@ -198,22 +265,45 @@ void SceneRenderer::draw_overlay(const View& v, const mjrRect& vp, double t) {
     const std::string titles = std::string("time\nerror\nvoltages") + (v.now.payload_kg > 0 ? "\npayload" : "");
     mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, titles.c_str(), values.c_str(), &con_);
   }
-  // mjr_figure needs room for title, ticks and axis label (about 120 px): only in views tall
-  // enough to keep the arm visible above it.
-  if (vp.height >= 360) {
-    const mjrRect plot{vp.left, vp.bottom, vp.width, std::max(120, vp.height * 3 / 10)};
-    mjr_figure(plot, v.figure.get(), &con_);
+  draw_plot(v.figure.get(), vp, &con_);
+}
+
+// The overlay's text: each controller's name with its colour (the text itself is one colour) and
+// error, then time and payload (a scene event: the same for all).
+void SceneRenderer::draw_legend(const mjrRect& vp, double t) {
+  std::string names, errors;
+  for (size_t i = 0; i < views_.size(); ++i) {
+    names += fmt::format("{}{} ({})", i ? "\n" : "", views_[i]->label, controller_colour(static_cast<int>(i)).name);
+    errors += fmt::format("{}{:.3f} mm", i ? "\n" : "", views_[i]->now.error_mm());
   }
+  const double kg = views_[0]->now.payload_kg;
+  const std::string values = fmt::format("{:.2f} s\n{}", t, kg > 0 ? fmt::format("{:.1f} kg", kg) : "none");
+  if (vp.width < 800) {  // narrow: one block, or the two run into each other
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, vp, (names + "\ntime\npayload").c_str(),
+                (errors + "\n" + values).c_str(), &con_);
+  } else {
+    mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, vp, names.c_str(), errors.c_str(), &con_);
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPRIGHT, vp, "time\npayload", values.c_str(), &con_);
+  }
+  draw_plot(views_[0]->figure.get(), vp, &con_);
 }
 
 void SceneRenderer::draw(double t) {
   mjr_setBuffer(mjFB_OFFSCREEN, &con_);
   const int n = static_cast<int>(views_.size());
+  for (int i = 0; i < n; ++i) advance(i, t);
+  if (overlaid()) {
+    const mjrRect vp{0, 0, width_, height_};
+    build_scene(views_[0]->scn, 0, n);
+    mjr_render(vp, &views_[0]->scn, &con_);
+    if (options_.overlay) draw_legend(vp, t);
+    return;
+  }
   for (int i = 0; i < n; ++i) {
     View& v = *views_[i];
     const int left = i * width_ / n, right = (i + 1) * width_ / n;
     const mjrRect vp{left, 0, right - left, height_};
-    update_view(v, t);
+    build_scene(v.scn, i, i + 1);
     mjr_render(vp, &v.scn, &con_);
     if (options_.overlay) draw_overlay(v, vp, t);
     if (i > 0) mjr_rectangle(mjrRect{left - 1, 0, 2, height_}, 0.05f, 0.05f, 0.05f, 1);  // divider
@@ -221,7 +311,7 @@ void SceneRenderer::draw(double t) {
 }
 
 void SceneRenderer::render_only() {
-  const int n = static_cast<int>(views_.size());
+  const int n = overlaid() ? 1 : static_cast<int>(views_.size());
   for (int i = 0; i < n; ++i) {
     const int left = i * width_ / n, right = (i + 1) * width_ / n;
     mjr_render(mjrRect{left, 0, right - left, height_}, &views_[i]->scn, &con_);

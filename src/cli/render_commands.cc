@@ -1,4 +1,4 @@
-// The commands that show runs: render (side-by-side MP4), plot (the paper's figures), view.
+// The commands that show runs: render (side-by-side or overlaid MP4), plot (the paper's figures), view.
 #include <fmt/format.h>
 
 #include <memory>
@@ -23,7 +23,7 @@ std::vector<std::string> split_names(const std::string& s) {
 }
 
 struct RenderCli {
-  std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa";
+  std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
   int width = 1280, height = 720, fps = 25;
   double duration = -1;
   bool overlay = true, high_quality = false, quiet = false;
@@ -40,6 +40,7 @@ int command_render(const RenderCli& c) {
   o.frame.width = c.width;
   o.frame.height = c.height;
   o.frame.camera = c.camera;
+  o.frame.layout = parse_layout(c.layout);
   o.frame.overlay = c.overlay;
   o.frame.high_quality = c.high_quality;
   o.frame.gl = parse_gl_backend(c.gl);
@@ -78,16 +79,28 @@ int command_view(ViewCli& c) {
 void add_render_commands(CLI::App& app, CommandActions& actions) {
   auto rc = std::make_shared<RenderCli>();
   CLI::App* render = app.add_subcommand(
-      "render", "Render controllers side by side on one scene into an H.264 MP4 (off-screen, needs ffmpeg)");
+      "render", "Render controllers on one scene, side by side or overlaid, into an H.264 MP4 (off-screen, needs ffmpeg)");
   render->add_option("scene", rc->scene, "Scene file or name")->required();
-  render->add_option("--controllers", rc->controllers, "Comma-separated controller names, one view each")->capture_default_str();
+  render->add_option("--controllers", rc->controllers,
+                     "Comma-separated controller names: one view each, or one colour each with --layout overlay")
+      ->capture_default_str();
   render->add_option("--out,-o", rc->out, "Output video (.mp4); parent directories are created")->required();
   render->add_option("--width", rc->width, "Frame width in pixels (even)")->capture_default_str();
   render->add_option("--height", rc->height, "Frame height in pixels (even)")->capture_default_str();
   render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
   render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
   render->add_option("--duration", rc->duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
-  render->add_flag("--overlay,!--no-overlay", rc->overlay, "Text overlay and live error plot in each view (default on)");
+  std::string colours;
+  for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
+  render->add_option("--layout", rc->layout,
+                     fmt::format("side-by-side: one view per controller, the same camera. overlay: one view; the "
+                                 "first controller's arm drawn normally, the others' (at most {}) as see-through "
+                                 "arms in {}; each trace in its controller's colour (the first {}), named in the "
+                                 "legend", kMaxOverlaid - 1, colours, controller_colour(0).name))
+      ->capture_default_str();
+  render->add_flag("--overlay,!--no-overlay", rc->overlay,
+                   "Text (names, time, errors, ...) and live error plot over the picture (default on); "
+                   "unrelated to --layout overlay");
   render->add_flag("--hq", rc->high_quality, "Shadows, reflections and anti-aliasing (about 6x slower in software GL)");
   render->add_option("--gl", rc->gl, "Off-screen OpenGL: osmesa (software) or egl")->capture_default_str();
   render->add_flag("--quiet,-q", rc->quiet, "No progress on stderr");
