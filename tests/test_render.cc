@@ -66,9 +66,66 @@ std::vector<std::string> video_files(const std::string& dir) {
   return found;
 }
 
-std::string clip_args(const std::string& out) {
-  return fmt::format("render rectangle --controllers ctc,constant --duration {} --width {} --height {} --fps {} -q --out {}",
-                     kClipSeconds, kWidth, kHeight, kFps, quoted(out));
+// A clip of two controllers, kWidth x kHeight at kFps: kClipFrames frames unless `seconds` says otherwise.
+std::string clip_args(const std::string& out, const std::string& scene = "rectangle", const std::string& extra = "",
+                      double seconds = kClipSeconds) {
+  return fmt::format("render {} --controllers ctc,constant --duration {} --width {} --height {} --fps {} -q --out {}{}",
+                     scene, seconds, kWidth, kHeight, kFps, quoted(out), extra.empty() ? "" : " " + extra);
+}
+
+// A real H.264 stream of kWidth x kHeight with exactly `frames` frames.
+void expect_h264(const std::string& video, long frames) {
+  const Shell probe = shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
+                            "stream=codec_name,width,height,nb_read_frames -of default=noprint_wrappers=1 " + quoted(video));
+  ASSERT_EQ(probe.status, 0) << probe.out;
+  EXPECT_NE(probe.out.find("codec_name=h264"), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("width={}", kWidth)), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("height={}", kHeight)), std::string::npos) << probe.out;
+  EXPECT_NE(probe.out.find(fmt::format("nb_read_frames={}\n", frames)), std::string::npos) << probe.out;
+}
+
+// The decoded frame at t (s) as RGB24, top row first; empty if ffmpeg fails.
+std::string decode_frame(const std::string& video, double t) {
+  const Shell frame = shell(fmt::format("ffmpeg -v error -ss {} -i {} -frames:v 1 -f rawvideo -pix_fmt rgb24 -", t, quoted(video)));
+  return frame.status == 0 && frame.out.size() == static_cast<size_t>(3 * kWidth * kHeight) ? frame.out : std::string();
+}
+
+const unsigned char* pixel(const std::string& rgb, int x, int y) {
+  return reinterpret_cast<const unsigned char*>(rgb.data()) + 3 * (y * kWidth + x);
+}
+
+// Variance of the grey levels: a picture with content, not one flat colour.
+double grey_variance(const std::string& rgb) {
+  double sum = 0, sum2 = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const unsigned char* p = pixel(rgb, x, y);
+      const double g = (p[0] + p[1] + p[2]) / 3.0;
+      sum += g;
+      sum2 += g * g;
+    }
+  const double n = kWidth * kHeight;
+  return sum2 / n - (sum / n) * (sum / n);
+}
+
+// Mean absolute difference per channel between the regions [x0, x0 + w) of two frames.
+double mean_difference(const std::string& a, int ax, const std::string& b, int bx, int w) {
+  double diff = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) diff += std::abs(pixel(a, ax + x, y)[c] - pixel(b, bx + x, y)[c]);
+  return diff / (3.0 * w * kHeight);
+}
+
+// Pixels of the second controller's colour in the overlay (orange: red high, blue low).
+long orange_pixels(const std::string& rgb) {
+  long n = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const unsigned char* p = pixel(rgb, x, y);
+      n += p[0] > 150 && p[1] > 50 && p[1] < 0.8 * p[0] && p[2] < 0.45 * p[0];
+    }
+  return n;
 }
 
 TEST(VideoFrameCount, IsDurationTimesFpsRoundedDown) {
@@ -79,46 +136,50 @@ TEST(VideoFrameCount, IsDurationTimesFpsRoundedDown) {
   EXPECT_EQ(video_frame_count(0.1, 30), 3);    // 3.0000000000000004 in floating point
 }
 
-// A two-second, two-controller clip rendered headless: a real H.264 stream with the exact frame
-// count, and a decoded frame that shows something (not one flat colour).
-TEST(RenderCommand, TwoSecondComparisonClip) {
+// A two-second, two-controller clip of each shipped scene rendered headless: a real H.264 stream
+// with the exact frame count, and a decoded frame that shows something (not one flat colour).
+class ComparisonClip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ComparisonClip, TwoSecondsSideBySide) {
   REQUIRE_FFMPEG();
-  const std::string dir = test::temp_dir("clip");
+  const std::string dir = test::temp_dir("clip_" + GetParam());
   const std::string out = dir + "/renders/clip.mp4";  // the parent directory is created
-  const test::CommandResult r = test::run_armsim(clip_args(out));
+  const test::CommandResult r = test::run_armsim(clip_args(out, GetParam()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ASSERT_TRUE(fs::exists(out)) << r.output;
   EXPECT_FALSE(fs::exists(out + ".partial"));
+  expect_h264(out, kClipFrames);
 
-  const Shell probe = shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries "
-                            "stream=codec_name,width,height,nb_read_frames -of default=noprint_wrappers=1 " + quoted(out));
-  ASSERT_EQ(probe.status, 0) << probe.out;
-  EXPECT_NE(probe.out.find("codec_name=h264"), std::string::npos) << probe.out;
-  EXPECT_NE(probe.out.find(fmt::format("width={}", kWidth)), std::string::npos) << probe.out;
-  EXPECT_NE(probe.out.find(fmt::format("height={}", kHeight)), std::string::npos) << probe.out;
-  EXPECT_NE(probe.out.find(fmt::format("nb_read_frames={}\n", kClipFrames)), std::string::npos) << probe.out;
+  const std::string frame = decode_frame(out, 1);
+  ASSERT_FALSE(frame.empty());
+  EXPECT_GT(grey_variance(frame), 100.0) << "decoded frame is (nearly) uniform";
+  // The two views (different controllers) are not copies of each other.
+  EXPECT_GT(mean_difference(frame, 0, frame, kWidth / 2, kWidth / 2), 1.0) << "the two views look identical";
+}
 
-  const Shell frame = shell("ffmpeg -v error -ss 1 -i " + quoted(out) + " -frames:v 1 -f rawvideo -pix_fmt rgb24 -");
-  ASSERT_EQ(frame.status, 0);
-  ASSERT_EQ(frame.out.size(), static_cast<size_t>(3 * kWidth * kHeight));
-  // Variance of the grey levels, and of the two halves' difference: the picture has content, and
-  // the two views (different controllers) are not copies of each other.
-  double sum = 0, sum2 = 0, diff = 0;
-  for (int y = 0; y < kHeight; ++y)
-    for (int x = 0; x < kWidth; ++x) {
-      const unsigned char* p = reinterpret_cast<const unsigned char*>(frame.out.data()) + 3 * (y * kWidth + x);
-      const double g = (p[0] + p[1] + p[2]) / 3.0;
-      sum += g;
-      sum2 += g * g;
-      if (x < kWidth / 2) {
-        const unsigned char* q = p + 3 * (kWidth / 2);
-        diff += std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]);
-      }
-    }
-  const double n = kWidth * kHeight;
-  const double variance = sum2 / n - (sum / n) * (sum / n);
-  EXPECT_GT(variance, 100.0) << "decoded frame is (nearly) uniform: mean " << sum / n;
-  EXPECT_GT(diff / (n / 2 * 3), 1.0) << "the two views look identical";
+INSTANTIATE_TEST_SUITE_P(ShippedScenes, ComparisonClip, ::testing::Values("rectangle", "circle"));
+
+// --layout overlay: one view of the whole frame, the second controller's arm and trace added in
+// orange. The frame differs from the side-by-side one of the same instant, and has far more of the
+// overlay colour (side by side, orange is only the small end-effector marker).
+TEST(RenderCommand, OverlayClip) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("overlay");
+  const test::CommandResult r = test::run_armsim(clip_args(dir + "/overlay.mp4", "rectangle", "--layout overlay"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_h264(dir + "/overlay.mp4", kClipFrames);
+  // The side-by-side reference needs only the frames up to t = 1 s.
+  const test::CommandResult s = test::run_armsim(clip_args(dir + "/sbs.mp4", "rectangle", "", 1.2));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+
+  const std::string overlay = decode_frame(dir + "/overlay.mp4", 1), side = decode_frame(dir + "/sbs.mp4", 1);
+  ASSERT_FALSE(overlay.empty());
+  ASSERT_FALSE(side.empty());
+  EXPECT_GT(grey_variance(overlay), 100.0) << "decoded overlay frame is (nearly) uniform";
+  EXPECT_GT(mean_difference(overlay, 0, side, 0, kWidth), 3.0) << "overlay and side-by-side frames look alike";
+  const long orange_overlay = orange_pixels(overlay), orange_side = orange_pixels(side);
+  EXPECT_GT(orange_overlay, 500) << "no orange arm in the overlay";
+  EXPECT_GT(orange_overlay, 5 * orange_side) << orange_overlay << " orange pixels overlaid, " << orange_side << " side by side";
 }
 
 // The same clip through EGL (Mesa's software device here, a GPU elsewhere): only where EGL works.
@@ -161,6 +222,9 @@ TEST(RenderCommand, BadInputsExitWithTwoAndLeaveNoVideo) {
       {"--camera nowhere --out " + out, "--camera"},
       {"--gl vulkan --out " + out, "--gl"},
       {"--controllers ctc,nobody --out " + out, "nobody"},
+      {"--layout diagonal --out " + out, "--layout"},
+      {"--layout overlay --controllers ctc,constant,nmpc,ctc,constant,nmpc --out " + out, "at most 5"},
+      {"--width 64 --controllers ctc,constant,nmpc,ctc,constant --out " + out, "--width"},
       {"--out " + dir + "/bad.avi", ".mp4"},
       {"--out " + dir + "/a_file/bad.mp4", "a_file"},
       {"--out /proc/armsim_test.mp4", "/proc/armsim_test.mp4"},
