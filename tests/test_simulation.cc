@@ -121,3 +121,36 @@ TEST(Metrics, EffortAndSaturation) {
 
 }  // namespace
 }  // namespace armsim
+
+namespace armsim {
+namespace {
+
+TEST(Simulation, DisturbanceTorqueActsForItsDurationOnly) {
+  std::string text = test::read_file(test::source_path("models/scenes/rectangle.toml"));
+  text.replace(text.find("\"../arm3.xml\""), 13, "\"" + test::arm_model_path() + "\"");
+  const Scene plain = load_scene(test::write_temp_file("plain.toml", text));
+  text += "\n[[events]]\ntime_s = 2.0\ndisturbance_nm = [0.0, 20.0, 0.0]\nduration_s = 0.5\n";
+  const Scene disturbed = load_scene(test::write_temp_file("disturbed.toml", text));
+  ASSERT_EQ(disturbed.events.size(), 1u);
+  RunOptions o;
+  o.duration = 4;
+  std::vector<double> applied;  // qfrc_applied on the shoulder at each logged instant
+  RunOptions observed = o;
+  observed.observer = [&](const Plant& p, const PathSample&) { applied.push_back(p.data()->qfrc_applied[1]); };
+  const RunResult a = run_scene(plain, "ctc", o), b = run_scene(disturbed, "ctc", observed);
+  const int t = a.series.column("t"), dp = a.series.column("dp");
+  double worst_difference_during = 0;
+  for (size_t row = 0; row < a.series.rows(); ++row) {
+    const double time = a.series.at(row, t);
+    if (time < 2.0 - 1e-9) {
+      EXPECT_EQ(a.series.at(row, dp), b.series.at(row, dp)) << time;  // identical until it starts
+    } else if (time < 2.5) {
+      worst_difference_during = std::max(worst_difference_during, std::abs(a.series.at(row, dp) - b.series.at(row, dp)));
+    }
+    EXPECT_EQ(applied[row], time >= 2.0 - 1e-9 && time < 2.5 - 1e-9 ? 20.0 : 0.0) << time;
+  }
+  EXPECT_GT(worst_difference_during, 1e-4);  // 20 N m on the shoulder moves the hand measurably
+}
+
+}  // namespace
+}  // namespace armsim
