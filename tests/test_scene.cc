@@ -2,6 +2,7 @@
 // naming the file and the field, exit code 2 and no crash.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -9,6 +10,7 @@
 #include "errors.h"
 #include "feasibility.h"
 #include "scene.h"
+#include "simulation.h"
 #include "support.h"
 
 namespace armsim {
@@ -141,6 +143,37 @@ TEST(SceneCli, BadInputExitsWithTwo) {
     EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.args << "\n" << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(out + "/timeseries.csv"));
+}
+
+}  // namespace
+}  // namespace armsim
+
+namespace armsim {
+namespace {
+
+TEST(Scene, PlantErrorsReachThePlantOnlyNeverTheNominalModel) {
+  const std::string path = write_scene(replace(scene_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, 1.3, 1.2]\n\n[metrics]"),
+                                       "plant_errors");
+  const Scene s = load_scene(path);
+  const int upper = mj_name2id(s.model.get(), mjOBJ_BODY, "upper_arm");
+  EXPECT_DOUBLE_EQ(s.model->body_mass[upper], 10.1);
+  EXPECT_DOUBLE_EQ(s.plant_model->body_mass[upper], 10.1 * 1.3);
+  // Computed torque, which only knows the nominal arm, tracks worse on the heavier plant.
+  RunOptions o;
+  o.duration = 8;
+  const Scene nominal = load_scene(test::source_path("models/scenes/rectangle.toml"));
+  const RunResult exact = run_scene(nominal, "ctc", o), wrong = run_scene(s, "ctc", o);
+  auto late_mse = [](const RunResult& r) {
+    double sum = 0;
+    int n = 0;
+    for (size_t row = 0; row < r.series.rows(); ++row)
+      if (r.series.at(row, 0) >= 4.0) sum += std::pow(r.series.at(row, r.series.column("dp")), 2), ++n;
+    return sum / n;
+  };
+  EXPECT_GT(late_mse(wrong), 4 * late_mse(exact));
+  expect_input_error(write_scene(replace(scene_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, -1.0, 1.0]\n\n[metrics]"),
+                                 "bad_plant"),
+                     "plant.link_mass_scale");
 }
 
 }  // namespace
