@@ -46,14 +46,17 @@ ModelPtr load_model_text(const std::string& xml) {
   return m;
 }
 
-CommandResult run_armsim(const std::string& args) {
-  const std::string cmd = std::string(ARMSIM_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
+CommandResult run_command(const std::string& command) {
+  FILE* pipe = popen(command.c_str(), "r");
   std::string output;
-  std::array<char, 4096> buf;
+  std::array<char, 65536> buf;
   while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) output.append(buf.data(), n);
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+CommandResult run_armsim(const std::string& args) {
+  return run_command(std::string(ARMSIM_BINARY) + " " + args + " 2>&1");
 }
 
 }  // namespace armsim::test

@@ -22,9 +22,11 @@ ModelPtr load_model_text(const std::string& xml);
 
 struct CommandResult {
   int exit_code;
-  std::string output;  // stdout and stderr together
+  std::string output;
 };
-// Runs the armsim executable with `args` (a shell-quoted string).
+// Runs a shell command and returns its stdout (binary-safe) and exit status.
+CommandResult run_command(const std::string& command);
+// Runs the armsim executable with `args` (a shell-quoted string); stderr joins the output.
 CommandResult run_armsim(const std::string& args);
 
 }  // namespace armsim::test

@@ -40,12 +40,8 @@ struct Shell {
   std::string out;
 };
 Shell shell(const std::string& cmd) {
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 65536> buf;
-  while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  const test::CommandResult r = test::run_command(cmd);
+  return {r.exit_code, r.output};
 }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
