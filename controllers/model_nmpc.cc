@@ -57,16 +57,10 @@ void MujocoPrediction::step(const State& x, const Eigen::Vector3d& u, State& x_n
 }
 
 std::unique_ptr<Controller> make_model_nmpc(const ControllerSetup& setup) {
-  // The same cost and solver as `nmpc`: its settings come from [controllers.nmpc]; the
-  // network-only keys there are ignored here.
+  // The same cost and solver as `nmpc`: its settings come from [controllers.nmpc].
   const NmpcSettings settings = read_nmpc_settings(setup.params);
-  const double timestep = require_positive(setup.params, "prediction_timestep_s",
-                                           setup.params.number("prediction_timestep_s", 0.01));
-  for (const char* neural_only : {"weights", "online_mu", "online_window", "online_training"})
-    setup.params.ignore(neural_only);
-  setup.params.reject_unknown_keys();
   return std::make_unique<NmpcController>(
-      setup, settings, std::make_unique<MujocoPrediction>(setup.nominal_model, settings.sample_time, timestep));
+      setup, settings, std::make_unique<MujocoPrediction>(setup.nominal_model, settings.sample_time, settings.prediction_timestep));
 }
 
 }  // namespace armsim

@@ -36,16 +36,12 @@ void NeuralPrediction::diagnostics(std::vector<double>& v) const {
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) {
   const TableReader& p = setup.params;
   const NmpcSettings settings = read_nmpc_settings(p);
-  const std::string relative = p.string("weights", "../neural_default.json");
   const std::string weights =
-      (std::filesystem::path(setup.scene_file).parent_path() / relative).lexically_normal().string();
+      (std::filesystem::path(setup.scene_file).parent_path() / settings.weights).lexically_normal().string();
   OnlineOptions online;
-  online.mu = require_positive(p, "online_mu", p.number("online_mu", online.mu));
-  online.window = p.integer("online_window", online.window);
-  if (online.window < 1 || online.window > 100) p.fail("online_window", "must be between 1 and 100");
-  const bool adapt = p.boolean("online_training", true);
-  p.ignore("prediction_timestep_s");  // nmpc-model's
-  p.reject_unknown_keys();
+  online.mu = settings.online_mu;
+  online.window = settings.online_window;
+  const bool adapt = settings.online_training;
   NeuralModel model;
   try {
     model = NeuralModel::load(weights, static_cast<int>(setup.motors.size()));

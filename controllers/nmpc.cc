@@ -68,6 +68,14 @@ NmpcSettings read_nmpc_settings(const TableReader& r) {
   s.max_time = require_nonnegative(r, "max_time_s", r.number("max_time_s", s.max_time));
   s.xtol_rel = require_positive(r, "xtol_rel", r.number("xtol_rel", s.xtol_rel));
   s.ftol_rel = require_positive(r, "ftol_rel", r.number("ftol_rel", s.ftol_rel));
+  s.weights = r.string("weights", s.weights);
+  s.online_mu = require_positive(r, "online_mu", r.number("online_mu", s.online_mu));
+  s.online_window = r.integer("online_window", s.online_window);
+  if (s.online_window < 1 || s.online_window > 100) r.fail("online_window", "must be between 1 and 100");
+  s.online_training = r.boolean("online_training", s.online_training);
+  s.prediction_timestep =
+      require_positive(r, "prediction_timestep_s", r.number("prediction_timestep_s", s.prediction_timestep));
+  r.reject_unknown_keys();
   return s;
 }
 
@@ -80,6 +88,7 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       voltage_limit_(setup.voltage_limit),
       algorithm_(algorithm_named(setup.params, settings.algorithm)),
       states_(settings.prediction_horizon + 1),
+      references_(settings.prediction_horizon + 1),
       sensitivities_(settings.prediction_horizon + 1,
                      Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 3 * settings.control_horizon)),
       plan_(Eigen::VectorXd::Zero(3 * settings.control_horizon)) {}
@@ -124,48 +133,56 @@ void NmpcController::rollout(const State& x0, const Eigen::VectorXd& U, bool wit
   }
 }
 
+void NmpcController::sample_references(double t0) {
+  if (t0 == references_t0_) return;
+  for (int j = 1; j <= settings_.prediction_horizon; ++j) references_[j] = path_->sample(t0 + j * settings_.sample_time);
+  references_t0_ = t0;
+}
+
 double NmpcController::plan_cost(const State& x0, double t0, const Eigen::VectorXd& U, Eigen::VectorXd* gradient) {
+  sample_references(t0);
   rollout(x0, U, gradient != nullptr);
   if (gradient) gradient->setZero(U.size());
   double cost = 0;
   for (int j = 1; j <= settings_.prediction_horizon; ++j) {
-    const Stage s = stage_cost(states_[j], path_->sample(t0 + j * settings_.sample_time));
+    const Stage s = stage_cost(states_[j], references_[j]);
     cost += s.cost;
     if (gradient) gradient->noalias() += (s.gradient * sensitivities_[j]).transpose();
   }
   return cost;
 }
 
-Eigen::VectorXd NmpcController::predicted_speeds(const State& x0, const Eigen::VectorXd& U, Eigen::MatrixXd* jac) {
-  rollout(x0, U, jac != nullptr);
+void NmpcController::collect_speeds(Eigen::VectorXd& speeds, Eigen::MatrixXd* jacobian) const {
   const int np = settings_.prediction_horizon;
-  Eigen::VectorXd speeds(3 * np);
-  if (jac) jac->resize(3 * np, U.size());
+  speeds.resize(3 * np);
+  if (jacobian) jacobian->resize(3 * np, 3 * settings_.control_horizon);
   for (int j = 1; j <= np; ++j) {
     speeds.segment<3>(3 * (j - 1)) = states_[j].tail<3>();
-    if (jac) jac->middleRows<3>(3 * (j - 1)) = sensitivities_[j].bottomRows<3>();
+    if (jacobian) jacobian->middleRows<3>(3 * (j - 1)) = sensitivities_[j].bottomRows<3>();
   }
+}
+
+Eigen::VectorXd NmpcController::predicted_speeds(const State& x0, const Eigen::VectorXd& U, Eigen::MatrixXd* jac) {
+  rollout(x0, U, jac != nullptr);
+  Eigen::VectorXd speeds;
+  collect_speeds(speeds, jac);
   return speeds;
 }
 
-void NmpcController::evaluate_cached(const double* u, unsigned n) {
+void NmpcController::evaluate_cached(const double* u, unsigned n, bool with_gradients) {
   const Eigen::Map<const Eigen::VectorXd> U(u, n);
-  if (cache_valid_ && cached_u_ == U) return;
-  cached_cost_ = plan_cost(x0_, t0_, U, &cached_gradient_);  // leaves the roll-out in states_
-  const int np = settings_.prediction_horizon;
-  cached_speeds_.resize(3 * np);
-  cached_speed_jacobian_.resize(3 * np, n);
-  for (int j = 1; j <= np; ++j) {
-    cached_speeds_.segment<3>(3 * (j - 1)) = states_[j].tail<3>();
-    cached_speed_jacobian_.middleRows<3>(3 * (j - 1)) = sensitivities_[j].bottomRows<3>();
-  }
+  if (cache_valid_ && cached_u_ == U && (cache_has_gradients_ || !with_gradients)) return;
+  // plan_cost leaves the roll-out (and its sensitivities, with gradients) in states_.
+  cached_cost_ = plan_cost(x0_, t0_, U, with_gradients ? &cached_gradient_ : nullptr);
+  collect_speeds(cached_speeds_, with_gradients ? &cached_speed_jacobian_ : nullptr);
   cached_u_ = U;
   cache_valid_ = true;
+  cache_has_gradients_ = with_gradients;
 }
 
 double NmpcController::nlopt_cost(unsigned n, const double* u, double* grad, void* self) {
   auto* c = static_cast<NmpcController*>(self);
-  c->evaluate_cached(u, n);
+  c->evaluate_cached(u, n, grad != nullptr);
   if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = c->cached_gradient_;
   return c->cached_cost_;
 }
@@ -176,7 +193,7 @@ double NmpcController::nlopt_cost(unsigned n, const double* u, double* grad, voi
 void NmpcController::nlopt_speed_constraint(unsigned m, double* result, unsigned n, const double* u, double* grad,
                                             void* self) {
   auto* c = static_cast<NmpcController*>(self);
-  c->evaluate_cached(u, n);
+  c->evaluate_cached(u, n, grad != nullptr);
   const double max = c->settings_.qdot_max;
   for (unsigned i = 0; i < m; ++i) {
     const double w = c->cached_speeds_[i];
@@ -250,13 +267,11 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   // speed-constraint violation.
   previous_cost_ = cost_;
   cost_ = plan_cost(x, measured.time, solution, nullptr);
-  const double l_first = stage_cost(states_[1], path_->sample(measured.time + settings_.sample_time)).cost;
-  const double l_last = stage_cost(states_[settings_.prediction_horizon],
-                                   path_->sample(measured.time + settings_.prediction_horizon * settings_.sample_time)).cost;
-  bound_ = l_last - l_first;
-  violation_ = 0;
-  for (int j = 1; j <= settings_.prediction_horizon; ++j)
-    violation_ = std::max(violation_, states_[j].tail<3>().cwiseAbs().maxCoeff() - settings_.qdot_max);
+  const int np = settings_.prediction_horizon;
+  bound_ = stage_cost(states_[np], references_[np]).cost - stage_cost(states_[1], references_[1]).cost;
+  Eigen::VectorXd speeds;
+  collect_speeds(speeds, nullptr);
+  violation_ = std::max(0.0, speeds.cwiseAbs().maxCoeff() - settings_.qdot_max);
 
   plan_ = solution;
   x_prev_ = x;

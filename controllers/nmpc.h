@@ -56,9 +56,17 @@ struct NmpcSettings {
   double max_time = 0;  // s per sample; 0 = none (a time budget makes runs machine-dependent)
   double xtol_rel = 1e-3, ftol_rel = 1e-4;  // on volts: 1 mV at 1 V, far below what matters
   double constraint_tolerance = 1e-6;  // rad/s
+  // The prediction models' own keys live in the same table: the networks' ...
+  std::string weights = "../neural_default.json";  // relative to the scene file
+  double online_mu = 20;
+  int online_window = 1;
+  bool online_training = true;
+  // ... and the oracle's integration step.
+  double prediction_timestep = 0.01;  // s
 };
 
-// Reads the shared keys of [controllers.nmpc] (see models/scenes/README.md).
+// Reads every key of [controllers.nmpc] (see models/scenes/README.md) and rejects unknown ones:
+// `nmpc` and `nmpc-model` share the table and each uses its part.
 NmpcSettings read_nmpc_settings(const TableReader& params);
 
 class NmpcController : public Controller {
@@ -89,9 +97,13 @@ class NmpcController : public Controller {
   Stage stage_cost(const State& x, const PathSample& ref) const;
   // Rolls the plan out, keeping states and sensitivities S_j = d x_j / d U (6 x 3 Nc).
   void rollout(const State& x0, const Eigen::VectorXd& U, bool sensitivities);
-  // Cost, gradient, speeds and their Jacobian of plan U from (x0_, t0_): NLopt asks for the cost
-  // and the constraints at the same point, so one roll-out serves both.
-  void evaluate_cached(const double* u, unsigned n);
+  // Cost, speeds and (if `with_gradients`) their derivatives of plan U from (x0_, t0_): NLopt asks
+  // for the cost and the constraints at the same point, so one roll-out serves both.
+  void evaluate_cached(const double* u, unsigned n, bool with_gradients);
+  // The reference at the Np predicted instants from t0 (fixed during a solve).
+  void sample_references(double t0);
+  // Joint speeds of the last roll-out's predicted states (3 Np) and, if asked, their Jacobian.
+  void collect_speeds(Eigen::VectorXd& speeds, Eigen::MatrixXd* jacobian) const;
   static double nlopt_cost(unsigned n, const double* u, double* grad, void* self);
   static void nlopt_speed_constraint(unsigned m, double* result, unsigned n, const double* u, double* grad, void* self);
 
@@ -105,13 +117,15 @@ class NmpcController : public Controller {
   // Roll-out storage (allocated once).
   std::vector<State> states_;
   std::vector<Eigen::Matrix<double, 6, Eigen::Dynamic>> sensitivities_;
+  std::vector<PathSample> references_;  // at t0 + j Ts, j = 1..Np (index j)
+  double references_t0_ = NAN;
   State x0_;
   double t0_ = 0;
   double q_ = 30, r_ = 0;
   Eigen::VectorXd cached_u_, cached_gradient_, cached_speeds_;
   Eigen::MatrixXd cached_speed_jacobian_;
   double cached_cost_ = NAN;
-  bool cache_valid_ = false;
+  bool cache_valid_ = false, cache_has_gradients_ = false;
 
   // Receding-horizon memory and diagnostics.
   Eigen::VectorXd plan_;  // 3 Nc

@@ -45,6 +45,15 @@ void set_payload_mass(mjModel* m, double kg) {
 
 double payload_mass(const mjModel* m) { return m->body_mass[mj_name2id(m, mjOBJ_BODY, "payload")]; }
 
+void scale_link_masses(mjModel* m, const Eigen::Vector3d& scale) {
+  const char* bodies[3] = {"waist", "upper_arm", "forearm"};
+  for (int i = 0; i < 3; ++i) {
+    const int b = mj_name2id(m, mjOBJ_BODY, bodies[i]);
+    m->body_mass[b] *= scale[i];
+    for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= scale[i];
+  }
+}
+
 ModelPtr copy_model(const mjModel* m) { return ModelPtr(mj_copyModel(nullptr, m)); }
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
 

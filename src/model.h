@@ -3,6 +3,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,9 @@ ModelPtr copy_model(const mjModel* m);
 // geom; derived quantities are refreshed by the caller's next mj_setConst / mj_forward.
 void set_payload_mass(mjModel* m, double kg);
 double payload_mass(const mjModel* m);
+// Scales the mass and inertia of the links "waist", "upper_arm", "forearm" (a plant's or an
+// approximate model's parameter errors).
+void scale_link_masses(mjModel* m, const Eigen::Vector3d& scale);
 DataPtr make_data(const mjModel* m);
 
 }  // namespace armsim

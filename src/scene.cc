@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "controller.h"
 #include "errors.h"
 #include "motor.h"
 
@@ -40,10 +41,7 @@ std::shared_ptr<const Path> read_path(const TableReader& r) {
 // Every point of the path must be reachable on the scene's elbow branch, away from the waist
 // axis singularity: otherwise no controller can follow it and the comparison means nothing.
 void check_reachable(const Scene& s, const TableReader& path_reader) {
-  const int n = 400;
-  const double lap = s.path->length() / s.path->speed();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = s.path->sample(lap * i / n).position;
+  for (const Eigen::Vector3d& p : sample_geometry(*s.path, 400)) {
     const auto q = inverse_kinematics(s.geometry, p, s.elbow);
     const double reach = std::hypot(p.x() - s.geometry.base.x(), p.y() - s.geometry.base.y());
     bool within_stops = true;
@@ -82,12 +80,7 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const st
   if (r) {
     const Eigen::VectorXd scale = r->vector("link_mass_scale", Eigen::VectorXd::Ones(3));
     for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", scale[i]);
-    const char* bodies[3] = {"waist", "upper_arm", "forearm"};
-    for (int i = 0; i < 3; ++i) {
-      const int b = mj_name2id(plant.get(), mjOBJ_BODY, bodies[i]);
-      plant->body_mass[b] *= scale[i];
-      for (int k = 0; k < 3; ++k) plant->body_inertia[3 * b + k] *= scale[i];
-    }
+    scale_link_masses(plant.get(), scale);
     r->reject_unknown_keys();
   }
   return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());
@@ -136,7 +129,14 @@ Scene load_scene(const std::string& scene_path) {
   const double dt = s.model->opt.timestep;
   if (std::abs(s.log_interval / dt - std::round(s.log_interval / dt)) > 1e-9)
     r.fail("log_interval_s", fmt::format("must be a multiple of the model timestep {} s", dt));
+  // Every motor must be limited to the same symmetric +-L (the paper's +-12 V): the controllers'
+  // bounds, the saturation metric and the feasibility check all use that one limit.
   s.voltage_limit = s.model->actuator_ctrlrange[1];
+  for (int i = 0; i < s.model->nu; ++i)
+    if (!s.model->actuator_ctrllimited[i] || !(s.voltage_limit > 0) ||
+        s.model->actuator_ctrlrange[2 * i] != -s.voltage_limit || s.model->actuator_ctrlrange[2 * i + 1] != s.voltage_limit)
+      r.fail("model", fmt::format("{}: every motor needs ctrllimited=\"true\" and the same symmetric ctrlrange "
+                                  "(\"-L L\" volts); actuator {} does not", s.model_file, i));
 
   const TableReader path_reader = r.table("path");
   s.path = read_path(path_reader);
@@ -152,9 +152,19 @@ Scene load_scene(const std::string& scene_path) {
                    [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
   s.plant_model = make_plant_model(s.model.get(), r.optional_table("plant"));
   r.ignore("training");  // read by `armsim train` (training_data.cc)
-  if (auto c = r.optional_table("controllers"))
-    for (const std::string& k : c->keys())
-      if (!c->optional_table(k)) c->fail(k, "must be a table");
+  if (auto c = r.optional_table("controllers")) {
+    // Every [controllers.X] must be a table some controller reads (nmpc-model reads nmpc's).
+    std::string known;
+    for (const ControllerEntry& e : controller_registry())
+      if (e.params_table.empty()) known += (known.empty() ? "" : ", ") + e.name;
+    for (const std::string& k : c->keys()) {
+      bool read = false;
+      for (const ControllerEntry& e : controller_registry())
+        read = read || k == (e.params_table.empty() ? e.name : e.params_table);
+      if (!read) c->fail(k, "no controller reads this table (tables: " + known + ")");
+      c->table(k);  // must be a table
+    }
+  }
   r.reject_unknown_keys();
   return s;
 }

@@ -28,7 +28,7 @@ long steps_per(double interval, double dt, const std::string& what) {
   const double ratio = interval / dt;
   const long n = std::lround(ratio);
   if (n < 1 || std::abs(ratio - n) > 1e-6)
-    throw InputError(fmt::format("{} ({} s) must be a positive multiple of the physics timestep ({} s)",
+    throw InputError(fmt::format("{}: {} s is not a positive multiple of the physics timestep ({} s)",
                                  what, interval, dt));
   return n;
 }
@@ -90,14 +90,10 @@ void summarise_diagnostics(RunResult& r, const std::vector<std::string>& names) 
 SceneStepper::SceneStepper(const Scene& scene, const std::string& controller)
     : scene_(scene), name_(controller), nominal_(copy_model(scene.model.get())), plant_(scene.plant_model.get()) {
   const ControllerEntry& entry = find_controller(controller);
-  for (const std::string& configured : scene.configured_controllers()) {
-    bool known = false;
-    for (const ControllerEntry& e : controller_registry()) known = known || e.name == configured || e.params_table == configured;
-    if (!known) find_controller(configured);  // throws, listing the known names
-  }
-  controller_ = entry.make(
-      make_controller_setup(scene, entry.params_table.empty() ? controller : entry.params_table, nominal_.get()));
-  control_every_ = steps_per(controller_->sample_time(), plant_.timestep(), controller + " sample_time_s");
+  const std::string table = entry.params_table.empty() ? controller : entry.params_table;
+  controller_ = entry.make(make_controller_setup(scene, table, nominal_.get()));
+  control_every_ = steps_per(controller_->sample_time(), plant_.timestep(),
+                             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, table));
   plant_.reset(scene.q0, scene.qdot0);
   volts_ = Eigen::VectorXd::Zero(plant_.dofs());
 }
@@ -142,8 +138,8 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   const double dt = plant.timestep();
   const double duration = options.duration >= 0 ? options.duration : scene.duration;
   const long steps = std::lround(duration / dt);
-  const long control_every = steps_per(controller.sample_time(), dt, controller_name + " sample_time_s");
-  const long log_every = steps_per(scene.log_interval, dt, "log_interval_s");
+  const long control_every = stepper.control_every();
+  const long log_every = steps_per(scene.log_interval, dt, fmt::format("{}: field 'log_interval_s'", scene.file));
   const long progress_every = std::max(1L, steps / 100);
 
   RunResult result;

@@ -63,6 +63,7 @@ class SceneStepper {
   void step() { prepare(), advance(); }
 
   long step_index() const { return k_; }
+  long control_every() const { return control_every_; }  // physics steps per controller sample
   double time() const { return k_ * plant_.timestep(); }  // exact: no drift from summing dt
   const std::string& name() const { return name_; }
   Plant& plant() { return plant_; }

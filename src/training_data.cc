@@ -43,12 +43,7 @@ TrainingSettings read_training_settings(const Scene& scene) {
 ModelPtr approximate_model(const Scene& scene, const TrainingSettings& settings) {
   ModelPtr approximate = copy_model(scene.model.get());
   mjModel* m = approximate.get();
-  const char* bodies[3] = {"waist", "upper_arm", "forearm"};
-  for (int i = 0; i < 3; ++i) {
-    const int b = mj_name2id(m, mjOBJ_BODY, bodies[i]);
-    m->body_mass[b] *= settings.link_mass_scale[i];
-    for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= settings.link_mass_scale[i];
-  }
+  scale_link_masses(m, settings.link_mass_scale);
   for (int i = 0; i < m->nv; ++i) {
     m->dof_damping[i] *= settings.friction_scale;
     m->dof_frictionloss[i] *= settings.friction_scale;

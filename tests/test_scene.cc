@@ -178,3 +178,34 @@ TEST(Scene, PlantErrorsReachThePlantOnlyNeverTheNominalModel) {
 
 }  // namespace
 }  // namespace armsim
+
+namespace armsim {
+namespace {
+
+TEST(Scene, ATableNoControllerReadsIsRejected) {
+  // nmpc-model reads [controllers.nmpc]: its own name is not a table anyone reads.
+  expect_input_error(write_scene(scene_text() + "\n[controllers.nmpc-model]\nbogus = 1\n", "orphan"),
+                     "controllers.nmpc-model");
+  expect_input_error(write_scene(scene_text() + "\n[controllers.pid]\nkp = 1\n", "unknown_table"), "controllers.pid");
+}
+
+TEST(Scene, MotorsMustShareOneSymmetricVoltageLimit) {
+  const std::string scene = write_scene(scene_text(), "limits");
+  const std::string model = std::filesystem::path(scene).parent_path().parent_path() / "arm3.xml";
+  std::string xml = test::read_file(model);
+  const std::string limited = R"(ctrllimited="true" ctrlrange="-12 12")";
+  xml.replace(xml.find(limited), limited.size(), "");  // the first motor unlimited
+  std::ofstream(model) << xml;
+  expect_input_error(scene, "ctrlrange");
+}
+
+TEST(SceneCli, SampleTimeNotAMultipleOfTheTimestepNamesTheField) {
+  const std::string scene = write_scene(replace(scene_text(), "sample_time_s = 0.001", "sample_time_s = 0.0015"), "st");
+  const test::CommandResult r = test::run_armsim("run " + scene + " -c ctc -q --duration 1 --out " + test::temp_dir("o"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(scene), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("controllers.ctc.sample_time_s"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace armsim
