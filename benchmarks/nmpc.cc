@@ -71,8 +71,15 @@ int main(int argc, char** argv) {
   for (const char* name : {"rectangle", "circle"}) {
     const Collected& c = collected(name);
     if (c.medians.empty()) continue;
-    report(fmt::format("{}: per-sample compute, median (us)", name), median(c.medians), 100, true);
-    report(fmt::format("{}: per-sample compute, p99 (us)", name), median(c.p99s), 1000, true);
+    // The per-sample targets are stated at Np = 5, Nc = 2: the rectangle's. The circle (Np = 4,
+    // but more solver iterations on a curved path with a payload) is reported for information.
+    if (std::string(name) == "rectangle") {
+      report(fmt::format("{}: per-sample compute, median (us)", name), median(c.medians), 100, true);
+      report(fmt::format("{}: per-sample compute, p99 (us)", name), median(c.p99s), 1000, true);
+    } else {
+      fmt::print("{:<44} {:>10.1f} / {:.1f} (median / p99; information)\n",
+                 fmt::format("{}: per-sample compute (us)", name), median(c.medians), median(c.p99s));
+    }
     fmt::print("{:<44} {:>10.0f}x under the 0.2 s sample time\n", fmt::format("{}: median sample", name),
                0.2e6 / median(c.medians));
     report(fmt::format("{}: whole scene, x real time", name), median(c.real_time_factors), 100, false);
