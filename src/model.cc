@@ -43,8 +43,6 @@ void set_payload_mass(mjModel* m, double kg) {
   if (geom >= 0) m->geom_rgba[4 * geom + 3] = kg > 0 ? 1.0f : 0.0f;
 }
 
-double payload_mass(const mjModel* m) { return m->body_mass[mj_name2id(m, mjOBJ_BODY, "payload")]; }
-
 void scale_link_masses(mjModel* m, const Eigen::Vector3d& scale) {
   const char* bodies[3] = {"waist", "upper_arm", "forearm"};
   for (int i = 0; i < 3; ++i) {

@@ -22,7 +22,6 @@ ModelPtr copy_model(const mjModel* m);
 // Sets the mass of body "payload" (a solid sphere of its geom's radius) and shows or hides its
 // geom; derived quantities are refreshed by the caller's next mj_setConst / mj_forward.
 void set_payload_mass(mjModel* m, double kg);
-double payload_mass(const mjModel* m);
 // Scales the mass and inertia of the links "waist", "upper_arm", "forearm" (a plant's or an
 // approximate model's parameter errors).
 void scale_link_masses(mjModel* m, const Eigen::Vector3d& scale);

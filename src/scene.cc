@@ -94,13 +94,6 @@ TableReader Scene::controller_params(const std::string& controller) const {
   return TableReader(mine, file, "controllers." + controller);
 }
 
-std::vector<std::string> Scene::configured_controllers() const {
-  std::vector<std::string> out;
-  if (const toml::table* all = document->get_as<toml::table>("controllers"))
-    for (const auto& [k, v] : *all) out.emplace_back(k.str());
-  return out;
-}
-
 Scene load_scene(const std::string& scene_path) {
   auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path));
   TableReader r(doc.get(), scene_path, "");

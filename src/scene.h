@@ -47,7 +47,6 @@ struct Scene {
   // Raw [controllers.NAME] tables; each controller reads and checks its own.
   std::shared_ptr<const toml::table> document;
   TableReader controller_params(const std::string& controller) const;
-  std::vector<std::string> configured_controllers() const;
 };
 
 // Loads and validates a scene file; every problem is an InputError naming the file and field.
