@@ -88,6 +88,12 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const st
 
 }  // namespace
 
+double check_duration(double seconds, const std::string& what) {
+  if (!std::isfinite(seconds) || !(seconds > 0) || seconds > kMaxDurationS)
+    throw InputError(fmt::format("{}: must be a finite number of seconds in (0, {}] (got {})", what, kMaxDurationS, seconds));
+  return seconds;
+}
+
 TableReader Scene::controller_params(const std::string& controller) const {
   const toml::table* all = document->get_as<toml::table>("controllers");
   const toml::table* mine = all ? all->get_as<toml::table>(controller) : nullptr;

@@ -44,10 +44,19 @@ struct Scene {
   double reach_hold = 1.0;         // ... and must hold for this long (s)
   double voltage_limit = 12.0;
   std::vector<SceneEvent> events;  // sorted by time
+  // Legal but suspicious (an event after the end, an infeasible path, a start beyond the stops):
+  // printed on stderr and recorded in summary.json; the run still goes ahead.
+  std::vector<std::string> warnings;
   // Raw [controllers.NAME] tables; each controller reads and checks its own.
   std::shared_ptr<const toml::table> document;
   TableReader controller_params(const std::string& controller) const;
 };
+
+// Longest run armsim accepts (s of simulated time): bounds memory (the series is kept in RAM).
+constexpr double kMaxDurationS = 3600.0;
+// Checks a simulated duration (the scene's, or one given on the command line as `what`, e.g.
+// "--duration"): finite, > 0, at most kMaxDurationS. Throws InputError naming `what`.
+double check_duration(double seconds, const std::string& what);
 
 // Loads and validates a scene file; every problem is an InputError naming the file and field.
 Scene load_scene(const std::string& path);
