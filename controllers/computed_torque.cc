@@ -13,9 +13,9 @@ ComputedTorqueController::ComputedTorqueController(const ControllerSetup& s)
       elbow_(s.elbow),
       motors_(s.motors),
       voltage_limit_(s.voltage_limit),
-      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 12.0))),
-      kv_(require_nonnegative(s.params, "kv", s.params.number("kv", 7.0))),
-      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001))) {
+      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 12.0), 1e6)),
+      kv_(require_nonnegative(s.params, "kv", s.params.number("kv", 7.0), 1e4)),
+      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)) {
   s.params.reject_unknown_keys();
   reference_ = joint_reference(geometry_, elbow_, path_->sample(0.0),
                                {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});

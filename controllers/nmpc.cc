@@ -40,41 +40,37 @@ nlopt::algorithm algorithm_named(const TableReader& r, const std::string& name) 
 
 NmpcSettings read_nmpc_settings(const TableReader& r) {
   NmpcSettings s;
-  s.prediction_horizon = r.integer("prediction_horizon", s.prediction_horizon);
-  s.control_horizon = r.integer("control_horizon", s.control_horizon);
-  if (s.prediction_horizon < 1 || s.prediction_horizon > 50)
-    r.fail("prediction_horizon", "must be between 1 and 50");
-  if (s.control_horizon < 1 || s.control_horizon > s.prediction_horizon)
+  s.prediction_horizon = static_cast<int>(r.integer("prediction_horizon", s.prediction_horizon, 1, 50));
+  s.control_horizon = static_cast<int>(r.integer("control_horizon", s.control_horizon, 1, 50));
+  if (s.control_horizon > s.prediction_horizon)
     r.fail("control_horizon", "must be between 1 and prediction_horizon");
-  s.sample_time = require_positive(r, "sample_time_s", r.number("sample_time_s", s.sample_time));
-  s.switch_distance = require_nonnegative(r, "switch_distance_m", r.number("switch_distance_m", s.switch_distance));
+  s.sample_time = require_positive(r, "sample_time_s", r.number("sample_time_s", s.sample_time), 10.0);
+  s.switch_distance = require_nonnegative(r, "switch_distance_m", r.number("switch_distance_m", s.switch_distance), 1.0);
   const Eigen::VectorXd far = r.vector("weights_far", Eigen::Vector2d(s.q_far, s.r_far));
   const Eigen::VectorXd near = r.vector("weights_near", Eigen::Vector2d(s.q_near, s.r_near));
   for (int i = 0; i < 2; ++i) {
-    require_nonnegative(r, "weights_far", far[i]);
-    require_nonnegative(r, "weights_near", near[i]);
+    require_nonnegative(r, "weights_far", far[i], 1e6);
+    require_nonnegative(r, "weights_near", near[i], 1e6);
   }
   s.q_far = far[0], s.r_far = far[1], s.q_near = near[0], s.r_near = near[1];
   const Eigen::VectorXd dp = r.vector("dp_range_m", Eigen::Vector2d(s.dp_min, s.dp_max));
   const Eigen::VectorXd dv = r.vector("dv_range_mps", Eigen::Vector2d(s.dv_min, s.dv_max));
-  if (!(dp[0] >= 0 && dp[1] > dp[0])) r.fail("dp_range_m", "must be [min, max] with 0 <= min < max");
-  if (!(dv[0] >= 0 && dv[1] > dv[0])) r.fail("dv_range_mps", "must be [min, max] with 0 <= min < max");
+  if (!(dp[0] >= 0 && dp[1] > dp[0] && dp[1] <= 10)) r.fail("dp_range_m", "must be [min, max] with 0 <= min < max <= 10");
+  if (!(dv[0] >= 0 && dv[1] > dv[0] && dv[1] <= 10)) r.fail("dv_range_mps", "must be [min, max] with 0 <= min < max <= 10");
   s.dp_min = dp[0], s.dp_max = dp[1], s.dv_min = dv[0], s.dv_max = dv[1];
-  s.qdot_max = require_positive(r, "qdot_max_deg_s", r.number("qdot_max_deg_s", s.qdot_max / kDeg)) * kDeg;
+  s.qdot_max = require_positive(r, "qdot_max_deg_s", r.number("qdot_max_deg_s", s.qdot_max / kDeg), 3600.0) * kDeg;
   s.algorithm = r.string("algorithm", s.algorithm);
   algorithm_named(r, s.algorithm);
-  s.max_evaluations = r.integer("max_evaluations", s.max_evaluations);
-  if (s.max_evaluations < 1) r.fail("max_evaluations", "must be >= 1");
-  s.max_time = require_nonnegative(r, "max_time_s", r.number("max_time_s", s.max_time));
-  s.xtol_rel = require_positive(r, "xtol_rel", r.number("xtol_rel", s.xtol_rel));
-  s.ftol_rel = require_positive(r, "ftol_rel", r.number("ftol_rel", s.ftol_rel));
+  s.max_evaluations = static_cast<int>(r.integer("max_evaluations", s.max_evaluations, 1, 1000000));
+  s.max_time = require_nonnegative(r, "max_time_s", r.number("max_time_s", s.max_time), 60.0);
+  s.xtol_rel = require_positive(r, "xtol_rel", r.number("xtol_rel", s.xtol_rel), 1.0);
+  s.ftol_rel = require_positive(r, "ftol_rel", r.number("ftol_rel", s.ftol_rel), 1.0);
   s.weights = r.string("weights", s.weights);
-  s.online_mu = require_positive(r, "online_mu", r.number("online_mu", s.online_mu));
-  s.online_window = r.integer("online_window", s.online_window);
-  if (s.online_window < 1 || s.online_window > 100) r.fail("online_window", "must be between 1 and 100");
+  s.online_mu = require_positive(r, "online_mu", r.number("online_mu", s.online_mu), 1e12);
+  s.online_window = static_cast<int>(r.integer("online_window", s.online_window, 1, 100));
   s.online_training = r.boolean("online_training", s.online_training);
   s.prediction_timestep =
-      require_positive(r, "prediction_timestep_s", r.number("prediction_timestep_s", s.prediction_timestep));
+      require_positive(r, "prediction_timestep_s", r.number("prediction_timestep_s", s.prediction_timestep), s.sample_time);
   r.reject_unknown_keys();
   return s;
 }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -27,22 +28,56 @@ const toml::node* TableReader::node(const std::string& key) const {
   return table_ ? table_->get(key) : nullptr;
 }
 
+namespace {
+
+// 2^53: the largest integer range a double holds without rounding.
+constexpr std::int64_t kExactDoubleInteger = std::int64_t(1) << 53;
+
+// A number node's value as a finite double, or a message saying why not.
+std::optional<double> finite_number(const toml::node& n, std::string& why) {
+  if (const auto* i = n.as_integer()) {
+    const std::int64_t v = i->get();
+    if (v > kExactDoubleInteger || v < -kExactDoubleInteger) {
+      why = fmt::format("integer {} is too large to be held exactly (at most 2^53 in magnitude)", v);
+      return std::nullopt;
+    }
+    return static_cast<double>(v);
+  }
+  if (const auto* f = n.as_floating_point()) {
+    if (!std::isfinite(f->get())) {
+      why = fmt::format("must be a finite number (got {})", f->get());
+      return std::nullopt;
+    }
+    return f->get();
+  }
+  why = "must be a number";
+  return std::nullopt;
+}
+
+}  // namespace
+
 double TableReader::number(const std::string& key) const {
   const toml::node* n = node(key);
   if (!n) fail(key, "missing (a number is required)");
-  if (!n->is_number()) fail(key, "must be a number");
-  return n->value<double>().value();
+  std::string why;
+  const std::optional<double> v = finite_number(*n, why);
+  if (!v) fail(key, why);
+  return *v;
 }
 
 double TableReader::number(const std::string& key, double fallback) const {
   return has(key) ? number(key) : (read_.insert(key), fallback);
 }
 
-int TableReader::integer(const std::string& key, int fallback) const {
+std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
+                                  std::int64_t max) const {
   const toml::node* n = node(key);
   if (!n) return fallback;
-  if (!n->is_integer()) fail(key, "must be an integer");
-  return static_cast<int>(n->value<int64_t>().value());
+  const auto* i = n->as_integer();
+  if (!i) fail(key, fmt::format("must be an integer between {} and {}", min, max));
+  if (i->get() < min || i->get() > max)
+    fail(key, fmt::format("must be an integer between {} and {} (got {})", min, max, i->get()));
+  return i->get();
 }
 
 bool TableReader::boolean(const std::string& key, bool fallback) const {
@@ -56,7 +91,9 @@ std::string TableReader::string(const std::string& key) const {
   const toml::node* n = node(key);
   if (!n) fail(key, "missing (a string is required)");
   if (!n->is_string()) fail(key, "must be a string");
-  return n->value<std::string>().value();
+  const std::string& text = n->as_string()->get();
+  if (text.find('\0') != std::string::npos) fail(key, "must not contain a NUL character");
+  return text;
 }
 
 std::string TableReader::string(const std::string& key, const std::string& fallback) const {
@@ -71,8 +108,10 @@ Eigen::VectorXd TableReader::vector(const std::string& key, int size) const {
     fail(key, fmt::format("must be an array of {} numbers", size));
   Eigen::VectorXd v(size);
   for (int i = 0; i < size; ++i) {
-    if (!(*a)[i].is_number()) fail(key, fmt::format("element {} must be a number", i));
-    v[i] = (*a)[i].value<double>().value();
+    std::string why;
+    const std::optional<double> x = finite_number((*a)[i], why);
+    if (!x) fail(key, fmt::format("element {}: {}", i, why));
+    v[i] = *x;
   }
   return v;
 }
@@ -118,18 +157,39 @@ void TableReader::reject_unknown_keys() const {
     if (!read_.count(k)) fail(k, "unknown key (check the spelling; see models/scenes/README.md)");
 }
 
-double require_positive(const TableReader& r, const std::string& key, double value) {
-  if (!(value > 0)) r.fail(key, fmt::format("must be > 0 (got {})", value));
+namespace {
+std::string upper_bound_text(double max) { return max == kUnbounded ? "" : fmt::format(" and <= {}", max); }
+}  // namespace
+
+double require_positive(const TableReader& r, const std::string& key, double value, double max) {
+  if (!(value > 0 && value <= max)) r.fail(key, fmt::format("must be > 0{} (got {})", upper_bound_text(max), value));
   return value;
 }
 
-double require_nonnegative(const TableReader& r, const std::string& key, double value) {
-  if (!(value >= 0)) r.fail(key, fmt::format("must be >= 0 (got {})", value));
+double require_nonnegative(const TableReader& r, const std::string& key, double value, double max) {
+  if (!(value >= 0 && value <= max)) r.fail(key, fmt::format("must be >= 0{} (got {})", upper_bound_text(max), value));
   return value;
+}
+
+double require_between(const TableReader& r, const std::string& key, double value, double min, double max) {
+  if (!(value >= min && value <= max)) r.fail(key, fmt::format("must be between {} and {} (got {})", min, max, value));
+  return value;
+}
+
+void check_path_text(const std::string& path, const std::string& what) {
+  if (path.find('\0') != std::string::npos) throw InputError(what + ": a path must not contain a NUL character");
+  if (path.empty()) throw InputError(what + ": the path is empty");
 }
 
 toml::table parse_toml_file(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file");
+  check_path_text(path, path);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError(path + (std::filesystem::is_directory(path, ec) ? ": is a directory, not a TOML file" : ": no such file"));
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot read ({})", path, ec.message()));
+  if (bytes > kMaxTomlFileBytes)
+    throw InputError(fmt::format("{}: {} bytes, more than the {} a scene file may have", path, bytes, kMaxTomlFileBytes));
   try {
     return toml::parse_file(path);
   } catch (const toml::parse_error& e) {

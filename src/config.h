@@ -5,6 +5,8 @@
 #include <toml++/toml.h>
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <limits>
 #include <optional>
 #include <set>
 #include <string>
@@ -18,13 +20,16 @@ class TableReader {
   TableReader(const toml::table* table, std::string file, std::string prefix);
 
   bool has(const std::string& key) const;
+  // Numbers are always finite (inf and nan are refused here, so no range check can miss them);
+  // an integer is accepted as a number when a double holds it exactly (|i| <= 2^53).
   double number(const std::string& key) const;                  // required
   double number(const std::string& key, double fallback) const;  // optional
-  int integer(const std::string& key, int fallback) const;
+  // Read as 64 bits and checked against [min, max]: never truncated to a smaller type.
+  std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
   bool boolean(const std::string& key, bool fallback) const;
-  std::string string(const std::string& key) const;
+  std::string string(const std::string& key) const;  // never holds a NUL character
   std::string string(const std::string& key, const std::string& fallback) const;
-  Eigen::VectorXd vector(const std::string& key, int size) const;  // required, exactly `size` numbers
+  Eigen::VectorXd vector(const std::string& key, int size) const;  // required, exactly `size` finite numbers
   Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& fallback) const;
   TableReader table(const std::string& key) const;  // required sub-table
   std::optional<TableReader> optional_table(const std::string& key) const;
@@ -47,11 +52,21 @@ class TableReader {
   mutable std::set<std::string> read_;
 };
 
-// Range checks that name the field on failure.
-double require_positive(const TableReader& r, const std::string& key, double value);
-double require_nonnegative(const TableReader& r, const std::string& key, double value);
+// Range checks that name the field on failure: value in (0, max] or [0, max]. The upper bounds
+// are the physical ranges documented in models/scenes/README.md.
+constexpr double kUnbounded = std::numeric_limits<double>::max();
+double require_positive(const TableReader& r, const std::string& key, double value, double max = kUnbounded);
+double require_nonnegative(const TableReader& r, const std::string& key, double value, double max = kUnbounded);
+// value in [min, max].
+double require_between(const TableReader& r, const std::string& key, double value, double min, double max);
 
-// Parses a TOML file; a syntax error or a missing file becomes an InputError naming the file and line.
+// Largest scene (or other TOML) file armsim reads: scenes are a few kB; this refuses a wrong file
+// before it costs memory and time.
+constexpr std::uintmax_t kMaxTomlFileBytes = 4u << 20;
+// Parses a TOML file; a syntax error, a missing, unreadable or oversized file becomes an
+// InputError naming the file (and the line for syntax errors).
 toml::table parse_toml_file(const std::string& path);
+// A path given by the user (option or field) must not hold a NUL: C APIs would cut it short.
+void check_path_text(const std::string& path, const std::string& what);
 
 }  // namespace armsim

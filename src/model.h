@@ -14,8 +14,12 @@ struct DataDeleter { void operator()(mjData* d) const { mj_deleteData(d); } };
 using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
 using DataPtr = std::unique_ptr<mjData, DataDeleter>;
 
+// Coarsest physics timestep accepted (s): the joint stops and the 1 kHz controllers need fine steps.
+constexpr double kMaxTimestep = 0.01;
+
 // Loads an MJCF file and checks that it is an arm armsim can drive: one hinge joint per
-// DC-motor actuator, a site "ee", a body "payload". Throws InputError naming the file and the
+// DC-motor actuator in one chain, motor i driving joint i, a timestep in (0, kMaxTimestep],
+// finite joint ranges and motor parameters, a site "ee", a body "payload". Throws InputError naming the file and the
 // element (MuJoCo's own parser message for malformed XML). Installs the motor callbacks.
 ModelPtr load_arm_model(const std::string& path);
 ModelPtr copy_model(const mjModel* m);

@@ -1,5 +1,7 @@
 #include "motor.h"
 
+#include <cmath>
+
 #include <mutex>
 #include <stdexcept>
 #include <string>
@@ -45,9 +47,11 @@ MotorParams motor_params(const mjModel* m, int id) {
   mp.KT = p[2];
   mp.Bm = p[3];
   mp.gear = m->actuator_gear[6 * id];
-  if (!(mp.Ra > 0) || !(mp.KT > 0) || mp.KE < 0 || mp.Bm < 0 || !(mp.gear > 0))
+  const bool finite = std::isfinite(mp.Ra) && std::isfinite(mp.KE) && std::isfinite(mp.KT) && std::isfinite(mp.Bm) &&
+                      std::isfinite(mp.gear);
+  if (!finite || !(mp.Ra > 0) || !(mp.KT > 0) || mp.KE < 0 || mp.Bm < 0 || !(mp.gear > 0))
     throw std::invalid_argument("actuator '" + label +
-                                "': gainprm needs Ra > 0, KE >= 0, KT > 0, Bm >= 0 and gear > 0");
+                                "': gainprm needs finite Ra > 0, KE >= 0, KT > 0, Bm >= 0 and gear > 0");
   int joint = m->actuator_trnid[2 * id];
   mp.Jm = m->dof_armature[m->jnt_dofadr[joint]] / (mp.gear * mp.gear);
   return mp;

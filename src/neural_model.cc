@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -264,10 +265,18 @@ const json& member(const json& object, const std::string& key, const std::string
   return *it;
 }
 
-int read_int(const json& object, const std::string& key, const std::string& path) {
+// Read as 64 bits and range-checked before narrowing, so 2^32 + 3 never becomes 3.
+int read_int(const json& object, const std::string& key, const std::string& path, int min, int max) {
   const json& v = member(object, key, path, "");
-  if (!v.is_number_integer()) file_error(path, key, "expected an integer");
-  return v.get<int>();
+  const std::string range = fmt::format("expected an integer between {} and {}", min, max);
+  if (!v.is_number_integer()) file_error(path, key, range);
+  // nlohmann keeps non-negative integers as unsigned 64 bits, negative ones as signed.
+  const bool in_range =
+      v.is_number_unsigned()
+          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(max) && static_cast<std::int64_t>(v.get<std::uint64_t>()) >= min
+          : v.get<std::int64_t>() >= min && v.get<std::int64_t>() <= max;
+  if (!in_range) file_error(path, key, fmt::format("{} (got {})", range, v.dump()));
+  return static_cast<int>(v.get<std::int64_t>());
 }
 
 Eigen::VectorXd read_vector(const json& v, Eigen::Index size, const std::string& path,
@@ -279,6 +288,7 @@ Eigen::VectorXd read_vector(const json& v, Eigen::Index size, const std::string&
   for (Eigen::Index k = 0; k < size; ++k) {
     if (!v[k].is_number()) file_error(path, fmt::format("{}[{}]", field, k), "expected a number");
     out(k) = v[k].get<double>();
+    if (!std::isfinite(out(k))) file_error(path, fmt::format("{}[{}]", field, k), "expected a finite number");
   }
   return out;
 }
@@ -322,6 +332,18 @@ void NeuralModel::save(const std::string& path) const {
 }
 
 NeuralModel NeuralModel::load(const std::string& path, int expected_joints) {
+  // Checked before reading: a directory opens as a stream on Linux, and a wrong 200 MB file would
+  // cost minutes and gigabytes before the parser refused it.
+  std::error_code ec;
+  if (path.find('\0') != std::string::npos) throw ModelFileError("neural model file: the path holds a NUL character");
+  if (std::filesystem::is_directory(path, ec))
+    throw ModelFileError(fmt::format("neural model file '{}': is a directory, not a weights file", path));
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw ModelFileError(fmt::format("neural model file '{}': no such file", path));
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (ec || bytes > kMaxFileBytes)
+    throw ModelFileError(fmt::format("neural model file '{}': {} bytes, more than the {} a weights file may have", path,
+                                     bytes, kMaxFileBytes));
   std::ifstream in(path);
   if (!in) throw ModelFileError(fmt::format("neural model file '{}': cannot open for reading", path));
   json doc;
@@ -332,17 +354,15 @@ NeuralModel NeuralModel::load(const std::string& path, int expected_joints) {
   }
   const json& format = member(doc, "format", path, "");
   if (format != kFormatName) file_error(path, "format", fmt::format("expected \"{}\"", kFormatName));
-  const int version = read_int(doc, "version", path);
+  const int version = read_int(doc, "version", path, 0, 1 << 30);
   if (version != kFormatVersion)
     file_error(path, "version", fmt::format("version {} not supported (expected {})", version, kFormatVersion));
   if (member(doc, "output", path, "") != kOutputKind)
     file_error(path, "output", fmt::format("expected \"{}\"", kOutputKind));
-  const int joints = read_int(doc, "joints", path);
-  const int hidden = read_int(doc, "hidden", path);
-  if (joints < 1 || joints > kMaxJoints) file_error(path, "joints", fmt::format("{} out of range", joints));
+  const int joints = read_int(doc, "joints", path, 1, kMaxJoints);
+  const int hidden = read_int(doc, "hidden", path, 1, kMaxHidden);
   if (expected_joints > 0 && joints != expected_joints)
     file_error(path, "joints", fmt::format("file has {} joints, expected {}", joints, expected_joints));
-  if (hidden < 1) file_error(path, "hidden", fmt::format("{} out of range", hidden));
 
   NeuralModel model(joints, hidden);
   const json& s = member(doc, "scaling", path, "");

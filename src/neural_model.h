@@ -44,6 +44,10 @@ class NeuralModel {
  public:
   // Fixed upper bound so the predict paths can use stack buffers (a robot arm has far fewer joints).
   static constexpr int kMaxJoints = 16;
+  // Bounds on what a weights file may ask for: the paper's networks have 3 neurons; 1000 is far
+  // beyond any use and keeps a wrong file from asking for gigabytes.
+  static constexpr int kMaxHidden = 1000;
+  static constexpr std::uintmax_t kMaxFileBytes = 64u << 20;
 
   // Identity scaling and all-zero weights (so predict() returns x until trained or initialised).
   explicit NeuralModel(int joints = 3, int hidden = 3);

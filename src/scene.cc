@@ -8,6 +8,7 @@
 
 #include "controller.h"
 #include "errors.h"
+#include "feasibility.h"
 #include "motor.h"
 
 namespace armsim {
@@ -18,16 +19,17 @@ constexpr double kDeg = M_PI / 180.0;
 
 std::shared_ptr<const Path> read_path(const TableReader& r) {
   const std::string kind = r.string("kind");
-  const double speed = require_positive(r, "speed_mps", r.number("speed_mps"));
+  // Upper bounds: a path the arm could never follow (its motors reach ~0.34 rad/s at the joints).
+  const double speed = require_positive(r, "speed_mps", r.number("speed_mps"), 1.0);
   std::unique_ptr<Path> path;
   try {
     if (kind == "rectangle") {
       path = make_rectangle(r.vector("corner", 3), r.vector("u", 3), r.vector("v", 3),
-                            require_positive(r, "size_u_m", r.number("size_u_m")),
-                            require_positive(r, "size_v_m", r.number("size_v_m")), speed);
+                            require_positive(r, "size_u_m", r.number("size_u_m"), 5.0),
+                            require_positive(r, "size_v_m", r.number("size_v_m"), 5.0), speed);
     } else if (kind == "circle") {
       path = make_circle(r.vector("center", 3), r.vector("normal", 3), r.vector("start_direction", 3),
-                         require_positive(r, "radius_m", r.number("radius_m")), speed);
+                         require_positive(r, "radius_m", r.number("radius_m"), 5.0), speed);
     } else {
       r.fail("kind", "unknown path kind '" + kind + "' (known: rectangle, circle)");
     }
@@ -55,17 +57,24 @@ void check_reachable(const Scene& s, const TableReader& path_reader) {
   }
 }
 
+// Physical ranges of events: a payload up to kMaxPayloadKg, joint torques up to kMaxDisturbanceNm
+// (about ten times the 1:100 motors' stall torque at the joint).
+constexpr double kMaxPayloadKg = 100.0, kMaxDisturbanceNm = 1000.0;
+
 SceneEvent read_event(const TableReader& r) {
   SceneEvent e;
-  e.time = require_nonnegative(r, "time_s", r.number("time_s"));
+  e.time = require_nonnegative(r, "time_s", r.number("time_s"), kMaxDurationS);
   if (r.has("payload_kg")) {
     e.sets_payload = true;
-    e.payload_kg = require_nonnegative(r, "payload_kg", r.number("payload_kg"));
+    e.payload_kg = require_nonnegative(r, "payload_kg", r.number("payload_kg"), kMaxPayloadKg);
   }
   if (r.has("disturbance_nm")) {
     e.sets_disturbance = true;
     e.disturbance_nm = r.vector("disturbance_nm", 3);
-    e.disturbance_duration = require_positive(r, "duration_s", r.number("duration_s"));
+    for (int i = 0; i < 3; ++i) require_between(r, "disturbance_nm", e.disturbance_nm[i], -kMaxDisturbanceNm, kMaxDisturbanceNm);
+    e.disturbance_duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
+  } else if (r.has("duration_s")) {
+    r.fail("duration_s", "only a disturbance_nm event has a duration");
   }
   if (!e.sets_payload && !e.sets_disturbance)
     r.fail("time_s", "an event needs payload_kg or disturbance_nm (with duration_s)");
@@ -79,7 +88,7 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const st
   ModelPtr plant = copy_model(nominal);
   if (r) {
     const Eigen::VectorXd scale = r->vector("link_mass_scale", Eigen::VectorXd::Ones(3));
-    for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", scale[i]);
+    for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", scale[i], 10.0);
     scale_link_masses(plant.get(), scale);
     r->reject_unknown_keys();
   }
@@ -118,13 +127,24 @@ Scene load_scene(const std::string& scene_path) {
   if (s.model->nu != 3) r.fail("model", "armsim's scenes drive the 3-joint arm (the model has " +
                                             std::to_string(s.model->nu) + " actuators)");
   s.geometry = arm_geometry(s.model.get());
-  s.duration = require_positive(r, "duration_s", r.number("duration_s"));
-  s.q0 = r.vector("initial_q_deg", 3) * kDeg;
-  s.qdot0 = r.vector("initial_qdot_deg_s", Eigen::VectorXd::Zero(3)) * kDeg;
+  s.duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
+  const Eigen::VectorXd q0_deg = r.vector("initial_q_deg", 3);
+  const Eigen::VectorXd qdot0_deg = r.vector("initial_qdot_deg_s", Eigen::VectorXd::Zero(3));
+  for (int i = 0; i < 3; ++i) {
+    require_between(r, "initial_q_deg", q0_deg[i], -360.0, 360.0);
+    require_between(r, "initial_qdot_deg_s", qdot0_deg[i], -360.0, 360.0);
+  }
+  s.q0 = q0_deg * kDeg;
+  s.qdot0 = qdot0_deg * kDeg;
+  for (int j = 0; j < 3; ++j)
+    if (s.model->jnt_limited[j] && (s.q0[j] < s.model->jnt_range[2 * j] || s.q0[j] > s.model->jnt_range[2 * j + 1]))
+      s.warnings.push_back(fmt::format("{}: field 'initial_q_deg': joint {} starts at {} deg, beyond its stops [{:.1f}, {:.1f}] deg",
+                                       scene_path, j + 1, q0_deg[j], s.model->jnt_range[2 * j] / kDeg,
+                                       s.model->jnt_range[2 * j + 1] / kDeg));
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
   s.elbow = elbow == "up" ? ElbowBranch::kUp : ElbowBranch::kDown;
-  s.log_interval = require_positive(r, "log_interval_s", r.number("log_interval_s", 0.01));
+  s.log_interval = require_positive(r, "log_interval_s", r.number("log_interval_s", 0.01), s.duration);
   const double dt = s.model->opt.timestep;
   if (std::abs(s.log_interval / dt - std::round(s.log_interval / dt)) > 1e-9)
     r.fail("log_interval_s", fmt::format("must be a multiple of the model timestep {} s", dt));
@@ -142,13 +162,17 @@ Scene load_scene(const std::string& scene_path) {
   check_reachable(s, path_reader);
 
   if (auto m = r.optional_table("metrics")) {
-    s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002));
-    s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0));
+    s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002), 1.0);
+    s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0), s.duration);
     m->reject_unknown_keys();
   }
   for (const TableReader& e : r.array_of_tables("events")) s.events.push_back(read_event(e));
   std::stable_sort(s.events.begin(), s.events.end(),
                    [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
+  for (size_t i = 0; i < s.events.size(); ++i)
+    if (s.events[i].time > s.duration)
+      s.warnings.push_back(fmt::format("{}: an event at t = {} s comes after the end of the run ({} s) and never happens",
+                                       scene_path, s.events[i].time, s.duration));
   s.plant_model = make_plant_model(s.model.get(), r.optional_table("plant"));
   r.ignore("training");  // read by `armsim train` (training_data.cc)
   if (auto c = r.optional_table("controllers")) {
@@ -165,6 +189,13 @@ Scene load_scene(const std::string& scene_path) {
     }
   }
   r.reject_unknown_keys();
+  for (double payload : scene_payloads(s)) {
+    const FeasibilityReport f = path_feasibility(s, payload);
+    if (!f.feasible(s.voltage_limit))
+      s.warnings.push_back(fmt::format("{}: with a {} kg payload the path needs up to {:.2f} V (limit {} V): no controller "
+                                       "can follow all of it (see `armsim check`)",
+                                       scene_path, payload, f.max_abs_voltage.maxCoeff(), s.voltage_limit));
+  }
   return s;
 }
 

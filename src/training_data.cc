@@ -1,6 +1,7 @@
 #include "training_data.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "excitation.h"
@@ -13,11 +14,11 @@ TrainingSettings read_training_settings(const Scene& scene) {
   TableReader top(scene.document.get(), scene.file, "");
   const auto r = top.optional_table("training");
   if (!r) return s;
-  s.duration = require_positive(*r, "duration_s", r->number("duration_s", s.duration));
-  s.sample_time = require_positive(*r, "sample_time_s", r->number("sample_time_s", s.sample_time));
+  s.duration = require_positive(*r, "duration_s", r->number("duration_s", s.duration), 36000.0);
+  s.sample_time = require_positive(*r, "sample_time_s", r->number("sample_time_s", s.sample_time), 10.0);
   s.link_mass_scale = r->vector("link_mass_scale", Eigen::VectorXd(s.link_mass_scale));
-  for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", s.link_mass_scale[i]);
-  s.friction_scale = require_nonnegative(*r, "friction_scale", r->number("friction_scale", s.friction_scale));
+  for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", s.link_mass_scale[i], 10.0);
+  s.friction_scale = require_nonnegative(*r, "friction_scale", r->number("friction_scale", s.friction_scale), 100.0);
   s.initial_q_deg = r->vector("initial_q_deg", Eigen::VectorXd(s.initial_q_deg));
   const std::string excitation = r->string("excitation", "paper");
   if (excitation == "operating_point") s.excitation = TrainingSettings::Excitation::kOperatingPoint;
@@ -25,16 +26,12 @@ TrainingSettings read_training_settings(const Scene& scene) {
   s.wander_deg = r->vector("wander_deg", Eigen::VectorXd(s.wander_deg));
   s.dither_v = r->vector("dither_v", Eigen::VectorXd(s.dither_v));
   for (int i = 0; i < 3; ++i) {
-    require_nonnegative(*r, "wander_deg", s.wander_deg[i]);
-    require_nonnegative(*r, "dither_v", s.dither_v[i]);
+    require_nonnegative(*r, "wander_deg", s.wander_deg[i], 180.0);
+    require_nonnegative(*r, "dither_v", s.dither_v[i], 1e3);
   }
-  const int seed = r->integer("seed", 1);
-  if (seed < 0) r->fail("seed", "must be >= 0");
-  s.seed = static_cast<std::uint64_t>(seed);
-  s.hidden = r->integer("hidden_neurons", s.hidden);
-  if (s.hidden < 1 || s.hidden > 64) r->fail("hidden_neurons", "must be between 1 and 64");
-  s.max_epochs = r->integer("max_epochs", s.max_epochs);
-  if (s.max_epochs < 1) r->fail("max_epochs", "must be >= 1");
+  s.seed = static_cast<std::uint64_t>(r->integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  s.hidden = static_cast<int>(r->integer("hidden_neurons", s.hidden, 1, 64));
+  s.max_epochs = static_cast<int>(r->integer("max_epochs", s.max_epochs, 1, 100000));
   s.output = r->string("weights", "");
   r->reject_unknown_keys();
   return s;

@@ -209,3 +209,65 @@ TEST(SceneCli, SampleTimeNotAMultipleOfTheTimestepNamesTheField) {
 
 }  // namespace
 }  // namespace armsim
+
+namespace armsim {
+namespace {
+
+// The reader's own guarantees, on a table parsed from text: integers are read as 64 bits and
+// range-checked (never wrapped), numbers are finite, strings hold no NUL.
+TableReader reader_of(const toml::table& t) { return TableReader(&t, "t.toml", ""); }
+
+std::string failure_of(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TableReader, IntegersBeyond32BitsAreRefusedNotWrapped) {
+  const toml::table t = toml::parse("n = 4294967301\nm = 5");
+  const TableReader r = reader_of(t);
+  EXPECT_EQ(r.integer("m", 0, 1, 50), 5);
+  const std::string why = failure_of([&] { r.integer("n", 0, 1, 50); });
+  EXPECT_NE(why.find("field 'n'"), std::string::npos) << why;
+  EXPECT_NE(why.find("4294967301"), std::string::npos) << why;
+}
+
+TEST(TableReader, NonFiniteAndInexactNumbersAreRefusedWithTheField) {
+  const toml::table t = toml::parse("a = inf\nb = nan\nc = -inf\nd = 9007199254740993\ne = 9007199254740992\nv = [1.0, nan]");
+  const TableReader r = reader_of(t);
+  for (const char* key : {"a", "b", "c", "d"})
+    EXPECT_NE(failure_of([&] { r.number(key); }).find(std::string("field '") + key + "'"), std::string::npos) << key;
+  EXPECT_EQ(r.number("e"), 9007199254740992.0);
+  EXPECT_NE(failure_of([&] { r.vector("v", 2); }).find("element 1"), std::string::npos);
+}
+
+TEST(TableReader, StringsWithANulAreRefused) {
+  const toml::table t = toml::parse("s = \"a\\u0000b\"");
+  EXPECT_NE(failure_of([&] { reader_of(t).string("s"); }).find("NUL"), std::string::npos);
+}
+
+TEST(TableReader, UpperBoundsNameTheFieldAndTheBound) {
+  const toml::table t = toml::parse("x = 11.0");
+  const TableReader r = reader_of(t);
+  EXPECT_EQ(require_positive(r, "x", 11.0, 11.0), 11.0);
+  EXPECT_NE(failure_of([&] { require_positive(r, "x", 11.0, 10.0); }).find("<= 10"), std::string::npos);
+  EXPECT_NE(failure_of([&] { require_between(r, "x", -1.0, 0.0, 1.0); }).find("between 0 and 1"), std::string::npos);
+}
+
+TEST(Scene, EventsAfterTheEndAndStartsBeyondTheStopsAreWarnedOfNotRefused) {
+  std::string text = replace(scene_text(), "duration_s = 36.0", "duration_s = 5.0");
+  text = replace(text, "initial_q_deg = [-8.0,", "initial_q_deg = [175.0,");  // the waist stops at +-170 deg
+  text += "\n[[events]]\ntime_s = 10.0\npayload_kg = 1.0\n";
+  const Scene s = load_scene(write_scene(text, "warnings"));
+  ASSERT_EQ(s.warnings.size(), 2u);
+  EXPECT_NE(s.warnings[0].find("initial_q_deg"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[1].find("after the end"), std::string::npos) << s.warnings[1];
+  for (const char* name : {"rectangle", "circle"})
+    EXPECT_TRUE(load_scene(test::source_path(std::string("models/scenes/") + name + ".toml")).warnings.empty()) << name;
+}
+
+}  // namespace
+}  // namespace armsim
