@@ -34,7 +34,11 @@ std::shared_ptr<const Path> read_path(const TableReader& r) {
       r.fail("kind", "unknown path kind '" + kind + "' (known: rectangle, circle)");
     }
   } catch (const std::invalid_argument& e) {
-    r.fail("kind", e.what());
+    // The path's messages read "make_KIND: NAME must ...": name the scene's field NAME when it is one.
+    const std::string what = e.what();
+    const size_t from = what.find(": ") == std::string::npos ? 0 : what.find(": ") + 2;
+    const std::string name = what.substr(from, what.find(' ', from) - from);
+    r.fail(r.has(name) ? name : "kind", what.substr(from));
   }
   r.reject_unknown_keys();
   return path;
