@@ -161,7 +161,8 @@ const Tables& tables() {
       try {
         doc = toml::parse_file(f.string());
       } catch (const toml::parse_error& e) {
-        out.errors.push_back(f.filename().string() + ": " + std::string(e.description()));
+        out.errors.push_back(f.filename().string() + ":" + std::to_string(e.source().begin.line) + ": " +
+                             std::string(e.description()));
         continue;
       }
       for (const auto& [k, v] : doc)
