@@ -28,6 +28,7 @@
 #include <set>
 #include <sstream>
 #include <toml++/toml.h>
+#include <vector>
 
 #include "support.h"
 
@@ -385,6 +386,10 @@ Outcome run_in(const fs::path& dir, const std::string& command, const std::strin
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
+    // A bad input must not take the shared machine's memory (a billion neurons): 6 GB of
+    // address space is far above what any good run maps, software GL included.
+    const rlimit as{rlim_t{6} << 30, rlim_t{6} << 30};
+    setrlimit(RLIMIT_AS, &as);
     if (ulimit_blocks > 0) {
       const rlimit lim{static_cast<rlim_t>(ulimit_blocks) * 512, static_cast<rlim_t>(ulimit_blocks) * 512};
       setrlimit(RLIMIT_FSIZE, &lim);
@@ -449,10 +454,8 @@ Outcome run_in(const fs::path& dir, const std::string& command, const std::strin
   return o;
 }
 
-std::string first_line(const std::string& s) {
-  const size_t nl = s.find('\n');
-  return s.substr(0, nl == std::string::npos ? s.size() : nl);
-}
+// CTest shows the parameter: the row's id, not its bytes.
+void PrintTo(const Case& c, std::ostream* os) { *os << c.id; }
 
 class BadInput : public ::testing::TestWithParam<Case> {};
 
@@ -487,19 +490,23 @@ TEST_P(BadInput, IsRejectedCleanly) {
   const std::string sig = row["signal"].value_or(std::string());
   const Outcome o = run_in(dir, "exec " + std::string(ARMSIM_BINARY) + " " + args, sig, row["after_s"].value_or(0.0),
                            row["ulimit_f"].value_or(int64_t{0}), row["timeout_s"].value_or(30.0));
-  const std::string context = "\n  case " + c.id + ": armsim " + args + "\n  stderr: " + o.err.substr(0, 2000) +
-                              "\n  stdout: " + o.out.substr(0, 600);
-  ASSERT_FALSE(o.timed_out) << "did not finish in time (killed)" << context;
+  ASSERT_FALSE(o.timed_out) << "case " << c.id << ": did not finish within the timeout (killed): armsim " << args
+                            << "\n  stderr: " << o.err.substr(0, 2000);
 
+  // Every problem of the run, collected into one failure that names them all.
+  std::vector<std::string> problems;
   const int want = row["exit"].value_or(0);
-  EXPECT_EQ(o.exit_code, want) << (o.killed_by ? "killed by signal " + std::to_string(o.killed_by) + "; " : "")
-                               << "first stderr line: " << first_line(o.err) << context;
+  if (o.exit_code != want)
+    problems.push_back("exit " + std::to_string(o.exit_code) +
+                       (o.killed_by ? " (killed by signal " + std::to_string(o.killed_by) + ")" : "") + ", expected " +
+                       std::to_string(want));
+  std::string missing;
   if (const toml::array* s = row["stderr"].as_array())
     for (const toml::node& n : *s)
-      EXPECT_NE(o.err.find(*n.value<std::string>()), std::string::npos)
-          << "stderr does not name '" << *n.value<std::string>() << "'" << context;
-  EXPECT_EQ(o.out.find("WARNING"), std::string::npos) << "MuJoCo warning on stdout" << context;
-  EXPECT_FALSE(o.children_left) << "a child process of armsim was still running after it exited" << context;
+      if (o.err.find(*n.value<std::string>()) == std::string::npos) missing += " '" + *n.value<std::string>() + "'";
+  if (!missing.empty()) problems.push_back("stderr does not name" + missing);
+  if (o.out.find("WARNING") != std::string::npos) problems.push_back("MuJoCo WARNING on stdout");
+  if (o.children_left) problems.push_back("a child process of armsim still ran after it exited");
 
   // Nothing left: every entry after the run was there before and unchanged, except (left =
   // "incomplete") an INCOMPLETE marker at or inside the output path.
@@ -513,19 +520,28 @@ TEST_P(BadInput, IsRejectedCleanly) {
     return name.find("INCOMPLETE") != std::string::npos &&
            (p.parent_path() == out || (p.parent_path() == out.parent_path() && name.rfind(out.filename().string(), 0) == 0));
   };
+  std::string left, changed, removed;
   for (const auto& [rel, what] : after) {
     const std::string name = fs::path(rel).filename().string();
-    EXPECT_NE(name, "MUJOCO_LOG.TXT") << rel << context;
-    EXPECT_FALSE(name.size() > 8 && name.compare(name.size() - 8, 8, ".partial") == 0) << rel << " left" << context;
     const auto was = before.find(rel);
-    if (was == before.end())
-      EXPECT_TRUE(allowed_marker(rel, what.substr(0, what.find(':'))))
-          << "left behind: " << rel << (out_path == rel ? " (the output)" : "") << context;
-    else
-      EXPECT_TRUE(was->second == what) << "input changed: " << rel << context;
+    const bool is_partial = name.size() > 8 && name.compare(name.size() - 8, 8, ".partial") == 0;
+    if (was == before.end() && (name == "MUJOCO_LOG.TXT" || is_partial || !allowed_marker(rel, what.substr(0, what.find(':')))))
+      left += " " + rel + (what == "dir" ? "/" : "");
+    else if (was != before.end() && was->second != what)
+      changed += " " + rel;
   }
   for (const auto& [rel, what] : before)
-    EXPECT_TRUE(after.count(rel)) << "input removed: " << rel << context;
+    if (!after.count(rel)) removed += " " + rel;
+  if (!left.empty()) problems.push_back("left behind:" + left);
+  if (!changed.empty()) problems.push_back("input changed:" + changed);
+  if (!removed.empty()) problems.push_back("input removed:" + removed);
+
+  if (!problems.empty()) {
+    std::string summary;
+    for (const std::string& p : problems) summary += (summary.empty() ? "" : "; ") + p;
+    ADD_FAILURE() << "BAD-INPUT " << c.id << ": " << summary << "\n  armsim " << args
+                  << "\n  stderr: " << o.err.substr(0, 1500) << (o.out.empty() ? "" : "\n  stdout: " + o.out.substr(0, 500));
+  }
   if (!HasFailure()) {
     std::error_code ec;
     fs::remove_all(dir, ec);
