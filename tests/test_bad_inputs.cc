@@ -289,10 +289,11 @@ std::string scene_text(const toml::table& row) {
     // Structured edits re-serialise the document; `replace` then applies to that text (use a
     // string marker set here to splice in text TOML cannot hold, e.g. 1e999).
     toml::table doc = toml::parse(text);
-    if (const toml::table* s = row["set"].as_table())
-      for (const auto& [k, v] : *s) set_key(doc, std::string(k.str()), *v.value<std::string>());
+    // Remove first, so that a row can replace a table by a value of another type.
     if (const toml::array* r = row["remove"].as_array())
       for (const toml::node& k : *r) remove_key(doc, *k.value<std::string>());
+    if (const toml::table* s = row["set"].as_table())
+      for (const auto& [k, v] : *s) set_key(doc, std::string(k.str()), *v.value<std::string>());
     std::ostringstream s;
     s << doc << "\n";
     text = s.str();
@@ -305,8 +306,6 @@ std::string weights_text(const toml::table& row) {
   std::string text = read_all(test::source_path("models/neural_default.json"));
   if (row.contains("weights_set") || row.contains("weights_remove")) {
     nlohmann::json doc = nlohmann::json::parse(text);
-    if (const toml::table* s = row["weights_set"].as_table())
-      for (const auto& [k, v] : *s) doc[nlohmann::json::json_pointer(std::string(k.str()))] = nlohmann::json::parse(*v.value<std::string>());
     if (const toml::array* r = row["weights_remove"].as_array())
       for (const toml::node& k : *r) {
         const nlohmann::json::json_pointer p(*k.value<std::string>());
@@ -316,6 +315,8 @@ std::string weights_text(const toml::table& row) {
         else if (parent.erase(p.back()) != 1)
           throw std::runtime_error("weights_remove " + p.to_string() + ": not in the file");
       }
+    if (const toml::table* s = row["weights_set"].as_table())
+      for (const auto& [k, v] : *s) doc[nlohmann::json::json_pointer(std::string(k.str()))] = nlohmann::json::parse(*v.value<std::string>());
     text = doc.dump(1) + "\n";
   }
   apply_replacements(text, row, "weights_replace");
