@@ -25,12 +25,24 @@ std::string name_of(const mjModel* m, mjtObj type, int id) {
 void check_arm_structure(const mjModel* m) {
   if (!(std::isfinite(m->opt.timestep) && m->opt.timestep > 0 && m->opt.timestep <= kMaxTimestep))
     throw std::invalid_argument(fmt::format("<option timestep>: must be in (0, {}] s (got {})", kMaxTimestep, m->opt.timestep));
-  if (m->nu < 1 || m->nu != m->njnt || m->nq != m->nu || m->nv != m->nu)
+  for (int j = 0; j < m->njnt; ++j)
+    if (m->jnt_type[j] != mjJNT_HINGE)
+      throw std::invalid_argument("joint " + name_of(m, mjOBJ_JOINT, j) + ": every joint must be a hinge");
+  for (int j = 0; j < m->njnt; ++j) {
+    int motors = 0;
+    std::string names;
+    for (int i = 0; i < m->nu; ++i)
+      if (m->actuator_trntype[i] == mjTRN_JOINT && m->actuator_trnid[2 * i] == j)
+        ++motors, names += (names.empty() ? ": actuator " : ", actuator ") + name_of(m, mjOBJ_ACTUATOR, i);
+    if (motors != 1)
+      throw std::invalid_argument(fmt::format("joint {}: driven by {} motors{} (one <general> motor per joint, in joint order)",
+                                              name_of(m, mjOBJ_JOINT, j), motors, names));
+  }
+  if (m->nu < 1 || m->nu != m->njnt)
     throw std::invalid_argument(fmt::format(
         "need one hinge joint per actuator (found {} joints, {} actuators)", m->njnt, m->nu));
   for (int j = 0; j < m->njnt; ++j) {
     const std::string joint = "joint " + name_of(m, mjOBJ_JOINT, j);
-    if (m->jnt_type[j] != mjJNT_HINGE) throw std::invalid_argument(joint + ": every joint must be a hinge");
     if (m->jnt_limited[j]) {
       const double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
       if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))

@@ -49,9 +49,13 @@ MotorParams motor_params(const mjModel* m, int id) {
   mp.gear = m->actuator_gear[6 * id];
   const bool finite = std::isfinite(mp.Ra) && std::isfinite(mp.KE) && std::isfinite(mp.KT) && std::isfinite(mp.Bm) &&
                       std::isfinite(mp.gear);
-  if (!finite || !(mp.Ra > 0) || !(mp.KT > 0) || mp.KE < 0 || mp.Bm < 0 || !(mp.gear > 0))
+  // Upper bounds far beyond any servomotor (the paper's: Ra 5.3 ohm, KT 0.48 N m/A, gear 100) that
+  // still refuse a typo of a few orders of magnitude, which would make the motor meaningless.
+  if (!finite || !(mp.Ra > 0 && mp.Ra <= 1e4) || !(mp.KT > 0 && mp.KT <= 100) || !(mp.KE >= 0 && mp.KE <= 100) ||
+      !(mp.Bm >= 0 && mp.Bm <= 100) || !(mp.gear > 0 && mp.gear <= 1e5))
     throw std::invalid_argument("actuator '" + label +
-                                "': gainprm needs finite Ra > 0, KE >= 0, KT > 0, Bm >= 0 and gear > 0");
+                                "': gainprm needs finite 0 < Ra <= 1e4 ohm, 0 <= KE <= 100 V s/rad, 0 < KT <= 100 N m/A, "
+                                "0 <= Bm <= 100 N m s/rad, and 0 < gear <= 1e5");
   int joint = m->actuator_trnid[2 * id];
   mp.Jm = m->dof_armature[m->jnt_dofadr[joint]] / (mp.gear * mp.gear);
   return mp;

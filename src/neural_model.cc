@@ -349,7 +349,7 @@ NeuralModel NeuralModel::load(const std::string& path, int expected_joints) {
   json doc;
   try {
     doc = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax errors, and numbers beyond a double (1e999)
     throw ModelFileError(fmt::format("neural model file '{}': not valid JSON: {}", path, e.what()));
   }
   const json& format = member(doc, "format", path, "");
@@ -366,8 +366,13 @@ NeuralModel NeuralModel::load(const std::string& path, int expected_joints) {
 
   NeuralModel model(joints, hidden);
   const json& s = member(doc, "scaling", path, "");
+  // Scales divide: each must be > 0, named here rather than as the whole "scaling" table.
   const auto vec = [&](const char* key, Eigen::Index size) {
-    return read_vector(member(s, key, path, "scaling"), size, path, std::string("scaling.") + key);
+    Eigen::VectorXd v = read_vector(member(s, key, path, "scaling"), size, path, std::string("scaling.") + key);
+    if (std::string(key).find("scale") != std::string::npos)
+      for (Eigen::Index k = 0; k < size; ++k)
+        if (!(v(k) > 0)) file_error(path, fmt::format("scaling.{}[{}]", key, k), "a scale must be > 0");
+    return v;
   };
   ModelScaling scaling{vec("state_offset", 2 * joints), vec("state_scale", 2 * joints),
                        vec("voltage_offset", joints),   vec("voltage_scale", joints),

@@ -159,7 +159,8 @@ Scene load_scene(const std::string& scene_path) {
     if (!s.model->actuator_ctrllimited[i] || !(s.voltage_limit > 0) ||
         s.model->actuator_ctrlrange[2 * i] != -s.voltage_limit || s.model->actuator_ctrlrange[2 * i + 1] != s.voltage_limit)
       r.fail("model", fmt::format("{}: every motor needs ctrllimited=\"true\" and the same symmetric ctrlrange "
-                                  "(\"-L L\" volts); actuator {} does not", s.model_file, i));
+                                  "(\"-L L\" volts); actuator '{}' does not", s.model_file,
+                                  mj_id2name(s.model.get(), mjOBJ_ACTUATOR, i) ? mj_id2name(s.model.get(), mjOBJ_ACTUATOR, i) : std::to_string(i)));
 
   const TableReader path_reader = r.table("path");
   s.path = read_path(path_reader);
