@@ -10,6 +10,7 @@
 #include "errors.h"
 #include "feasibility.h"
 #include "motor.h"
+#include "simulation.h"
 
 namespace armsim {
 namespace fs = std::filesystem;
@@ -97,6 +98,24 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const st
     r->reject_unknown_keys();
   }
   return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());
+}
+
+// Builds every controller whose [controllers.X] table the scene has: each reads and checks its own
+// keys (and files, such as network weights), so a scene is refused whole, whichever controller a
+// command runs, before anything is written. A sample time must also fit the physics timestep.
+void check_controller_tables(const Scene& s) {
+  const toml::table* tables = s.document->get_as<toml::table>("controllers");
+  if (!tables) return;
+  for (const ControllerEntry& e : controller_registry()) {
+    const std::string table = e.params_table.empty() ? e.name : e.params_table;
+    if (!tables->contains(table)) continue;
+    const ModelPtr nominal = copy_model(s.model.get());
+    const std::unique_ptr<Controller> c = e.make(make_controller_setup(s, table, nominal.get()));
+    const double steps = c->sample_time() / s.model->opt.timestep;
+    if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1)
+      s.controller_params(table).fail("sample_time_s", fmt::format("{} s is not a positive multiple of the physics timestep ({} s)",
+                                                                   c->sample_time(), s.model->opt.timestep));
+  }
 }
 
 }  // namespace
@@ -194,6 +213,7 @@ Scene load_scene(const std::string& scene_path) {
     }
   }
   r.reject_unknown_keys();
+  check_controller_tables(s);
   for (double payload : scene_payloads(s)) {
     const FeasibilityReport f = path_feasibility(s, payload);
     if (!f.feasible(s.voltage_limit))

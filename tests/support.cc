@@ -29,6 +29,18 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
   return path.string();
 }
 
+std::string shipped_scene_text(const std::string& name) {
+  return relocated_scene_text(read_file(source_path("models/scenes/" + name + ".toml")));
+}
+
+std::string relocated_scene_text(std::string text) {
+  const std::string model = "\"../arm3.xml\"", nmpc = "[controllers.nmpc]";
+  text.replace(text.find(model), model.size(), "\"" + arm_model_path() + "\"");
+  if (text.find(nmpc) != std::string::npos && text.find("\nweights =") == std::string::npos)
+    text.replace(text.find(nmpc), nmpc.size(), nmpc + "\nweights = \"" + source_path("models/neural_default.json") + "\"");
+  return text;
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path);
   std::stringstream s;

@@ -12,6 +12,11 @@ namespace armsim::test {
 inline std::string source_path(const std::string& relative) { return std::string(ARMSIM_SOURCE_DIR) + "/" + relative; }
 inline std::string arm_model_path() { return source_path("models/arm3.xml"); }
 
+// A shipped scene's text (models/scenes/NAME.toml) with its model and network-weights paths made
+// absolute, so that a copy loads from any folder (scenes are validated whole, weights included).
+std::string shipped_scene_text(const std::string& name);
+std::string relocated_scene_text(std::string text);  // the same for a scene's text
+
 // Writes `text` to a fresh file under the test's temporary directory and returns its path.
 std::string write_temp_file(const std::string& name, const std::string& text);
 std::string read_file(const std::string& path);

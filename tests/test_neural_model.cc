@@ -267,7 +267,7 @@ TEST_F(ModelFile, MalformedFieldsNameTheField) {
   EXPECT_TRUE(has(load_error([](json& d) { d.erase("hidden"); }), "hidden"));
   EXPECT_TRUE(has(load_error([](json& d) { d["scaling"].erase("delta_scale"); }), "scaling.delta_scale"));
   EXPECT_TRUE(has(load_error([](json& d) { d["scaling"]["state_scale"].erase(0); }), "scaling.state_scale"));
-  EXPECT_TRUE(has(load_error([](json& d) { d["scaling"]["voltage_scale"][1] = -1.0; }), "scaling"));
+  EXPECT_TRUE(has(load_error([](json& d) { d["scaling"]["voltage_scale"][1] = -1.0; }), "scaling.voltage_scale[1]"));
   EXPECT_TRUE(has(load_error([](json& d) { d["networks"][2]["weights"].erase(0); }), "networks[2].weights"));
   EXPECT_TRUE(has(load_error([](json& d) { d["networks"][4]["weights"][3] = "x"; }), "networks[4].weights[3]"));
   EXPECT_TRUE(has(load_error([](json& d) { d["networks"][5].erase("weights"); }), "networks[5].weights"));

@@ -134,11 +134,13 @@ TEST(Nmpc, BadParametersAreInputErrors) {
            {"prediction_horizon = 5", "prediction_horizon = 5\nhorizon = 3"}}) {
     std::string variant = text;
     variant.replace(variant.find(from), from.size(), to);
-    variant.replace(variant.find("\"../arm3.xml\""), 13, "\"" + test::arm_model_path() + "\"");
-    const std::string path = test::write_temp_file("nmpc_variant.toml", variant);
+    const std::string path = test::write_temp_file("nmpc_variant.toml", test::relocated_scene_text(variant));
     const test::CommandResult r = test::run_armsim("run " + path + " -c nmpc --duration 1 -q --out " + test::temp_dir("o"));
     EXPECT_EQ(r.exit_code, 2) << to << "\n" << r.output;
-    EXPECT_NE(r.output.find("controllers.nmpc."), std::string::npos) << r.output;
+    // The field this variant breaks (the text it adds or changes, up to " = ").
+    const std::string last_line = to.substr(to.find('\n') == std::string::npos ? 0 : to.rfind('\n') + 1);
+    const std::string field = "controllers.nmpc." + last_line.substr(0, last_line.find(" = "));
+    EXPECT_NE(r.output.find(field), std::string::npos) << field << "\n" << r.output;
   }
 }
 
@@ -189,11 +191,8 @@ TEST(Nmpc, SolverFailureFallsBackToTheShiftedPlan) {
 }
 
 TEST(Nmpc, DerivativeFreeCobylaIsSelectable) {
-  std::string text = test::read_file(test::source_path("models/scenes/rectangle.toml"));
+  std::string text = test::shipped_scene_text("rectangle");
   text.replace(text.find("prediction_horizon = 5"), 22, "prediction_horizon = 5\nalgorithm = \"cobyla\"");
-  text.replace(text.find("\"../arm3.xml\""), 13, "\"" + test::arm_model_path() + "\"");
-  text.replace(text.find("[controllers.nmpc]"), 18,
-               "[controllers.nmpc]\nweights = \"" + test::source_path("models/neural_default.json") + "\"");
   const Scene scene = load_scene(test::write_temp_file("cobyla.toml", text));
   RunOptions o;
   o.duration = 3;

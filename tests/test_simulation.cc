@@ -126,8 +126,7 @@ namespace armsim {
 namespace {
 
 TEST(Simulation, DisturbanceTorqueActsForItsDurationOnly) {
-  std::string text = test::read_file(test::source_path("models/scenes/rectangle.toml"));
-  text.replace(text.find("\"../arm3.xml\""), 13, "\"" + test::arm_model_path() + "\"");
+  std::string text = test::shipped_scene_text("rectangle");
   const Scene plain = load_scene(test::write_temp_file("plain.toml", text));
   text += "\n[[events]]\ntime_s = 2.0\ndisturbance_nm = [0.0, 20.0, 0.0]\nduration_s = 0.5\n";
   const Scene disturbed = load_scene(test::write_temp_file("disturbed.toml", text));

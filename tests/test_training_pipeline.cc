@@ -29,9 +29,7 @@ Scene shipped(const std::string& name) { return load_scene(test::source_path("mo
 
 // The circle scene with its model path made absolute and `training` as its [training] table.
 std::string circle_copy(const std::string& file, const std::string& training) {
-  std::string text = test::read_file(test::source_path("models/scenes/circle.toml"));
-  const std::string rel = "\"../arm3.xml\"";
-  text.replace(text.find(rel), rel.size(), "\"" + test::arm_model_path() + "\"");
+  const std::string text = test::shipped_scene_text("circle");
   return test::write_temp_file(file, text + "\n[training]\n" + training + "\n");
 }
 
