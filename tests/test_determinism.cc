@@ -44,16 +44,13 @@ TEST_P(Determinism, SameBytesFromAnotherFolderAndLocaleAndFromTheLibrary) {
 
 // The comparison above must be able to fail: a different start gives different bytes.
 TEST(Determinism, TheComparisonSeesASmallChange) {
-  const std::string base = test::temp_dir("det_change");
-  const std::string scene = test::read_file(test::source_path("models/scenes/rectangle.toml"));
+  const std::string scene = test::shipped_scene_text("rectangle");
   const std::string from = "initial_q_deg = [-8.0,", to = "initial_q_deg = [-8.001,";
   ASSERT_NE(scene.find(from), std::string::npos);
   std::string changed = scene;
   changed.replace(changed.find(from), from.size(), to);
-  std::filesystem::create_directories(base + "/scenes");
-  std::filesystem::copy_file(test::arm_model_path(), base + "/arm3.xml");
-  const std::string original = test::write_temp_file("det_change/scenes/original.toml", scene);
-  const std::string variant = test::write_temp_file("det_change/scenes/variant.toml", changed);
+  const std::string original = test::write_temp_file("original.toml", scene);
+  const std::string variant = test::write_temp_file("variant.toml", changed);
   RunOptions o;
   o.duration = 1;
   const RunResult x = run_scene(load_scene(original), "ctc", o), y = run_scene(load_scene(variant), "ctc", o);
