@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "errors.h"
 
@@ -21,6 +20,10 @@ nlohmann::json summary_json(const RunResult& r) {
   nlohmann::json j;
   j["scene"] = r.scene;
   j["controller"] = r.controller;
+  // A run that ended early says so here and in an INCOMPLETE file beside it.
+  j["complete"] = r.complete;
+  j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);
+  j["warnings"] = r.warnings;
   j["transition_time_s"] = m.transition_time ? nlohmann::json(*m.transition_time) : nlohmann::json();
   j["mse_after_reach_mm2"] = number_or_null(m.mse_after_reach_mm2);
   j["rmse_after_reach_mm"] = number_or_null(m.rmse_after_reach_mm);
@@ -49,19 +52,6 @@ void ensure_directory(const std::string& dir) {
     throw InputError(fmt::format("{}: cannot create output directory ({})", dir, ec ? ec.message() : "not a directory"));
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".partial";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot write");
-    out << text;
-    if (!out.flush()) throw InputError(path + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot rename into place ({})", path, ec.message()));
-}
-
 void write_run(const RunResult& r, const std::string& dir) {
   ensure_directory(dir);
   const TimeSeries& ts = r.series;
@@ -73,7 +63,7 @@ void write_run(const RunResult& r, const std::string& dir) {
     for (size_t c = 0; c < ts.columns.size(); ++c) fmt::format_to(std::back_inserter(csv), "{}{}", c ? "," : "", ts.at(row, c));
     csv.push_back('\n');
   }
-  write_text_file(dir + "/timeseries.csv", fmt::to_string(csv));
+  write_file(dir + "/timeseries.csv", fmt::to_string(csv));
 
   fmt::memory_buffer timing;
   fmt::format_to(std::back_inserter(timing), "t,compute_us");
@@ -85,8 +75,9 @@ void write_run(const RunResult& r, const std::string& dir) {
     for (size_t c = 0; c < extra; ++c) fmt::format_to(std::back_inserter(timing), ",{:.3f}", r.timing_values[i * extra + c]);
     timing.push_back('\n');
   }
-  write_text_file(dir + "/timing.csv", fmt::to_string(timing));
-  write_text_file(dir + "/summary.json", summary_json(r).dump(2) + "\n");
+  write_file(dir + "/timing.csv", fmt::to_string(timing));
+  write_file(dir + "/summary.json", summary_json(r).dump(2) + "\n");
+  if (!r.complete) write_file(dir + "/" + kIncompleteName, r.incomplete_reason + "\n");
 }
 
 std::string one_line_summary(const RunResult& r) {

@@ -1,20 +1,19 @@
-// What a run leaves on disk: timeseries.csv, timing.csv, summary.json. Files are written to a
-// temporary name and renamed, so an interrupted run never leaves a truncated file behind.
+// What a run leaves on disk: timeseries.csv, timing.csv, summary.json, and INCOMPLETE if the run
+// ended early. Each file goes through write_file (staging.h): never a truncated file.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "simulation.h"
+#include "staging.h"
 
 namespace armsim {
 
 nlohmann::json summary_json(const RunResult& r);
-// Writes DIR/timeseries.csv, DIR/timing.csv and DIR/summary.json (creating DIR); throws
-// InputError if DIR cannot be created or written.
+// Writes DIR/timeseries.csv, DIR/timing.csv, DIR/summary.json and, for a run that ended early,
+// DIR/INCOMPLETE (creating DIR; commands pass a Staged directory). Throws as write_file does.
 void write_run(const RunResult& r, const std::string& dir);
-// Writes `text` to `path` atomically (temporary file + rename).
-void write_text_file(const std::string& path, const std::string& text);
 // Creates `dir` (and parents) or throws InputError naming it.
 void ensure_directory(const std::string& dir);
 std::string one_line_summary(const RunResult& r);

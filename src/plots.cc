@@ -20,6 +20,8 @@
 #include "errors.h"
 #include "outputs.h"
 #include "simulation.h"
+#include "staging.h"
+#include "subprocess.h"
 #include "video_encoder.h"
 
 extern char** environ;
@@ -34,7 +36,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 struct RunData {
   std::string dir, label, scene;
-  std::string series_file, timing_file;  // absolute paths, as gnuplot reads them
+  std::string series_file, timing_file;  // read from here; then relative to the output, as the script names them
   TimeSeries series;
   bool has_timing = false;
   long timing_rows = 0;
@@ -364,8 +366,8 @@ Figure squared_error_sum(const std::vector<RunData>& runs, const std::string& ou
       }
       fmt::format_to(std::back_inserter(data), "{} {}\n", s.at(row, t), sum);
     }
-    const std::string file = (fs::absolute(out_dir) / fmt::format("fig21_data_{}_{}.dat", k + 1, stem(runs[k].label))).string();
-    write_text_file(file, fmt::to_string(data));
+    const std::string file = fmt::format("fig21_data_{}_{}.dat", k + 1, stem(runs[k].label));
+    write_file(out_dir + "/" + file, fmt::to_string(data));
     data_files.push_back(file);
     items.push_back(fmt::format("{} {} using 1:2 lc {} lw 1.5 title {} noenhanced", q(file), every(static_cast<long>(s.rows())),
                                 k + 1, q(runs[k].label)));
@@ -394,37 +396,50 @@ Figure diagnostics(const RunData& r, size_t k) {
   return {"diagnostics_" + stem(r.label), b, std::max(1.0, n / 3.0)};
 }
 
-void run_gnuplot(const std::string& exe, const std::string& script) {
-  std::vector<std::string> args = {exe, script};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid;
-  const int rc = posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+// gnuplot may exit 0 after a failed write: a PNG must end with its IEND chunk, an SVG with </svg>.
+bool complete_figure(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : 0;
+  if (size < 16) return false;
+  std::string tail(16, '\0');
+  in.seekg(size - 16);
+  in.read(tail.data(), 16);
+  return tail.find(path.size() > 4 && path.substr(path.size() - 4) == ".png" ? "IEND" : "</svg>") != std::string::npos;
+}
+
+// Runs in `dir`, where the script and the files it names are.
+void run_gnuplot(const std::string& exe, const std::string& dir) {
+  const int status = run_child({exe, "plots.gp"}, dir);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error(fmt::format("gnuplot failed on {} (exit status {}); its message is above", script,
-                                         WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+    throw std::runtime_error(fmt::format("gnuplot failed on {}/plots.gp ({}); its message is above", dir,
+                                         describe_status(status)));
 }
 
 }  // namespace
 
-PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir, const PlotOptions& o) {
-  if (run_dirs.empty()) throw InputError("plot: give at least one run directory");
-  std::vector<RunData> runs;
-  for (const std::string& d : run_dirs) runs.push_back(load_run(d));
+std::string find_plot_program(const PlotOptions& o) {
   const std::string gnuplot = find_executable(o.gnuplot);
   if (gnuplot.empty())
     throw InputError(fmt::format("'{}' not found on PATH: figures need gnuplot (Debian package gnuplot-nox)", o.gnuplot));
+  return gnuplot;
+}
+
+PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& final_dir, const PlotOptions& o) {
+  if (run_dirs.empty()) throw InputError("plot: give at least one run directory");
+  std::vector<RunData> runs;
+  for (const std::string& d : run_dirs) runs.push_back(load_run(d));
+  const std::string gnuplot = find_plot_program(o);
   // The same controller from several directories: tell them apart in legends and file names.
   std::map<std::string, int> uses;
   for (const RunData& r : runs) ++uses[r.label];
   for (RunData& r : runs)
     if (uses[r.label] > 1) r.label += " (" + fs::path(r.dir).lexically_normal().string() + ")";
-  ensure_directory(out_dir);
+  Staged staged(final_dir, Staged::Kind::kDirectory);
+  const std::string& out_dir = staged.path();
+  for (RunData& r : runs) {
+    r.series_file = fs::relative(r.series_file, out_dir).string();
+    r.timing_file = fs::relative(r.timing_file, out_dir).string();
+  }
 
   const size_t corner_row = first_corner(runs[0]);
   const double corner_t = corner_row > 0 ? runs[0].series.at(corner_row, runs[0].series.column("t")) : -1;
@@ -454,13 +469,13 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
 
   // One script, each figure drawn twice: PNG (cairo) and SVG.
   PlotResult result;
-  const fs::path out = fs::absolute(out_dir);
-  std::string script = "# Written by `armsim plot`; redraw with: gnuplot plots.gp\n# Runs:";
+  const fs::path out(out_dir), final_out(staged.final_path());
+  std::string script = "# Written by `armsim plot`; redraw in this directory with: gnuplot plots.gp\n# Runs:";
   for (const RunData& r : runs) script += " " + r.dir;
   script += "\n";
   for (const Figure& f : figures) {
     const int h = static_cast<int>(o.height * f.height_factor);
-    const std::string png = (out / (f.name + ".png")).string(), svg = (out / (f.name + ".svg")).string();
+    const std::string png = f.name + ".png", svg = f.name + ".svg";
     script += fmt::format("\n# ---- {}\nset terminal pngcairo size {},{} noenhanced font 'DejaVu Sans,11'\nset output {}\n{}"
                           "unset output\n", f.name, o.width, h, q(png), f.body);
     script += fmt::format("set terminal svg size {},{} dynamic noenhanced font 'DejaVu Sans,11'\nset output {}\n{}unset output\n",
@@ -468,11 +483,15 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
     result.figures.push_back(png);
     result.figures.push_back(svg);
   }
-  result.script = (out / "plots.gp").string();
-  write_text_file(result.script, script);
-  run_gnuplot(gnuplot, result.script);
-  for (const std::string& f : result.figures)
-    if (!fs::exists(f) || fs::file_size(f) == 0) throw std::runtime_error(fmt::format("gnuplot did not write {}", f));
+  write_file(out_dir + "/plots.gp", script);
+  run_gnuplot(gnuplot, out_dir);
+  for (std::string& f : result.figures) {
+    if (!complete_figure((out / f).string()))
+      throw std::runtime_error(fmt::format("gnuplot did not write {} completely (disk full?)", f));
+    f = (final_out / f).string();
+  }
+  staged.commit("armsim plot");
+  result.script = (final_out / "plots.gp").string();
   return result;
 }
 

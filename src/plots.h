@@ -24,6 +24,12 @@ struct PlotResult {
 // summary.json's "controller". Throws InputError naming the file if a run directory lacks
 // timeseries.csv or summary.json or a needed column, or if gnuplot is missing; runtime_error if
 // gnuplot fails.
+// The full path of options.gnuplot; InputError if it is not installed.
+std::string find_plot_program(const PlotOptions& options = {});
+
+// Writes OUT through a Staged directory (staging.h): figures, data and plots.gp appear together
+// or not at all. The script names its files relative to OUT (run it there: cd OUT && gnuplot
+// plots.gp), so a run directory and its figures can be moved together.
 PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir,
                      const PlotOptions& options = {});
 

@@ -6,9 +6,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "controller.h"
 #include "errors.h"
+#include "interrupt.h"
+#include "staging.h"
 #include "outputs.h"
 #include "run_recorder.h"
 #include "simulation.h"
@@ -22,16 +25,6 @@ namespace {
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
-
-// Removes the temporary file unless the render got to the rename.
-struct PartialFile {
-  std::string path;
-  bool done = false;
-  ~PartialFile() {
-    std::error_code ec;
-    if (!done) fs::remove(path, ec);
-  }
-};
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -47,24 +40,27 @@ void validate_video_options(const Scene& scene, const VideoOptions& o) {
   if (o.controllers.empty()) throw InputError("--controllers: give at least one controller name");
   for (const std::string& c : o.controllers) find_controller(c);
   if (o.fps < 1 || o.fps > kMaxFps) throw InputError(fmt::format("--fps {}: must be between 1 and {}", o.fps, kMaxFps));
-  const double duration = o.duration >= 0 ? o.duration : scene.duration;
-  if (!(duration > 0)) throw InputError(fmt::format("--duration {}: must be positive", duration));
+  if (!(o.duration < 0)) check_duration(o.duration, "--duration");  // NaN too
+  check_output_file(o.out, "--out");
   if (!ends_with(o.out, ".mp4")) throw InputError(fmt::format("--out {}: the video file name must end in .mp4", o.out));
   validate_frame_options(o.frame, scene.plant_model.get(), static_cast<int>(o.controllers.size()));
   if (find_executable(o.ffmpeg).empty())
     throw InputError(fmt::format("'{}' not found on PATH: video encoding needs the ffmpeg command (Debian package ffmpeg)",
                                  o.ffmpeg));
-  if (fs::is_directory(o.out)) throw InputError(fmt::format("--out {}: is a directory", o.out));
+  if (find_executable(o.ffprobe).empty())
+    throw InputError(fmt::format("'{}' not found on PATH: the finished video is checked with ffprobe (Debian package ffmpeg)",
+                                 o.ffprobe));
 }
 
 VideoResult render_video(const Scene& scene, const VideoOptions& o) {
   validate_video_options(scene, o);
-  const fs::path out(o.out);
-  if (out.has_parent_path()) ensure_directory(out.parent_path().string());
-  PartialFile partial{o.out + ".partial"};
+  // Every controller reads its table and weights before anything is written.
+  std::vector<std::unique_ptr<SceneStepper>> steppers;
+  for (const std::string& c : o.controllers) steppers.push_back(std::make_unique<SceneStepper>(scene, c));
+  Staged video(o.out, Staged::Kind::kFile);
   // Fail now, not after minutes of simulation, if the file cannot be written.
-  if (!std::ofstream(partial.path, std::ios::binary | std::ios::trunc))
-    throw InputError(fmt::format("--out {}: cannot write {}", o.out, partial.path));
+  if (!std::ofstream(video.path(), std::ios::binary | std::ios::trunc))
+    throw InputError(fmt::format("--out {}: cannot write {}", o.out, video.path()));
 
   VideoResult result;
   const auto t_sim = std::chrono::steady_clock::now();
@@ -81,7 +77,10 @@ VideoResult render_video(const Scene& scene, const VideoOptions& o) {
         fmt::print(stderr, "\r  simulating {:<20} {:3d}%{}", scene.name + " / " + o.controllers[i], pct,
                    pct >= 100 ? "\n" : "");
       };
-    run_scene(scene, o.controllers[i], ro);
+    const RunResult r = run_scene(*steppers[i], scene, ro);
+    steppers[i].reset();
+    if (r.stop_signal) throw Interrupted(r.stop_signal);
+    if (!r.complete) throw std::runtime_error(fmt::format("{}: {}; no video written", o.controllers[i], r.incomplete_reason));
   }
   result.simulate_seconds = seconds_since(t_sim);
 
@@ -98,8 +97,9 @@ VideoResult render_video(const Scene& scene, const VideoOptions& o) {
   if (!o.quiet) fmt::print(stderr, "  rendering {} frames of {}x{} at {} fps with {}\n", frames, frame.width,
                            frame.height, o.fps, result.gl);
   std::vector<unsigned char> rgb(static_cast<size_t>(3) * frame.width * frame.height);
-  VideoEncoder encoder(partial.path, frame.width, frame.height, o.fps, o.ffmpeg);
+  VideoEncoder encoder(video.path(), frame.width, frame.height, o.fps, o.ffmpeg);
   for (long k = 0; k < frames; ++k) {
+    throw_if_interrupted();
     renderer.draw(static_cast<double>(k) / o.fps);
     renderer.read_rgb(rgb.data());
     encoder.write(rgb.data());
@@ -110,10 +110,12 @@ VideoResult render_video(const Scene& scene, const VideoOptions& o) {
   if (!o.quiet) fmt::print(stderr, "\n");
   result.render_seconds = seconds_since(t_render);
 
-  std::error_code ec;
-  fs::rename(partial.path, o.out, ec);
-  if (ec) throw InputError(fmt::format("--out {}: cannot rename {} into place ({})", o.out, partial.path, ec.message()));
-  partial.done = true;
+  // The file must hold every frame sent: a full disk can leave a truncated file behind an exit 0.
+  const long probed = probe_video_frames(video.path(), o.ffprobe);
+  if (probed != frames)
+    throw std::runtime_error(fmt::format("{}: ffprobe counts {} frames, {} were encoded", video.path(), probed, frames));
+  throw_if_interrupted();
+  video.commit();
   result.path = o.out;
   result.frames = frames;
   return result;

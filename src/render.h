@@ -14,12 +14,12 @@ namespace armsim {
 
 struct VideoOptions {
   std::vector<std::string> controllers;
-  std::string out;      // must end in .mp4; written as OUT.partial, renamed when complete
+  std::string out;      // must end in .mp4; written as OUT.partial, renamed when complete and checked
   FrameOptions frame;
   int fps = 25;
   double duration = -1;  // simulated seconds; < 0: the scene's
   bool quiet = false;    // no progress on stderr
-  std::string ffmpeg = "ffmpeg";
+  std::string ffmpeg = "ffmpeg", ffprobe = "ffprobe";
 };
 
 struct VideoResult {
@@ -40,8 +40,9 @@ long video_frame_count(double duration, int fps);
 // camera, ffmpeg. InputError naming the option or file.
 void validate_video_options(const Scene& scene, const VideoOptions& options);
 
-// Validates, simulates, renders and encodes. On any failure the partial file is removed and
-// nothing is left at options.out (an existing file there is only replaced on success).
+// Validates, simulates, renders, encodes and checks the file with ffprobe (frame count). On any
+// failure, a run that ended early or SIGINT / SIGTERM (Interrupted) the partial file is removed
+// and nothing is left at options.out (an existing file there is only replaced on success).
 VideoResult render_video(const Scene& scene, const VideoOptions& options);
 
 }  // namespace armsim

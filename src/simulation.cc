@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "errors.h"
+#include "interrupt.h"
 
 namespace armsim {
 
@@ -133,11 +134,16 @@ void SceneStepper::advance() {
 
 RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
   SceneStepper stepper(scene, controller_name);
+  return run_scene(stepper, scene, options);
+}
+
+RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions& options) {
+  const std::string& controller_name = stepper.name();
   const Controller& controller = stepper.controller();
   const Plant& plant = stepper.plant();
   const double dt = plant.timestep();
   const double duration = options.duration >= 0 ? options.duration : scene.duration;
-  const long steps = std::lround(duration / dt);
+  long steps = std::lround(duration / dt);
   const long control_every = stepper.control_every();
   const long log_every = steps_per(scene.log_interval, dt, fmt::format("{}: field 'log_interval_s'", scene.file));
   const long progress_every = std::max(1L, steps / 100);
@@ -145,6 +151,7 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   RunResult result;
   result.scene = scene.name;
   result.controller = controller_name;
+  result.warnings = scene.warnings;
   result.sample_time = controller.sample_time();
   result.series.columns = base_columns();
   const std::vector<std::string> diag_names = controller.diagnostic_names();
@@ -161,47 +168,59 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   std::vector<double> diag(diag_names.size(), NAN);
   const auto wall_start = std::chrono::steady_clock::now();
 
-  for (long k = 0; k <= steps; ++k) {
-    const double t = stepper.time();
-    if (stepper.prepare(k < steps)) {
-      applied.emplace_back(stepper.applied_voltages());
-      compute_us.push_back(stepper.last_compute_us());
-      result.sample_times.push_back(t);
-      if (!result.timing_columns.empty()) {
-        controller.timings(timing_values);
-        result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
+  long k = 0;
+  try {
+    for (; k <= steps; ++k) {
+      if (const int sig = interrupt_signal()) {
+        result.stop_signal = sig;
+        result.incomplete_reason = fmt::format("interrupted by {} at t = {:.3f} s", signal_name(sig), stepper.time());
+        break;
       }
-      if (!diag_names.empty()) {
-        controller.diagnostics(diag);
-        result.sample_diagnostics.push_back(diag);
+      const double t = stepper.time();
+      if (stepper.prepare(k < steps)) {
+        applied.emplace_back(stepper.applied_voltages());
+        compute_us.push_back(stepper.last_compute_us());
+        result.sample_times.push_back(t);
+        if (!result.timing_columns.empty()) {
+          controller.timings(timing_values);
+          result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
+        }
+        if (!diag_names.empty()) {
+          controller.diagnostics(diag);
+          result.sample_diagnostics.push_back(diag);
+        }
       }
-    }
 
-    // Tracking is measured at the log rate (10 ms by default): fine for metrics of controllers
-    // sampling at 1 ms-0.2 s, and it keeps the per-step cost of the loop close to mj_step's.
-    if (k % log_every == 0) {
-      const PathSample ref = scene.path->sample(t);
-      const Eigen::Vector3d ee = plant.ee_position();
-      const Eigen::Vector3d ee_vel = plant.ee_velocity();
-      const Eigen::Vector3d err = ee - ref.position;
-      const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
-      tracking.push_back(sample);
-      const Eigen::VectorXd q = plant.q(), qd = plant.qdot(), v = plant.voltages();
-      auto& out = result.series.values;
-      out.push_back(t);
-      out.insert(out.end(), q.data(), q.data() + 3);
-      out.insert(out.end(), qd.data(), qd.data() + 3);
-      out.insert(out.end(), v.data(), v.data() + 3);
-      for (const Eigen::Vector3d* vec : {&ref.position, &ref.velocity, &ee, &ee_vel, &err})
-        out.insert(out.end(), vec->data(), vec->data() + 3);
-      out.insert(out.end(), {sample.position_error, sample.velocity_error, sample.path_distance,
-                             plant.payload_mass()});
-      out.insert(out.end(), diag.begin(), diag.end());
-      if (options.observer) options.observer(plant, ref);
+      // Tracking is measured at the log rate (10 ms by default): fine for metrics of controllers
+      // sampling at 1 ms-0.2 s, and it keeps the per-step cost of the loop close to mj_step's.
+      if (k % log_every == 0) {
+        const PathSample ref = scene.path->sample(t);
+        const Eigen::Vector3d ee = plant.ee_position();
+        const Eigen::Vector3d ee_vel = plant.ee_velocity();
+        const Eigen::Vector3d err = ee - ref.position;
+        const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
+        tracking.push_back(sample);
+        const Eigen::VectorXd q = plant.q(), qd = plant.qdot(), v = plant.voltages();
+        auto& out = result.series.values;
+        out.push_back(t);
+        out.insert(out.end(), q.data(), q.data() + 3);
+        out.insert(out.end(), qd.data(), qd.data() + 3);
+        out.insert(out.end(), v.data(), v.data() + 3);
+        for (const Eigen::Vector3d* vec : {&ref.position, &ref.velocity, &ee, &ee_vel, &err})
+          out.insert(out.end(), vec->data(), vec->data() + 3);
+        out.insert(out.end(), {sample.position_error, sample.velocity_error, sample.path_distance,
+                               plant.payload_mass()});
+        out.insert(out.end(), diag.begin(), diag.end());
+        if (options.observer) options.observer(plant, ref);
+      }
+      if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
+      if (k < steps) stepper.advance();
     }
-    if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
-    if (k < steps) stepper.advance();
+  } catch (const PlantUnstable& e) {
+    result.incomplete_reason = e.what();
   }
+  result.complete = result.incomplete_reason.empty();
+  if (!result.complete) steps = k;  // the steps done
 
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.sim_time = steps * dt;

@@ -44,6 +44,12 @@ struct RunResult {
   std::vector<double> sample_times, compute_us;
   std::vector<std::string> timing_columns;  // the controller's own parts of compute_us
   std::vector<double> timing_values;        // row-major, one row per sample
+  // A run that ended early keeps what it logged up to then: the plant became unstable
+  // (stop_signal 0) or SIGINT / SIGTERM arrived (stop_signal, e.g. SIGINT).
+  bool complete = true;
+  std::string incomplete_reason;
+  int stop_signal = 0;
+  std::vector<std::string> warnings;  // the scene's (Scene::warnings)
 };
 
 // Builds the controller's setup (its own copy of the nominal model; never the plant's data).
@@ -85,6 +91,11 @@ class SceneStepper {
   Eigen::VectorXd volts_;
 };
 
+// Runs to the end, or until the plant becomes unstable or a signal asks armsim to stop (the
+// result then says so: complete false). Other failures throw.
 RunResult run_scene(const Scene& scene, const std::string& controller, const RunOptions& options = {});
+// The same with a stepper built beforehand (commands build every controller before writing
+// anything, so a bad table or weights file fails first); it must not have stepped yet.
+RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions& options = {});
 
 }  // namespace armsim

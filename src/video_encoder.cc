@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "errors.h"
+#include "subprocess.h"
 
 extern char** environ;
 
@@ -52,18 +53,27 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, int f
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
 
+  messages_ = std::tmpfile();
+  if (!messages_) throw std::runtime_error(fmt::format("temporary file for ffmpeg's messages: {}", std::strerror(errno)));
   int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(fmt::format("pipe: {}", std::strerror(errno)));
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    std::fclose(messages_);
+    throw std::runtime_error(fmt::format("pipe: {}", std::strerror(errno)));
+  }
   // A frame is megabytes; a bigger pipe lets ffmpeg and the renderer overlap more (best effort).
   fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
-  const int rc = posix_spawn(&pid_, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_adddup2(&actions, fileno(messages_), STDERR_FILENO);
+  ChildAttributes attributes;  // its own process group: Ctrl-C reaches armsim, which stops it
+  const int rc = posix_spawn(&pid_, exe.c_str(), &actions, &attributes.attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   close(fds[0]);
   if (rc != 0) {
     close(fds[1]);
+    std::fclose(messages_);
+    messages_ = nullptr;
     pid_ = -1;
     throw std::runtime_error(fmt::format("cannot start {}: {}", exe, std::strerror(rc)));
   }
@@ -71,12 +81,23 @@ VideoEncoder::VideoEncoder(const std::string& path, int width, int height, int f
 }
 
 VideoEncoder::~VideoEncoder() {
-  if (pid_ <= 0) return;
-  kill(pid_, SIGTERM);
-  close_pipe();
-  int status;
-  while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+  if (pid_ > 0) {
+    kill(pid_, SIGKILL);  // unfinished: the caller deletes the file; nothing to finalise
+    close_pipe();
+    int status;
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
   }
+  if (messages_) std::fclose(messages_);
+}
+
+std::string VideoEncoder::ffmpeg_messages() {
+  std::string text;
+  if (!messages_) return text;
+  std::rewind(messages_);
+  char buf[4096];
+  while (const size_t n = std::fread(buf, 1, sizeof buf, messages_)) text.append(buf, n);
+  return text;
 }
 
 void VideoEncoder::close_pipe() {
@@ -109,20 +130,39 @@ void VideoEncoder::write(const unsigned char* rgb) {
     sigtimedwait(&pipe_set, nullptr, &zero);
   }
   pthread_sigmask(SIG_SETMASK, &old_set, nullptr);
-  if (err) throw std::runtime_error(fmt::format("ffmpeg stopped reading frames ({}); see its message above", std::strerror(err)));
+  if (err) {
+    const std::string messages = ffmpeg_messages();
+    if (!messages.empty()) fmt::print(stderr, "ffmpeg: {}", messages);
+    throw std::runtime_error(fmt::format("ffmpeg stopped reading frames ({})", std::strerror(err)));
+  }
   ++frames_;
 }
 
 void VideoEncoder::finish() {
   close_pipe();
-  int status = 0;
-  pid_t r;
-  while ((r = waitpid(pid_, &status, 0)) < 0 && errno == EINTR) {
-  }
+  const int status = wait_child(pid_);  // on SIGINT / SIGTERM: kills ffmpeg and throws Interrupted
   pid_ = -1;
-  if (r < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error(fmt::format("ffmpeg failed (exit status {}); see its message above",
-                                         WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  const std::string messages = ffmpeg_messages();
+  if (!messages.empty()) fmt::print(stderr, "ffmpeg: {}", messages);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(fmt::format("ffmpeg failed ({})", describe_status(status)));
+  if (!messages.empty()) throw std::runtime_error("ffmpeg reported an error (above) although it exited with 0");
+}
+
+long probe_video_frames(const std::string& path, const std::string& ffprobe) {
+  const std::string exe = find_executable(ffprobe);
+  if (exe.empty()) throw std::runtime_error(fmt::format("'{}' not found on PATH (Debian package ffmpeg)", ffprobe));
+  std::string out;
+  // Counting packets reads the whole file without decoding it: a truncated file shows.
+  const int status = run_child({exe, "-v", "error", "-count_packets", "-select_streams", "v:0", "-show_entries",
+                                "stream=nb_read_packets", "-of", "csv=p=0", path},
+                               "", &out);
+  char* end = nullptr;
+  const long frames = std::strtol(out.c_str(), &end, 10);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || end == out.c_str())
+    throw std::runtime_error(fmt::format("{}: ffprobe cannot read the video ({}; output '{}')", path,
+                                         describe_status(status), out));
+  return frames;
 }
 
 }  // namespace armsim

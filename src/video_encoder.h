@@ -3,6 +3,7 @@
 
 #include <sys/types.h>
 
+#include <cstdio>
 #include <string>
 
 namespace armsim {
@@ -10,6 +11,10 @@ namespace armsim {
 // The full path of `name` found on PATH (or `name` itself if it contains a '/' and is executable);
 // empty if there is none.
 std::string find_executable(const std::string& name);
+
+// Number of video frames (packets) in the finished file at `path`, read by ffprobe (same
+// package as ffmpeg); std::runtime_error if the file cannot be read as a video.
+long probe_video_frames(const std::string& path, const std::string& ffprobe = "ffprobe");
 
 class VideoEncoder {
  public:
@@ -23,13 +28,17 @@ class VideoEncoder {
   // One frame, width * height * 3 bytes, top row first. Throws std::runtime_error if ffmpeg
   // has gone away (its own message is on stderr).
   void write(const unsigned char* rgb);
-  // Closes the pipe and waits; throws std::runtime_error unless ffmpeg exited with 0.
+  // Closes the pipe and waits. ffmpeg can exit 0 after failing to write the file ("Error
+  // writing trailer" on a full disk): anything it printed (it runs at -loglevel error) counts as
+  // a failure too. Its messages are copied to stderr; throws std::runtime_error on failure.
   void finish();
   long frames() const { return frames_; }
 
  private:
   void close_pipe();
+  std::string ffmpeg_messages();
   int width_, height_;
+  std::FILE* messages_ = nullptr;  // ffmpeg's stderr: an unlinked temporary file
   int fd_ = -1;
   pid_t pid_ = -1;
   long frames_ = 0;

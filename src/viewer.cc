@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "controller.h"
+#include "interrupt.h"
 #include "decor.h"
 #include "errors.h"
 #include "model.h"
@@ -86,8 +87,10 @@ const std::vector<std::string>& viewer_key_names() {
 
 void run_viewer(const Scene& scene, const ViewerOptions& o) {
   find_controller(o.controller);
-  if (o.width < 64 || o.height < 64) throw InputError("--width, --height: at least 64 pixels");
-  if (!(o.speed > 0)) throw InputError("--speed: must be positive");
+  if (o.width < 64 || o.height < 64 || o.width > 16384 || o.height > 16384)
+    throw InputError("--width, --height: between 64 and 16384 pixels");
+  if (!(o.speed > 0) || !std::isfinite(o.speed)) throw InputError("--speed: must be a positive finite number");
+  if (o.max_frames < 0) throw InputError("--frames: must be >= 0");
   std::deque<int> scripted;
   for (const std::string& k : o.keys) {
     auto it = key_codes().find(k);
@@ -101,6 +104,8 @@ void run_viewer(const Scene& scene, const ViewerOptions& o) {
   std::vector<std::string> controllers;
   for (const ControllerEntry& e : controller_registry()) controllers.push_back(e.name);
   size_t current = std::find(controllers.begin(), controllers.end(), o.controller) - controllers.begin();
+  // Tab cycles through them all: each reads its table and weights now, before the window opens.
+  for (const std::string& c : controllers) SceneStepper built(scene, c);
 
   claim_gl_platform("glfw");
   GlfwSession glfw;
@@ -185,6 +190,7 @@ void run_viewer(const Scene& scene, const ViewerOptions& o) {
 
   Clock::time_point last = Clock::now();
   for (long frame = 0; !glfwWindowShouldClose(window) && (o.max_frames <= 0 || frame < o.max_frames); ++frame) {
+    throw_if_interrupted();  // SIGINT / SIGTERM: the window closes as the stack unwinds
     glfwPollEvents();
     if (!scripted.empty()) input.keys.push_back(scripted.front()), scripted.pop_front();
     while (!input.keys.empty()) {

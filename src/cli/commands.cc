@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <map>
 #include <sstream>
 
@@ -14,13 +17,14 @@
 #include "plots.h"
 #include "scene.h"
 #include "simulation.h"
+#include "staging.h"
 
 namespace armsim {
 namespace {
 
 struct Options {
   std::string scene, controller = "ctc", controllers = "ctc", out;
-  double duration = -1;
+  std::optional<double> duration;
   bool quiet = false, no_figures = false;
 } opt;
 
@@ -38,29 +42,46 @@ std::function<void(double)> progress_printer(const std::string& label, bool quie
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');)
-    if (!item.empty()) out.push_back(item);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty()) continue;
+    find_controller(item);
+    // Each run gets a sub-directory named after its controller: twice would overwrite.
+    if (std::find(out.begin(), out.end(), item) != out.end())
+      throw InputError(fmt::format("--controllers: '{}' is named twice", item));
+    out.push_back(item);
+  }
   if (out.empty()) throw InputError("--controllers: give at least one controller name");
   return out;
 }
 
+// Exit status and message of a run that ended early (its outputs are kept, marked INCOMPLETE).
+int incomplete_exit(const RunResult& r, const std::string& where) {
+  fmt::print(stderr, "armsim: {}: {}; outputs so far in {} (marked INCOMPLETE)\n",
+             r.stop_signal ? "stopped" : "run-time failure", r.incomplete_reason, where);
+  return r.stop_signal ? 128 + r.stop_signal : 1;
+}
+
 int command_list() {
+  // One broken scene must not hide the others: whatever loading it throws, it is listed as
+  // INVALID and the exit status is 1 (0 when every scene loads).
+  int status = 0;
   fmt::print("Scenes:\n");
   for (const std::string& f : list_scene_files()) {
     try {
       const Scene s = load_scene(f);
       fmt::print("  {:<12} {}  ({})\n", s.name, s.description, f);
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {
       fmt::print("  {:<12} INVALID: {}\n", f, e.what());
+      status = 1;
     }
   }
   fmt::print("Controllers:\n");
   for (const ControllerEntry& e : controller_registry()) fmt::print("  {:<12} {}\n", e.name, e.summary);
-  return 0;
+  return status;
 }
 
 int command_check() {
-  const Scene scene = load_scene(resolve_scene_path(opt.scene));
+  const Scene scene = load_checked_scene(opt.scene, true);
   fmt::print("{}: {} (model {})\n", scene.file, scene.description, scene.model_file);
   fmt::print("  path: {} of {:.3f} m at {:.3f} m/s ({:.1f} s per lap); duration {} s\n", scene.path->kind(),
              scene.path->length(), scene.path->speed(), scene.path->length() / scene.path->speed(), scene.duration);
@@ -75,49 +96,89 @@ int command_check() {
                f.max_abs_joint_speed[0] * 180 / M_PI, f.max_abs_joint_speed[1] * 180 / M_PI,
                f.max_abs_joint_speed[2] * 180 / M_PI, feasible ? "feasible" : "INFEASIBLE");
   }
+  fmt::print("  warnings: {}\n", scene.warnings.size());
   return ok ? 0 : 1;
 }
 
 int command_run() {
-  const Scene scene = load_scene(resolve_scene_path(opt.scene));
-  find_controller(opt.controller);
-  ensure_directory(opt.out);
+  const Scene scene = load_checked_scene(opt.scene);
   RunOptions ro;
-  ro.duration = opt.duration;
+  ro.duration = checked_duration(opt.duration);
+  SceneStepper stepper(scene, opt.controller);  // reads its table and weights before any output exists
+  Staged out(opt.out, Staged::Kind::kDirectory);
   ro.progress = progress_printer(scene.name + " / " + opt.controller, opt.quiet);
-  const RunResult r = run_scene(scene, opt.controller, ro);
-  write_run(r, opt.out);
+  const RunResult r = run_scene(stepper, scene, ro);
+  write_run(r, out.path());
+  out.commit("armsim run", !r.complete);
+  if (!r.complete) return incomplete_exit(r, opt.out);
   fmt::print("{}\n", one_line_summary(r));
   return 0;
 }
 
 int command_compare() {
-  const Scene scene = load_scene(resolve_scene_path(opt.scene));
+  const Scene scene = load_checked_scene(opt.scene);
   const std::vector<std::string> names = split_list(opt.controllers);
-  for (const std::string& n : names) find_controller(n);
-  ensure_directory(opt.out);
+  const double duration = checked_duration(opt.duration);
+  std::vector<std::unique_ptr<SceneStepper>> steppers;
+  for (const std::string& n : names) steppers.push_back(std::make_unique<SceneStepper>(scene, n));
+  if (!opt.no_figures) find_plot_program();
+  Staged out(opt.out, Staged::Kind::kDirectory);
   std::vector<RunResult> runs;
-  for (const std::string& n : names) {
+  for (size_t i = 0; i < names.size(); ++i) {
     RunOptions ro;
-    ro.duration = opt.duration;
-    ro.progress = progress_printer(scene.name + " / " + n, opt.quiet);
-    runs.push_back(run_scene(scene, n, ro));
-    write_run(runs.back(), opt.out + "/" + n);
+    ro.duration = duration;
+    ro.progress = progress_printer(scene.name + " / " + names[i], opt.quiet);
+    runs.push_back(run_scene(*steppers[i], scene, ro));
+    steppers[i].reset();
+    write_run(runs.back(), out.path() + "/" + names[i]);
+    if (!runs.back().complete) {
+      // No table from a partial comparison: the runs done so far, the partial one, and why.
+      std::string why = fmt::format("{}: {}\n", names[i], runs.back().incomplete_reason);
+      for (size_t j = i + 1; j < names.size(); ++j) why += fmt::format("{}: not run\n", names[j]);
+      write_file(out.path() + "/" + kIncompleteName, why);
+      out.commit("armsim compare", true);
+      return incomplete_exit(runs.back(), opt.out);
+    }
   }
   const std::string table = comparison_table_markdown(scene, runs);
-  write_text_file(opt.out + "/comparison.md", table);
-  write_text_file(opt.out + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
-  fmt::print("{}", table);
+  write_file(out.path() + "/comparison.md", table);
+  write_file(out.path() + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
+  std::string figures;
   if (!opt.no_figures) {
     std::vector<std::string> dirs;
-    for (const std::string& n : names) dirs.push_back(opt.out + "/" + n);
-    const PlotResult plots = plot_runs(dirs, opt.out + "/figures");
-    fmt::print("\n{} figures in {}/figures (gnuplot script: {})\n", plots.figures.size(), opt.out, plots.script);
+    for (const std::string& n : names) dirs.push_back(out.path() + "/" + n);
+    const PlotResult plots = plot_runs(dirs, out.path() + "/figures");
+    figures = fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", plots.figures.size(), opt.out);
   }
+  out.commit("armsim compare");
+  fmt::print("{}{}", table, figures);
   return 0;
 }
 
 }  // namespace
+
+// The scene, its warnings printed on stderr (they go into summary.json too).
+Scene load_checked_scene(const std::string& name, bool build_all) {
+  check_path_option(name, "scene");
+  Scene scene = load_scene(resolve_scene_path(name));
+  for (const std::string& w : scene.warnings) fmt::print(stderr, "armsim: warning: {}\n", w);
+  if (!build_all) return scene;
+  // Every controller whose table the scene has is built: its constructor reads and checks the
+  // table (a misspelt key is an error) and any weights file it names.
+  const toml::table* tables = scene.document->get_as<toml::table>("controllers");
+  for (const ControllerEntry& e : controller_registry()) {
+    const std::string table = e.params_table.empty() ? e.name : e.params_table;
+    if (!tables || !tables->get_as<toml::table>(table)) continue;
+    SceneStepper built(scene, e.name);
+    fmt::print("  controller {}: [controllers.{}] ok (sample time {} s)\n", e.name, table, built.controller().sample_time());
+  }
+  return scene;
+}
+
+// --duration if given (finite, in range), else -1: the scene's.
+double checked_duration(const std::optional<double>& seconds) {
+  return seconds ? check_duration(*seconds, "--duration") : -1;
+}
 
 void add_run_commands(CLI::App& app, CommandActions& actions) {
   CLI::App* list = app.add_subcommand("list", "List the scenes found and the controllers registered");
@@ -131,7 +192,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   run->add_option("scene", opt.scene, "Scene file or name (e.g. rectangle)")->required();
   run->add_option("--controller,-c", opt.controller, "Controller name (see `armsim list`)")->capture_default_str();
   run->add_option("--out,-o", opt.out, "Output directory")->required();
-  run->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
+  run->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)");
   run->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   actions[run] = command_run;
 
@@ -139,7 +200,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("scene", opt.scene, "Scene file or name")->required();
   compare->add_option("--controllers", opt.controllers, "Comma-separated controller names")->capture_default_str();
   compare->add_option("--out,-o", opt.out, "Output directory (one sub-directory per controller)")->required();
-  compare->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
+  compare->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)");
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
   actions[compare] = command_compare;

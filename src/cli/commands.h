@@ -3,6 +3,10 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <map>
+#include <optional>
+#include <string>
+
+#include "scene.h"
 
 namespace armsim {
 
@@ -14,6 +18,14 @@ void add_run_commands(CLI::App& app, CommandActions& actions);  // list, check, 
 void add_render_commands(CLI::App& app, CommandActions& actions);  // render, plot, view
 void add_train_commands(CLI::App& app, CommandActions& actions);  // train (train_commands.cc)
 void register_commands(CLI::App& app);
+
+// Shared by the commands, so each checks its values the same way before writing anything:
+// the scene (its name checked as a path, its warnings printed on stderr; with `build_all`, as
+// for `check`, every controller whose [controllers.X] table it has is built and listed on
+// stdout; the other commands build the controllers they run), and --duration if given (finite,
+// in range; -1 when absent: the scene's).
+Scene load_checked_scene(const std::string& name, bool build_all = false);
+double checked_duration(const std::optional<double>& seconds);
 int run_selected_command(CLI::App& app);
 
 }  // namespace armsim

@@ -1,5 +1,6 @@
 // The armsim command: list, check, run and compare scenes and controllers; train the neural model.
-// Exit codes: 0 ok, 1 failure at run time, 2 bad input (file, field, value or option).
+// Exit codes: 0 ok, 1 failure at run time, 2 bad input (file, field, value or option),
+// 130 / 143 stopped by SIGINT / SIGTERM (temporaries removed; runs so far marked INCOMPLETE).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -7,6 +8,8 @@
 
 #include "commands.h"
 #include "errors.h"
+#include "interrupt.h"
+#include "plant.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -14,7 +17,8 @@ int main(int argc, char** argv) {
       "Reproduces Farrokhi & Mazdarani's adaptive neuro-NMPC against computed torque on a\n"
       "3-DOF arm driven by DC servomotors through their armature voltages.\n"
       "Scenes are TOML files (models/scenes/*.toml); a scene may be named by its stem.\n"
-      "Exit codes: 0 ok, 1 run-time failure, 2 bad input."};
+      "Exit codes: 0 ok, 1 run-time failure (e.g. the plant became unstable), 2 bad input,\n"
+      "130 / 143 stopped by SIGINT / SIGTERM."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every command");
   armsim::register_commands(app);
@@ -24,8 +28,13 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  armsim::install_signal_handlers();
+  armsim::install_mujoco_handlers();
   try {
     return armsim::run_selected_command(app);
+  } catch (const armsim::Interrupted& e) {
+    fmt::print(stderr, "armsim: stopped: {}; temporary files removed\n", e.what());
+    return e.exit_code();
   } catch (const armsim::InputError& e) {
     fmt::print(stderr, "armsim: error: {}\n", e.what());
     return 2;

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "commands.h"
@@ -9,6 +10,7 @@
 #include "plots.h"
 #include "render.h"
 #include "scene.h"
+#include "staging.h"
 #include "viewer.h"
 
 namespace armsim {
@@ -25,17 +27,17 @@ std::vector<std::string> split_names(const std::string& s) {
 struct RenderCli {
   std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
   int width = 1280, height = 720, fps = 25;
-  double duration = -1;
+  std::optional<double> duration;
   bool overlay = true, high_quality = false, quiet = false;
 };
 
 int command_render(const RenderCli& c) {
-  const Scene scene = load_scene(resolve_scene_path(c.scene));
+  const Scene scene = load_checked_scene(c.scene);
   VideoOptions o;
   o.controllers = split_names(c.controllers);
   o.out = c.out;
   o.fps = c.fps;
-  o.duration = c.duration;
+  o.duration = checked_duration(c.duration);
   o.quiet = c.quiet;
   o.frame.width = c.width;
   o.frame.height = c.height;
@@ -56,6 +58,8 @@ struct PlotCli {
 };
 
 int command_plot(const PlotCli& c) {
+  for (const std::string& r : c.runs) check_path_option(r, "run directory");
+  check_output_directory(c.out, "--out");
   const PlotResult r = plot_runs(c.runs, c.out);
   fmt::print("{} figures (PNG and SVG) in {}; script {}\n", r.figures.size() / 2, c.out, r.script);
   return 0;
@@ -67,7 +71,7 @@ struct ViewCli {
 };
 
 int command_view(ViewCli& c) {
-  const Scene scene = load_scene(resolve_scene_path(c.scene));
+  const Scene scene = load_checked_scene(c.scene);
   c.options.controller = c.controller;
   c.options.keys = split_names(c.keys);
   run_viewer(scene, c.options);
@@ -89,7 +93,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_option("--height", rc->height, "Frame height in pixels (even)")->capture_default_str();
   render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
   render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
-  render->add_option("--duration", rc->duration, "Simulated seconds (default: the scene's)")->check(CLI::PositiveNumber);
+  render->add_option("--duration", rc->duration, "Simulated seconds (default: the scene's)");
   std::string colours;
   for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,

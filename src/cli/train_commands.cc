@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <list>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -14,9 +15,11 @@
 
 #include "commands.h"
 #include "errors.h"
+#include "interrupt.h"
 #include "neural_model.h"
 #include "neural_training.h"
 #include "outputs.h"
+#include "staging.h"
 #include "scene.h"
 #include "training_data.h"
 
@@ -42,29 +45,14 @@ const char* excitation_name(const TrainingSettings& s) {
   return s.excitation == TrainingSettings::Excitation::kPaper ? "paper" : "operating_point";
 }
 
-// Fails before the (long) training if `path` cannot be written; leaves nothing behind.
-void check_writable(const std::string& path, const std::string& what) {
-  const fs::path parent = fs::path(path).parent_path();
-  if (!parent.empty()) ensure_directory(parent.string());
-  const std::string probe = path + ".partial";
-  {
-    std::ofstream out(probe, std::ios::app);
-    if (!out) throw InputError(fmt::format("{} '{}': cannot write", what, path));
-  }
-  std::error_code ec;
-  fs::remove(probe, ec);
-}
-
-void save_weights(const NeuralModel& model, const std::string& path) {
-  const std::string tmp = path + ".partial";
+// Writes the weights to the staged file, then reads them back: only a file that loads is renamed into place.
+void save_weights(const NeuralModel& model, const Staged& file) {
   try {
-    model.save(tmp);
+    model.save(file.path());
+    NeuralModel::load(file.path());
   } catch (const ModelFileError& e) {
-    throw InputError(e.what());
+    throw std::runtime_error(fmt::format("{}: the weights were not written completely ({})", file.final_path(), e.what()));
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw InputError(fmt::format("{}: cannot rename into place ({})", path, ec.message()));
 }
 
 // CSV text of numbers; 7 significant digits keep the figure data small (the weights are exact).
@@ -195,7 +183,7 @@ std::string table1_text(const OfflineReport& report) {
 }
 
 int command_train(const TrainOptions& o) {
-  const Scene scene = load_scene(resolve_scene_path(o.scene));
+  const Scene scene = load_checked_scene(o.scene);
   TrainingSettings settings = read_training_settings(scene);
   if (o.seed) settings.seed = *o.seed;
   if (o.epochs) {
@@ -210,9 +198,20 @@ int command_train(const TrainOptions& o) {
   if (out.empty()) throw InputError(fmt::format("--out: required ({} has no [training] weights)", scene.file));
   const fs::path out_dir = fs::path(out).parent_path();
   const std::string csv_dir = !o.csv_dir.empty() ? o.csv_dir : out_dir.empty() ? "." : out_dir.string();
-  check_writable(out, "--out");
-  ensure_directory(csv_dir);
-  check_writable(csv_dir + "/table1.csv", "--csv-dir");
+  check_output_file(out, "--out");
+  check_path_option(csv_dir, "--csv-dir");
+  if (fs::exists(csv_dir) && !fs::is_directory(csv_dir))
+    throw InputError(fmt::format("--csv-dir {}: exists and is not a directory", csv_dir));
+  // Every output is staged now (so an unwritable place fails before training) and renamed into
+  // place together at the end; a failure or a signal in between leaves none of them.
+  Staged weights(out, Staged::Kind::kFile, "--out");
+  std::list<Staged> csv;
+  auto staged_csv = [&](const char* name) -> const std::string& {
+    return csv.emplace_back(csv_dir + "/" + name, Staged::Kind::kFile, "--csv-dir").path();
+  };
+  const std::string trajectory_file = staged_csv("training_trajectory.csv"), predictions_file = staged_csv("test_predictions.csv"),
+                    mu_file = staged_csv("mu_history.csv"), table_file = staged_csv("table1.csv"),
+                    table_json_file = staged_csv("table1.json");
 
   const TrainingTrajectory traj = generate_training_trajectory(scene, settings);
   const TransitionData data = transitions_from_trajectory(traj.states, traj.volts);
@@ -220,25 +219,29 @@ int command_train(const TrainOptions& o) {
   OfflineOptions opts;
   opts.seed = settings.seed;
   opts.lm.max_epochs = settings.max_epochs;
-  if (!o.quiet) {
+  if (!o.quiet)
     fmt::print(stderr, "Training 6 networks of {} neurons on {} transitions ({} s at {} s, {} excitation) of {}\n",
                settings.hidden, data.size(), settings.duration, settings.sample_time, excitation_name(settings),
                scene.name);
-    opts.progress = [&](int i, const LmEpoch& e) {
-      if (e.epoch == 0 && i > 0) fmt::print(stderr, "\n");
-      fmt::print(stderr, "\r  {:<6} epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}", state_name(i),
-                 e.epoch, settings.max_epochs, e.mu, e.train_mse, e.validation_mse, state_unit(i));
-    };
-  }
+  opts.progress = [&](int i, const LmEpoch& e) {
+    throw_if_interrupted();  // every epoch: SIGINT / SIGTERM stop training, nothing is written
+    if (o.quiet) return;
+    if (e.epoch == 0 && i > 0) fmt::print(stderr, "\n");
+    fmt::print(stderr, "\r  {:<6} epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}", state_name(i),
+               e.epoch, settings.max_epochs, e.mu, e.train_mse, e.validation_mse, state_unit(i));
+  };
   const OfflineReport report = train_offline(model, data, opts);
   if (!o.quiet) fmt::print(stderr, "\n");
 
-  save_weights(model, out);
-  write_text_file(csv_dir + "/training_trajectory.csv", trajectory_csv(traj));
-  write_text_file(csv_dir + "/test_predictions.csv", test_predictions_csv(model, data, traj.time, report.split.test));
-  write_text_file(csv_dir + "/mu_history.csv", mu_history_csv(report));
-  write_text_file(csv_dir + "/table1.csv", table1_csv(report));
-  write_text_file(csv_dir + "/table1.json", table1_json(scene, settings, report).dump(2) + "\n");
+  save_weights(model, weights);
+  write_whole_file(trajectory_file, trajectory_csv(traj));
+  write_whole_file(predictions_file, test_predictions_csv(model, data, traj.time, report.split.test));
+  write_whole_file(mu_file, mu_history_csv(report));
+  write_whole_file(table_file, table1_csv(report));
+  write_whole_file(table_json_file, table1_json(scene, settings, report).dump(2) + "\n");
+  throw_if_interrupted();
+  weights.commit();
+  for (Staged& f : csv) f.commit();
   fmt::print("{}weights: {}\nfigure data: {}/{{training_trajectory,test_predictions,mu_history,table1}}.csv\n",
              table1_text(report), out, csv_dir);
   return 0;

@@ -1,0 +1,134 @@
+// Atomic, honest outputs (issue 8): bad input leaves nothing behind, a full disk leaves nothing
+// half-written, an output directory armsim did not write is never touched, an old armsim
+// output is replaced whole.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "support.h"
+#include "test_runtime_support.h"
+#include "video_encoder.h"
+
+namespace armsim {
+namespace {
+namespace fs = std::filesystem;
+
+TEST(RuntimeOutputs, RefusesADirectoryArmsimDidNotWrite) {
+  const std::string dir = test::temp_dir("cwd");
+  fs::create_directories(dir + "/mine");
+  std::ofstream(dir + "/mine/notes.txt") << "mine";
+  const test::Outcome r = test::run_in(dir, "run rectangle -c ctc --duration 0.5 -q --out mine");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
+  EXPECT_EQ(test::tree(dir), (std::vector<std::string>{"mine", "mine/notes.txt"}));
+}
+
+TEST(RuntimeOutputs, ReplacesItsOwnOutputWholeButNotOnceTheUserAddedAFile) {
+  const std::string dir = test::temp_dir("cwd");
+  ASSERT_EQ(test::run_in(dir, "run rectangle -c ctc --duration 0.5 -q --out r").exit_code, 0);
+  const test::Outcome again = test::run_in(dir, "run rectangle -c constant --duration 0.5 -q --out r");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/r/summary.json"))["controller"], "constant");
+  EXPECT_EQ(test::tree(dir), (std::vector<std::string>{"r", "r/.armsim-output", "r/summary.json", "r/timeseries.csv",
+                                                        "r/timing.csv"}));
+  std::ofstream(dir + "/r/analysis.py") << "# mine";
+  EXPECT_EQ(test::run_in(dir, "run rectangle -c ctc --duration 0.5 -q --out r").exit_code, 2);
+  EXPECT_TRUE(fs::exists(dir + "/r/analysis.py"));
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/r/summary.json"))["controller"], "constant");
+}
+
+TEST(RuntimeOutputs, BadControllerTableIsCaughtBeforeAnyOutput) {
+  const std::string dir = test::temp_dir("cwd");
+  std::string scene = test::read_file(test::scene_copy("rectangle", "", dir, "typo.toml"));
+  scene.replace(scene.find("prediction_horizon"), 18, "predicton_horizon");  // misspelt
+  std::ofstream(dir + "/typo.toml") << scene;
+  for (const std::string args : {"compare typo.toml --controllers ctc,nmpc -q --out new/c", "run typo.toml -c nmpc -q --out new/r",
+                                 "render typo.toml --controllers ctc,nmpc -q --out new/v.mp4", "check typo.toml"}) {
+    const test::Outcome r = test::run_in(dir, args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find("predicton_horizon"), std::string::npos) << args << "\n" << r.err;
+    EXPECT_EQ(test::tree(dir), (std::vector<std::string>{"typo.toml"})) << args;
+  }
+}
+
+TEST(RuntimeOutputs, CommandLineValuesAreCheckedBeforeAnyOutput) {
+  const std::string dir = test::temp_dir("cwd");
+  for (const std::string args : {"run rectangle --duration nan --out a/r", "run rectangle --duration 1e9 --out a/r",
+                                 "run rectangle --duration -1 --out a/r", "compare rectangle --duration inf --out a/c",
+                                 "compare rectangle --controllers ctc,ctc --out a/c",
+                                 "render rectangle --duration nan --out a/v.mp4", "run rectangle --out $'a/r\\001'",
+                                 "run rectangle --out $'a/r\\n'", "train rectangle --out a"}) {
+    if (args == "train rectangle --out a") fs::create_directories(dir + "/a");
+    const test::Outcome r = test::run_in(dir, args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.out << r.err;
+    EXPECT_EQ(test::tree(dir), args == "train rectangle --out a" ? std::vector<std::string>{"a"} : std::vector<std::string>{})
+        << args;
+  }
+}
+
+TEST(RuntimeOutputs, FullDiskDuringRunLeavesNothing) {
+  const std::string dir = test::temp_dir("cwd");
+  // 50 KiB: the time series of a whole rectangle run (about 1.4 MB) cannot be written.
+  const test::Outcome r = test::run_in(dir, "run rectangle -c ctc -q --out deep/r", "ulimit -f 50;");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.err.find("File too large"), std::string::npos) << r.err;
+  EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << "parent directories it made are removed too";
+}
+
+TEST(RuntimeOutputs, FullDiskDuringCompareLeavesThePreviousOutput) {
+  const std::string dir = test::temp_dir("cwd");
+  ASSERT_EQ(test::run_in(dir, "compare rectangle --controllers ctc --duration 0.5 --no-figures -q --out c").exit_code, 0);
+  const std::vector<std::string> before = test::tree(dir);
+  const std::string table = test::read_file(dir + "/c/comparison.md");
+  const test::Outcome r = test::run_in(dir, "compare rectangle --controllers ctc,constant --no-figures -q --out c",
+                                       "ulimit -f 50;");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(test::tree(dir), before);
+  EXPECT_EQ(test::read_file(dir + "/c/comparison.md"), table);
+}
+
+TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
+  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  const std::string dir = test::temp_dir("cwd");
+  // 20 KiB: less than the 2-second clip; ffmpeg may still exit 0 ("Error writing trailer").
+  const test::Outcome r = test::run_in(
+      dir, "render rectangle --controllers ctc --duration 2 --width 320 --height 240 -q --out v/clip.mp4", "ulimit -f 20;");
+  EXPECT_NE(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << r.err;
+}
+
+TEST(RuntimeOutputs, VideoIsCheckedAndRenamedOnlyWhenComplete) {
+  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  const std::string dir = test::temp_dir("cwd");
+  const test::Outcome r =
+      test::run_in(dir, "render rectangle --controllers ctc --duration 1 --width 160 --height 120 -q --out clip.mp4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(test::tree(dir), std::vector<std::string>{"clip.mp4"});
+  EXPECT_EQ(probe_video_frames(dir + "/clip.mp4"), 25);
+}
+
+TEST(RuntimeOutputs, FiguresStayUsableWhenTheirDirectoryMoves) {
+  const std::string dir = test::temp_dir("cwd");
+  ASSERT_EQ(test::run_in(dir, "compare rectangle --controllers ctc --duration 2 -q --out c").exit_code, 0);
+  EXPECT_TRUE(test::partials(dir).empty());
+  fs::rename(dir + "/c", dir + "/moved");
+  const test::CommandResult redraw = test::run_command("cd " + dir + "/moved/figures && gnuplot plots.gp 2>&1");
+  EXPECT_EQ(redraw.exit_code, 0) << redraw.output;
+}
+
+TEST(RuntimeOutputs, ListReportsABrokenSceneAndGoesOn) {
+  const std::string dir = test::temp_dir("cwd");
+  fs::create_directories(dir + "/models/scenes");
+  test::scene_copy("rectangle", "", dir + "/models/scenes", "good.toml");
+  std::ofstream(dir + "/models/scenes/broken.toml") << "name = \"broken\"\nmodel = [1, 2\n";
+  const test::Outcome r = test::run_in(dir, "list");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("INVALID"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rectangle"), std::string::npos) << r.out;  // good.toml's name
+  EXPECT_NE(r.out.find("nmpc"), std::string::npos) << r.out;       // controllers still listed
+}
+
+}  // namespace
+}  // namespace armsim

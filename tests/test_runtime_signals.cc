@@ -1,0 +1,55 @@
+// SIGINT and SIGTERM (issue 8): armsim stops promptly with 128 + the signal, removes every
+// temporary file (and kills ffmpeg), and leaves either nothing or runs marked INCOMPLETE.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "support.h"
+#include "test_runtime_support.h"
+#include "video_encoder.h"
+
+namespace armsim {
+namespace {
+namespace fs = std::filesystem;
+
+class RuntimeSignals : public ::testing::TestWithParam<int> {};
+
+TEST_P(RuntimeSignals, DuringCompareTheRunsSoFarAreKeptAndMarkedIncomplete) {
+  const int sig = GetParam();
+  const std::string dir = test::temp_dir("cwd");
+  // ctc takes well under a second; the oracle nmpc-model about 30 s: the signal lands in it.
+  const test::Outcome r = test::run_and_signal(
+      dir, {"compare", "rectangle", "--controllers", "ctc,nmpc-model", "--no-figures", "-q", "--out", "c"}, sig, "", 3.0);
+  EXPECT_EQ(r.exit_code, 128 + sig) << r.out << r.err;
+  EXPECT_TRUE(test::partials(dir).empty());
+  ASSERT_TRUE(fs::exists(dir + "/c/INCOMPLETE")) << r.err;
+  EXPECT_NE(test::read_file(dir + "/c/INCOMPLETE").find(sig == SIGINT ? "SIGINT" : "SIGTERM"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir + "/c/comparison.md"));
+  EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/c/ctc/summary.json"))["complete"], true);
+  const auto partial = nlohmann::json::parse(test::read_file(dir + "/c/nmpc-model/summary.json"));
+  EXPECT_EQ(partial["complete"], false);
+  EXPECT_LT(partial["sim_time_s"].get<double>(), 36.0);
+  EXPECT_TRUE(fs::exists(dir + "/c/nmpc-model/INCOMPLETE"));
+}
+
+TEST_P(RuntimeSignals, DuringRenderNothingIsLeft) {
+  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  const int sig = GetParam();
+  const std::string dir = test::temp_dir("cwd");
+  // The whole rectangle (900 frames): several seconds of rendering and encoding.
+  const test::Outcome r = test::run_and_signal(
+      dir, {"render", "rectangle", "--controllers", "ctc", "--width", "320", "--height", "240", "-q", "--out", "v/clip.mp4"},
+      sig, dir + "/v/clip.mp4.partial", 1.0);
+  EXPECT_EQ(r.exit_code, 128 + sig) << r.out << r.err;
+  EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << r.err;
+  // ffmpeg was killed and waited for: no child of the test holds the file.
+  EXPECT_EQ(test::run_command("pgrep -f 'v/clip[.]mp4[.]partial'").output, "");
+}
+
+INSTANTIATE_TEST_SUITE_P(IntAndTerm, RuntimeSignals, ::testing::Values(SIGINT, SIGTERM),
+                         [](const auto& info) { return std::string(info.param == SIGINT ? "SIGINT" : "SIGTERM"); });
+
+}  // namespace
+}  // namespace armsim
