@@ -45,15 +45,11 @@ nlohmann::json summary_json(const RunResult& r) {
   return j;
 }
 
-void ensure_directory(const std::string& dir) {
+void write_run(const RunResult& r, const std::string& dir) {
+  // Inside a staged directory that armsim just made: failing here is a run-time failure (a full disk).
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir))
-    throw InputError(fmt::format("{}: cannot create output directory ({})", dir, ec ? ec.message() : "not a directory"));
-}
-
-void write_run(const RunResult& r, const std::string& dir) {
-  ensure_directory(dir);
+  if (ec) throw std::runtime_error(fmt::format("{}: cannot create directory ({})", dir, ec.message()));
   const TimeSeries& ts = r.series;
   fmt::memory_buffer csv;
   for (size_t c = 0; c < ts.columns.size(); ++c) fmt::format_to(std::back_inserter(csv), "{}{}", c ? "," : "", ts.columns[c]);

@@ -14,8 +14,6 @@ nlohmann::json summary_json(const RunResult& r);
 // Writes DIR/timeseries.csv, DIR/timing.csv, DIR/summary.json and, for a run that ended early,
 // DIR/INCOMPLETE (creating DIR; commands pass a Staged directory). Throws as write_file does.
 void write_run(const RunResult& r, const std::string& dir);
-// Creates `dir` (and parents) or throws InputError naming it.
-void ensure_directory(const std::string& dir);
 std::string one_line_summary(const RunResult& r);
 
 }  // namespace armsim

@@ -171,7 +171,7 @@ void Staged::commit(const std::string& written_by, bool even_if_interrupted) {
   if (errno != ENOTEMPTY && errno != EEXIST) fail_io(final_, "cannot rename the output directory into place", errno);
   std::string stranger;
   if (!is_replaceable_directory(final_, stranger))
-    throw std::runtime_error(fmt::format("{}: now holds '{}', which armsim did not write; the new output is left in {}",
+    throw std::runtime_error(fmt::format("{}: now holds '{}', which armsim did not write; the new output ({}) is discarded",
                                          final_, stranger, temp_));
   if (renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, final_.c_str(), RENAME_EXCHANGE) != 0) {
     // Filesystems without the atomic exchange: move the old one aside first.

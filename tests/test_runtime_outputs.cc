@@ -7,6 +7,9 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "outputs.h"
+#include "scene.h"
+#include "simulation.h"
 #include "support.h"
 #include "test_runtime_support.h"
 #include "video_encoder.h"
@@ -14,6 +17,16 @@
 namespace armsim {
 namespace {
 namespace fs = std::filesystem;
+
+TEST(RuntimeOutputs, SceneWarningsReachTheSummary) {
+  Scene s = load_scene(test::source_path("models/scenes/rectangle.toml"));
+  s.warnings = {"event at 99 s comes after the end (36 s)", "second warning"};
+  RunOptions o;
+  o.duration = 0.2;
+  const nlohmann::json j = summary_json(run_scene(s, "ctc", o));
+  EXPECT_EQ(j["warnings"], nlohmann::json(s.warnings));
+  EXPECT_EQ(j["complete"], true);
+}
 
 TEST(RuntimeOutputs, RefusesADirectoryArmsimDidNotWrite) {
   const std::string dir = test::temp_dir("cwd");
