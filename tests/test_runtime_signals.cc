@@ -19,9 +19,10 @@ class RuntimeSignals : public ::testing::TestWithParam<int> {};
 TEST_P(RuntimeSignals, DuringCompareTheRunsSoFarAreKeptAndMarkedIncomplete) {
   const int sig = GetParam();
   const std::string dir = test::temp_dir("cwd");
-  // ctc takes well under a second; the oracle nmpc-model about 30 s: the signal lands in it.
-  const test::Outcome r = test::run_and_signal(
-      dir, {"compare", "rectangle", "--controllers", "ctc,nmpc-model", "--no-figures", "-q", "--out", "c"}, sig, "", 3.0);
+  // Once ctc's run is written, the oracle nmpc-model (about 30 s) is running: the signal lands in it.
+  const test::Outcome r =
+      test::run_and_signal(dir, {"compare", "rectangle", "--controllers", "ctc,nmpc-model", "--no-figures", "-q", "--out", "c"},
+                           sig, dir + "/c.partial-{pid}/ctc/summary.json", 0.5);
   EXPECT_EQ(r.exit_code, 128 + sig) << r.out << r.err;
   EXPECT_TRUE(test::partials(dir).empty());
   ASSERT_TRUE(fs::exists(dir + "/c/INCOMPLETE")) << r.err;

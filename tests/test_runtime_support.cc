@@ -46,10 +46,12 @@ Outcome run_and_signal(const std::string& cwd, const std::vector<std::string>& a
   if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) return o;
   posix_spawn_file_actions_destroy(&actions);
   const auto start = std::chrono::steady_clock::now();
+  std::string ready_path = ready;
+  if (const size_t at = ready_path.find("{pid}"); at != std::string::npos) ready_path.replace(at, 5, std::to_string(pid));
   // Waits for `ready` (at most 60 s), unless the command ends first.
   int status = 0;
   bool ended = false;
-  while (!ready.empty() && !fs::exists(ready) && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
+  while (!ready_path.empty() && !fs::exists(ready_path) && std::chrono::steady_clock::now() - start < std::chrono::seconds(60))
     if ((ended = waitpid(pid, &status, WNOHANG) == pid)) break;
     else std::this_thread::sleep_for(std::chrono::milliseconds(5));
   if (!ended) {

@@ -16,8 +16,8 @@ struct Outcome {
 // stderr apart; `prefix` goes before exec (e.g. "ulimit -f 50;").
 Outcome run_in(const std::string& cwd, const std::string& args, const std::string& prefix = "");
 
-// Starts `armsim ARGS` in `cwd`; once `ready` exists (a path, "" to skip) waits `delay_s` more and
-// sends `signal`; returns the outcome.
+// Starts `armsim ARGS` in `cwd`; once `ready` exists (a path, "{pid}" standing for armsim's
+// process id; "" to skip) waits `delay_s` more and sends `signal`; returns the outcome.
 Outcome run_and_signal(const std::string& cwd, const std::vector<std::string>& args, int signal,
                        const std::string& ready, double delay_s);
 
