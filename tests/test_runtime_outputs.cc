@@ -102,6 +102,37 @@ TEST(RuntimeOutputs, FullDiskDuringCompareLeavesThePreviousOutput) {
   EXPECT_EQ(test::read_file(dir + "/c/comparison.md"), table);
 }
 
+TEST(RuntimeOutputs, FullDiskDuringTrainingLeavesNoWeightsNorTables) {
+  const std::string dir = test::temp_dir("cwd");
+  const test::Outcome r = test::run_in(dir, "train circle --epochs 2 -q --out w/weights.json", "ulimit -f 4;");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << r.err;
+}
+
+TEST(RuntimeOutputs, PlotRefusesADirectoryArmsimDidNotWrite) {
+  const std::string dir = test::temp_dir("cwd");
+  ASSERT_EQ(test::run_in(dir, "run rectangle -c ctc --duration 1 -q --out r").exit_code, 0);
+  fs::create_directories(dir + "/figs");
+  std::ofstream(dir + "/figs/keep.png") << "mine";
+  const test::Outcome r = test::run_in(dir, "plot r --out figs");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(test::read_file(dir + "/figs/keep.png"), "mine");
+  EXPECT_EQ(test::tree(dir + "/figs"), std::vector<std::string>{"keep.png"});
+  ASSERT_EQ(test::run_in(dir, "plot r --out figs2").exit_code, 0);
+  EXPECT_EQ(test::run_in(dir, "plot r --out figs2").exit_code, 0) << "its own output is replaced";
+  EXPECT_TRUE(test::partials(dir).empty());
+}
+
+TEST(RuntimeOutputs, FullDiskDuringPlotLeavesNothing) {
+  const std::string dir = test::temp_dir("cwd");
+  ASSERT_EQ(test::run_in(dir, "run rectangle -c ctc --duration 2 -q --out r").exit_code, 0);
+  // 40 KiB: the script and data fit, not every figure; gnuplot's own exit status is not trusted.
+  const test::Outcome r = test::run_in(dir, "plot r --out figs", "ulimit -f 40;");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir + "/figs"));
+  EXPECT_TRUE(test::partials(dir).empty());
+}
+
 TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
   if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
   const std::string dir = test::temp_dir("cwd");
