@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 
-#include "errors.h"
 
 namespace armsim {
 namespace fs = std::filesystem;

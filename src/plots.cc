@@ -1,7 +1,6 @@
 #include "plots.h"
 
 #include <fmt/format.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -23,8 +22,6 @@
 #include "staging.h"
 #include "subprocess.h"
 #include "video_encoder.h"
-
-extern char** environ;
 
 namespace armsim {
 namespace fs = std::filesystem;
