@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -16,7 +17,10 @@ namespace fs = std::filesystem;
 
 std::string temp_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path dir = fs::temp_directory_path() / "armsim_tests" /
+  // One folder per build (its binary's path), so that two builds' suites (a release and a
+  // sanitizer tree, or two work trees) can run at once without overwriting each other's files.
+  static const std::string build = std::to_string(std::hash<std::string>{}(ARMSIM_BINARY) % 1000000007u);
+  fs::path dir = fs::temp_directory_path() / "armsim_tests" / build /
                  (info ? std::string(info->test_suite_name()) + "." + info->name() : "global") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);

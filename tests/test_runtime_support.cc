@@ -83,17 +83,8 @@ std::vector<std::string> partials(const std::string& dir) {
 
 std::string scene_copy(const std::string& name, const std::string& extra, const std::string& dir,
                        const std::string& file) {
-  std::string text = read_file(source_path("models/scenes/" + name + ".toml"));
-  const std::string key = "model = \"../arm3.xml\"";
-  const size_t at = text.find(key);
-  if (at != std::string::npos) text.replace(at, key.size(), "model = \"" + arm_model_path() + "\"");
-  // The NMPC's default weights are named relative to the scene file: name them absolutely.
-  const std::string nmpc = "[controllers.nmpc]\n";
-  const size_t table = text.find(nmpc);
-  if (table != std::string::npos)
-    text.insert(table + nmpc.size(), "weights = \"" + source_path("models/neural_default.json") + "\"\n");
   const std::string path = dir + "/" + file;
-  std::ofstream(path) << text << "\n" << extra;
+  std::ofstream(path) << shipped_scene_text(name) << "\n" << extra;
   return path;
 }
 

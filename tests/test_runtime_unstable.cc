@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 
@@ -17,12 +18,29 @@ namespace armsim {
 namespace {
 namespace fs = std::filesystem;
 
-// 1e12 N m on the shoulder: accelerations beyond MuJoCo's 1e10 limit within one step.
-constexpr const char* kBlowUp = "[[events]]\ntime_s = 1.5\ndisturbance_nm = [0.0, 1.0e12, 0.0]\nduration_s = 0.5\n";
+// A legal scene that blows up at a known time: a stiff elbow spring (2e5 N m/rad) that the 1 ms
+// semi-implicit Euler step integrates only while a 100 kg payload adds inertia; the payload is
+// released at 1.5 s and the elbow's accelerations pass MuJoCo's 1e10 limit a few steps later.
+// (Scenes refuse out-of-range disturbances and starts, so these cannot make a blow-up any more.)
+constexpr const char* kBlowUp = "[[events]]\ntime_s = 0.0\npayload_kg = 100.0\n[[events]]\ntime_s = 1.5\npayload_kg = 0.0\n";
+
+std::string blowup_scene(const std::string& dir) {
+  std::string arm = test::read_file(test::arm_model_path());
+  const std::string elbow = "<joint name=\"elbow\" type=\"hinge\"";
+  arm.replace(arm.find(elbow), elbow.size(), elbow + " stiffness=\"2e5\"");
+  std::ofstream(dir + "/stiff_arm.xml") << arm;
+  std::string scene = test::read_file(test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml"));
+  const std::string model = "model = \"" + test::arm_model_path() + "\"";
+  scene.replace(scene.find(model), model.size(), "model = \"stiff_arm.xml\"");
+  std::ofstream(dir + "/blowup.toml") << scene;
+  return dir + "/blowup.toml";
+}
+
+// The time the kBlowUp scene becomes unstable: just after the release, on the step MuJoCo flags.
+const std::regex kBlowUpTime("t = 1\\.50[0-9] s");
 
 TEST(RuntimeUnstable, PlantStepThrowsNamingTimeAndQuantity) {
-  const std::string dir = test::temp_dir("scene");
-  const Scene s = load_scene(test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml"));
+  const Scene s = load_scene(test::source_path("models/scenes/rectangle.toml"));
   Plant p(s.plant_model.get());
   p.reset(s.q0, s.qdot0);
   for (int k = 0; k < 100; ++k) p.step();  // a healthy plant steps on
@@ -39,27 +57,28 @@ TEST(RuntimeUnstable, PlantStepThrowsNamingTimeAndQuantity) {
 
 TEST(RuntimeUnstable, RunSceneEndsEarlyAndSaysWhy) {
   const std::string dir = test::temp_dir("scene");
-  const Scene s = load_scene(test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml"));
+  const Scene s = load_scene(blowup_scene(dir));
   RunOptions o;
   o.duration = 3;
   const RunResult r = run_scene(s, "ctc", o);
   EXPECT_FALSE(r.complete);
   EXPECT_EQ(r.stop_signal, 0);
-  EXPECT_NE(r.incomplete_reason.find("t = 1.500 s"), std::string::npos) << r.incomplete_reason;
+  EXPECT_TRUE(std::regex_search(r.incomplete_reason, kBlowUpTime)) << r.incomplete_reason;
   // Rows up to the failing step only, none after MuJoCo's reset to q = 0.
   const int t = r.series.column("t"), q2 = r.series.column("q2");
   ASSERT_GT(r.series.rows(), 100u);
-  EXPECT_LE(r.series.at(r.series.rows() - 1, t), 1.5 + 1e-9);
+  EXPECT_LE(r.series.at(r.series.rows() - 1, t), 1.51 + 1e-9);
   for (size_t row = 0; row < r.series.rows(); ++row) ASSERT_TRUE(std::isfinite(r.series.at(row, q2)));
-  EXPECT_NEAR(r.sim_time, 1.5, 1e-9);
+  EXPECT_GT(r.sim_time, 1.5);
+  EXPECT_LT(r.sim_time, 1.51);
 }
 
 TEST(RuntimeUnstable, CliExitsOneKeepsOutputsMarkedIncompleteAndMuJoCoWritesNoLog) {
   const std::string dir = test::temp_dir("cwd");
-  const std::string scene = test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml");
+  const std::string scene = blowup_scene(dir);
   const test::Outcome r = test::run_in(dir, "run " + scene + " -c ctc --duration 3 -q --out out");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
-  EXPECT_TRUE(std::regex_search(r.err, std::regex("plant became unstable at t = 1\\.500 s: MuJoCo warning 'bad qacc'")))
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("plant became unstable at t = 1\\.50[0-9] s: MuJoCo warning 'bad qacc'")))
       << r.err;
   EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "MuJoCo printed on stdout:\n" << r.out;
   EXPECT_FALSE(fs::exists(dir + "/MUJOCO_LOG.TXT"));
@@ -69,13 +88,14 @@ TEST(RuntimeUnstable, CliExitsOneKeepsOutputsMarkedIncompleteAndMuJoCoWritesNoLo
   EXPECT_EQ(summary["complete"], false);
   EXPECT_NE(summary["incomplete_reason"].get<std::string>().find("bad qacc"), std::string::npos);
   EXPECT_TRUE(summary["warnings"].is_array());
-  EXPECT_NEAR(summary["sim_time_s"].get<double>(), 1.5, 1e-9);
+  EXPECT_GT(summary["sim_time_s"].get<double>(), 1.5);
+  EXPECT_LT(summary["sim_time_s"].get<double>(), 1.51);
   EXPECT_TRUE(test::partials(dir).empty());
 }
 
 TEST(RuntimeUnstable, CompareStopsAtTheUnstableRunWithoutATable) {
   const std::string dir = test::temp_dir("cwd");
-  const std::string scene = test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml");
+  const std::string scene = blowup_scene(dir);
   const test::Outcome r = test::run_in(dir, "compare " + scene + " --controllers ctc,constant --duration 3 -q --out c");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_TRUE(fs::exists(dir + "/c/ctc/INCOMPLETE"));
