@@ -88,9 +88,9 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       voltage_limit_(setup.voltage_limit),
       algorithm_(algorithm_named(setup.params, settings.algorithm)),
       states_(settings.prediction_horizon + 1),
-      references_(settings.prediction_horizon + 1),
       sensitivities_(settings.prediction_horizon + 1,
                      Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, 3 * settings.control_horizon)),
+      references_(settings.prediction_horizon + 1),
       plan_(Eigen::VectorXd::Zero(3 * settings.control_horizon)) {}
 
 NmpcController::Stage NmpcController::stage_cost(const State& x, const PathSample& ref) const {

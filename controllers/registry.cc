@@ -17,10 +17,10 @@ static std::unique_ptr<Controller> make(const ControllerSetup& s) {
 
 const std::vector<ControllerEntry>& controller_registry() {
   static const std::vector<ControllerEntry> registry = {
-      {"nmpc", "adaptive neuro-NMPC (paper): six MLPs with on-line LM, cost (12), weights (41)", make_neuro_nmpc},
-      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>},
+      {"nmpc", "adaptive neuro-NMPC (paper): six MLPs with on-line LM, cost (12), weights (41)", make_neuro_nmpc, ""},
+      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
-      {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>},
+      {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
   };
   return registry;
 }

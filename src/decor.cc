@@ -16,9 +16,17 @@ constexpr double kPathWidth = 2, kTraceWidth = 3;  // pixels
 
 const NamedColour& controller_colour(int i) { return kColours[std::clamp(i, 0, kControllerColours - 1)]; }
 
+// mjv_initGeom (MuJoCo 2.2.2) leaves camdist, modelrbound and transparent unset, and
+// mjr_render reads `transparent`: start from a zeroed geom and set it from the colour.
+static mjvGeom decor_geom(int type, const mjtNum size[3], const mjtNum pos[3], const float rgba[4]) {
+  mjvGeom g{};
+  mjv_initGeom(&g, type, size, pos, nullptr, rgba);
+  g.transparent = rgba[3] < 1.0f;
+  return g;
+}
+
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width) {
-  mjvGeom g;
-  mjv_initGeom(&g, mjGEOM_LINE, nullptr, nullptr, nullptr, rgba);
+  mjvGeom g = decor_geom(mjGEOM_LINE, nullptr, nullptr, rgba);
   mjv_makeConnector(&g, mjGEOM_LINE, width, a.x(), a.y(), a.z(), b.x(), b.y(), b.z());
   g.category = mjCAT_DECOR;
   g.emission = 0.6f;
@@ -34,10 +42,9 @@ std::vector<mjvGeom> path_geoms(const Path& path) {
 }
 
 mjvGeom reference_geom(const Eigen::Vector3d& position) {
-  mjvGeom g;
   const mjtNum size[3] = {0.007, 0.007, 0.007};
   const mjtNum pos[3] = {position.x(), position.y(), position.z()};
-  mjv_initGeom(&g, mjGEOM_SPHERE, size, pos, nullptr, kReferenceRgba);
+  mjvGeom g = decor_geom(mjGEOM_SPHERE, size, pos, kReferenceRgba);
   g.category = mjCAT_DECOR;
   g.emission = 0.4f;
   return g;
