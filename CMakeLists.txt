@@ -12,6 +12,26 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(ARMSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ARMSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(ARMSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+set(ARMSIM_SANITIZE "" CACHE STRING
+  "Sanitizers for the library, the command, the tests and the fuzz targets, e.g. address,undefined")
+option(ARMSIM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+
+# -Wall -Wextra on everything we compile; -Werror only on request, so a newer compiler's new
+# warnings do not break a user's build.
+function(armsim_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${ARMSIM_WERROR}>:-Werror>)
+endfunction()
+
+if(ARMSIM_SANITIZE)
+  # Everything in this tree is instrumented (MuJoCo and the other system libraries are not).
+  # No recovery: a UBSan finding must fail the test that triggers it.
+  add_compile_options(-fsanitize=${ARMSIM_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${ARMSIM_SANITIZE})
+endif()
+if(ARMSIM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ARMSIM_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+endif()
 
 include(GNUInstallDirs)
 find_package(mujoco REQUIRED)
@@ -37,7 +57,12 @@ target_include_directories(armsim_lib PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/armsim>)
 target_link_libraries(armsim_lib PUBLIC mujoco::mujoco Eigen3::Eigen NLopt::nlopt_cxx
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt Threads::Threads glfw ${CMAKE_DL_LIBS})
-target_compile_options(armsim_lib PRIVATE -Wall -Wextra)
+armsim_warnings(armsim_lib)
+if(ARMSIM_FUZZ)
+  # Coverage instrumentation for the fuzz targets; the command and the tests link it as well
+  # (the sanitizer runtime supplies the coverage callbacks), so one tree serves both.
+  target_compile_options(armsim_lib PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 target_compile_definitions(armsim_lib PUBLIC
   ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
 target_compile_definitions(armsim_lib PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -45,7 +70,7 @@ target_compile_definitions(armsim_lib PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURC
 file(GLOB ARMSIM_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(armsim ${ARMSIM_CLI_SOURCES})
 target_link_libraries(armsim PRIVATE armsim_lib CLI11::CLI11)
-target_compile_options(armsim PRIVATE -Wall -Wextra)
+armsim_warnings(armsim)
 
 if(ARMSIM_BUILD_TESTS)
   enable_testing()
@@ -56,6 +81,7 @@ if(ARMSIM_BUILD_TESTS)
   target_compile_definitions(armsim_tests PRIVATE
     ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ARMSIM_BINARY="$<TARGET_FILE:armsim>")
+  armsim_warnings(armsim_tests)
   add_dependencies(armsim_tests armsim)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
@@ -69,7 +95,12 @@ if(ARMSIM_BUILD_BENCHMARKS)
     add_executable(bench_${stem} ${src})
     target_link_libraries(bench_${stem} PRIVATE armsim_lib benchmark::benchmark)
     target_compile_definitions(bench_${stem} PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    armsim_warnings(bench_${stem})
   endforeach()
+endif()
+
+if(ARMSIM_BUILD_TESTS OR ARMSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # Installation: the command, the library with its headers, the models and an exported CMake package.

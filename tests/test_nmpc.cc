@@ -90,8 +90,9 @@ TEST(Nmpc, EveryAppliedMoveRespectsTheVoltageBoundsAndTheSpeedConstraint) {
         for (const char* qd : {"qd1", "qd2", "qd3"})
           feasible_start = feasible_start && std::abs(ts.at(row, ts.column(qd))) <= 35 * M_PI / 180;
         infeasible += !feasible_start;
-        if (ts.at(row, ts.column("diag_fallback")) == 0 && feasible_start)
+        if (ts.at(row, ts.column("diag_fallback")) == 0 && feasible_start) {
           EXPECT_LE(ts.at(row, ts.column("diag_speed_violation")), 1e-5) << name << " t=" << ts.at(row, 0);
+        }
       }
     }
     EXPECT_GT(samples, 50);
