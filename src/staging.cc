@@ -98,6 +98,14 @@ void check_output_file(const std::string& path_in, const std::string& option) {
       if (!fs::is_directory(st)) throw InputError(fmt::format("{} {}: {} is not a directory", option, path_in, p.string()));
       if (access(p.c_str(), W_OK | X_OK) != 0)
         throw InputError(fmt::format("{} {}: cannot write in {} ({})", option, path_in, p.string(), std::strerror(errno)));
+      // access() says yes to root everywhere; creating a file is the real test (e.g. /sys, a
+      // read-only mount). The probe is removed at once, so nothing stays.
+      const fs::path probe = p / fmt::format(".armsim-probe-{}", getpid());
+      const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+      if (fd < 0)
+        throw InputError(fmt::format("{} {}: cannot write in {} ({})", option, path_in, p.string(), std::strerror(errno)));
+      close(fd);
+      unlink(probe.c_str());
       return;
     }
     if (p == p.parent_path()) return;

@@ -510,16 +510,25 @@ TEST_P(BadInput, IsRejectedCleanly) {
   if (o.children_left) problems.push_back("a child process of armsim still ran after it exited");
 
   // Nothing left: every entry after the run was there before and unchanged, except (left =
-  // "incomplete") an INCOMPLETE marker at or inside the output path.
+  // "incomplete") the outputs written so far, when an INCOMPLETE marker inside the output path
+  // (or beside an output file) says so.
   const bool marker_ok = row["left"].value_or(std::string("nothing")) == "incomplete";
   const auto after = snapshot(dir);
-  const auto allowed_marker = [&](const std::string& rel, const std::string& what) {
-    if (!marker_ok || out_path.empty()) return false;
-    const fs::path p(rel), out(out_path);
-    if (what == "dir") return p == out;
+  const fs::path out(out_path);
+  const auto is_marker = [&](const fs::path& p) {
     const std::string name = p.filename().string();
     return name.find("INCOMPLETE") != std::string::npos &&
            (p.parent_path() == out || (p.parent_path() == out.parent_path() && name.rfind(out.filename().string(), 0) == 0));
+  };
+  bool marked = false;
+  for (const auto& [rel, what] : after) marked = marked || (what != "dir" && is_marker(rel));
+  const auto allowed_marker = [&](const std::string& rel, const std::string&) {
+    if (!marker_ok || !marked || out_path.empty()) return false;
+    const fs::path p(rel);
+    if (is_marker(p) || p == out) return true;
+    for (fs::path up = p.parent_path(); !up.empty(); up = up.parent_path())
+      if (up == out) return true;  // an output written so far, under the marked folder
+    return false;
   };
   std::string left, changed, removed;
   for (const auto& [rel, what] : after) {

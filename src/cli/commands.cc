@@ -176,6 +176,12 @@ Scene load_checked_scene(const std::string& name, bool build_all) {
 }
 
 // --duration if given (finite, in range), else -1: the scene's.
+CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds) {
+  return command->add_option("--duration", seconds, "Simulated seconds (default: the scene's)")
+      ->check(CLI::Validator([](const std::string& text) { return text.empty() ? std::string("needs a number of seconds") : std::string(); },
+                             "SECONDS"));
+}
+
 double checked_duration(const std::optional<double>& seconds) {
   return seconds ? check_duration(*seconds, "--duration") : -1;
 }
@@ -192,7 +198,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   run->add_option("scene", opt.scene, "Scene file or name (e.g. rectangle)")->required();
   run->add_option("--controller,-c", opt.controller, "Controller name (see `armsim list`)")->capture_default_str();
   run->add_option("--out,-o", opt.out, "Output directory")->required();
-  run->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)");
+  add_duration_option(run, opt.duration);
   run->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   actions[run] = command_run;
 
@@ -200,7 +206,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("scene", opt.scene, "Scene file or name")->required();
   compare->add_option("--controllers", opt.controllers, "Comma-separated controller names")->capture_default_str();
   compare->add_option("--out,-o", opt.out, "Output directory (one sub-directory per controller)")->required();
-  compare->add_option("--duration", opt.duration, "Simulated seconds (default: the scene's)");
+  add_duration_option(compare, opt.duration);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
   actions[compare] = command_compare;

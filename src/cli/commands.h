@@ -26,6 +26,8 @@ void register_commands(CLI::App& app);
 // in range; -1 when absent: the scene's).
 Scene load_checked_scene(const std::string& name, bool build_all = false);
 double checked_duration(const std::optional<double>& seconds);
+// Adds --duration to `command`; an empty value is refused (CLI11 would take it as absent).
+CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds);
 int run_selected_command(CLI::App& app);
 
 }  // namespace armsim

@@ -93,7 +93,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_option("--height", rc->height, "Frame height in pixels (even)")->capture_default_str();
   render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
   render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
-  render->add_option("--duration", rc->duration, "Simulated seconds (default: the scene's)");
+  add_duration_option(render, rc->duration);
   std::string colours;
   for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,

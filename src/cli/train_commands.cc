@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <list>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -33,7 +34,7 @@ constexpr std::array<double, 6> kPaperTestMse{0.0005, 0.0004, 0.0104, 0.0242, 0.
 
 struct TrainOptions {
   std::string scene, out, csv_dir;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::int64_t> seed;  // signed, so that -1 is refused rather than wrapped
   std::optional<int> epochs;
   std::string excitation;
   bool quiet = false;
@@ -185,7 +186,7 @@ std::string table1_text(const OfflineReport& report) {
 int command_train(const TrainOptions& o) {
   const Scene scene = load_checked_scene(o.scene);
   TrainingSettings settings = read_training_settings(scene);
-  if (o.seed) settings.seed = *o.seed;
+  if (o.seed) settings.seed = static_cast<std::uint64_t>(*o.seed);
   if (o.epochs) {
     if (*o.epochs < 1) throw InputError(fmt::format("--epochs: must be >= 1 (got {})", *o.epochs));
     settings.max_epochs = *o.epochs;
@@ -255,7 +256,8 @@ void add_train_commands(CLI::App& app, CommandActions& actions) {
       "train", "Train the neural plant model off-line (paper sec. 3); prints table 1, writes the weights and figure data");
   train->add_option("scene", o->scene, "Scene file or name (its [training] table sets the data and training)")->required();
   train->add_option("--out,-o", o->out, "Weights file to write (default: the scene's [training] weights)");
-  train->add_option("--seed", o->seed, "Seed of the split, the initial weights and the operating-point steps (default: the scene's, else 1)");
+  train->add_option("--seed", o->seed, "Seed of the split, the initial weights and the operating-point steps (default: the scene's, else 1)")
+      ->check(CLI::Range(std::int64_t(0), std::numeric_limits<std::int64_t>::max()));
   train->add_option("--epochs", o->epochs, "Maximum LM epochs per network (default: the scene's, else 200)");
   train->add_option("--excitation", o->excitation, "paper (eq. 13) or operating_point (default: the scene's, else paper)")
       ->check(CLI::IsMember({"paper", "operating_point"}));
