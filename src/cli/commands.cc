@@ -81,8 +81,11 @@ int command_list() {
 }
 
 int command_check() {
-  const Scene scene = load_checked_scene(opt.scene, true);
+  const Scene scene = load_checked_scene(opt.scene);
   fmt::print("{}: {} (model {})\n", scene.file, scene.description, scene.model_file);
+  if (const toml::table* tables = scene.document->get_as<toml::table>("controllers"))
+    for (const auto& [table, value] : *tables)
+      fmt::print("  [controllers.{}]: checked by building its controller\n", table.str());
   fmt::print("  path: {} of {:.3f} m at {:.3f} m/s ({:.1f} s per lap); duration {} s\n", scene.path->kind(),
              scene.path->length(), scene.path->speed(), scene.path->length() / scene.path->speed(), scene.duration);
   bool ok = true;
@@ -158,20 +161,10 @@ int command_compare() {
 }  // namespace
 
 // The scene, its warnings printed on stderr (they go into summary.json too).
-Scene load_checked_scene(const std::string& name, bool build_all) {
+Scene load_checked_scene(const std::string& name) {
   check_path_option(name, "scene");
-  Scene scene = load_scene(resolve_scene_path(name));
+  Scene scene = load_scene(resolve_scene_path(name));  // builds every controller it has a table for
   for (const std::string& w : scene.warnings) fmt::print(stderr, "armsim: warning: {}\n", w);
-  if (!build_all) return scene;
-  // Every controller whose table the scene has is built: its constructor reads and checks the
-  // table (a misspelt key is an error) and any weights file it names.
-  const toml::table* tables = scene.document->get_as<toml::table>("controllers");
-  for (const ControllerEntry& e : controller_registry()) {
-    const std::string table = e.params_table.empty() ? e.name : e.params_table;
-    if (!tables || !tables->get_as<toml::table>(table)) continue;
-    SceneStepper built(scene, e.name);
-    fmt::print("  controller {}: [controllers.{}] ok (sample time {} s)\n", e.name, table, built.controller().sample_time());
-  }
   return scene;
 }
 

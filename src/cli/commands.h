@@ -20,11 +20,10 @@ void add_train_commands(CLI::App& app, CommandActions& actions);  // train (trai
 void register_commands(CLI::App& app);
 
 // Shared by the commands, so each checks its values the same way before writing anything:
-// the scene (its name checked as a path, its warnings printed on stderr; with `build_all`, as
-// for `check`, every controller whose [controllers.X] table it has is built and listed on
-// stdout; the other commands build the controllers they run), and --duration if given (finite,
-// in range; -1 when absent: the scene's).
-Scene load_checked_scene(const std::string& name, bool build_all = false);
+// the scene (its name checked as a path; loading builds every controller whose [controllers.X]
+// table it has; its warnings printed on stderr), and --duration if given (finite, in range; -1
+// when absent: the scene's). Each command then builds the controllers it runs before any output.
+Scene load_checked_scene(const std::string& name);
 double checked_duration(const std::optional<double>& seconds);
 // Adds --duration to `command`; an empty value is refused (CLI11 would take it as absent).
 CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds);
