@@ -45,8 +45,14 @@ TEST_P(RuntimeSignals, DuringRenderNothingIsLeft) {
       sig, dir + "/v/clip.mp4.partial", 1.0);
   EXPECT_EQ(r.exit_code, 128 + sig) << r.out << r.err;
   EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << r.err;
-  // ffmpeg was killed and waited for: no child of the test holds the file.
-  EXPECT_EQ(test::run_command("pgrep -f 'v/clip[.]mp4[.]partial'").output, "");
+  // ffmpeg was killed and waited for: no process still works in this test's folder (matched by
+  // working directory, as the other signal's test runs the same command line at the same time).
+  std::string left;
+  for (const auto& proc : fs::directory_iterator("/proc")) {
+    std::error_code ec;
+    if (fs::read_symlink(proc.path() / "cwd", ec) == fs::path(dir) && !ec) left += proc.path().filename().string() + " ";
+  }
+  EXPECT_EQ(left, "") << "processes still running in " << dir;
 }
 
 INSTANTIATE_TEST_SUITE_P(IntAndTerm, RuntimeSignals, ::testing::Values(SIGINT, SIGTERM),
