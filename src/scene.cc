@@ -111,10 +111,7 @@ void check_controller_tables(const Scene& s) {
     if (!tables->contains(table)) continue;
     const ModelPtr nominal = copy_model(s.model.get());
     const std::unique_ptr<Controller> c = e.make(make_controller_setup(s, table, nominal.get()));
-    const double steps = c->sample_time() / s.model->opt.timestep;
-    if (std::abs(steps - std::round(steps)) > 1e-6 || std::round(steps) < 1)
-      s.controller_params(table).fail("sample_time_s", fmt::format("{} s is not a positive multiple of the physics timestep ({} s)",
-                                                                   c->sample_time(), s.model->opt.timestep));
+    steps_per(c->sample_time(), s.model->opt.timestep, fmt::format("{}: field 'controllers.{}.sample_time_s'", s.file, table));
   }
 }
 

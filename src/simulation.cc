@@ -23,8 +23,6 @@ ControllerSetup make_controller_setup(const Scene& scene, const std::string& con
                          scene.elbow, scene.voltage_limit, scene.controller_params(controller)};
 }
 
-namespace {
-
 long steps_per(double interval, double dt, const std::string& what) {
   const double ratio = interval / dt;
   const long n = std::lround(ratio);
@@ -33,6 +31,9 @@ long steps_per(double interval, double dt, const std::string& what) {
                                  what, interval, dt));
   return n;
 }
+
+namespace {
+
 
 std::vector<std::string> base_columns() {
   return {"t",      "q1",     "q2",     "q3",     "qd1",    "qd2",    "qd3",    "v1",     "v2",

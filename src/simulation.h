@@ -52,6 +52,11 @@ struct RunResult {
   std::vector<std::string> warnings;  // the scene's (Scene::warnings)
 };
 
+// Physics steps in `interval` seconds: it must be a positive multiple of the timestep `dt`, else
+// an InputError "WHAT: ... is not a positive multiple of the physics timestep" (what names the
+// file and field).
+long steps_per(double interval, double dt, const std::string& what);
+
 // Builds the controller's setup (its own copy of the nominal model; never the plant's data).
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy);

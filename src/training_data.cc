@@ -8,6 +8,7 @@
 
 #include "excitation.h"
 #include "plant.h"
+#include "simulation.h"
 
 namespace armsim {
 
@@ -18,9 +19,7 @@ TrainingSettings read_training_settings(const Scene& scene) {
   if (!r) return s;
   s.duration = require_positive(*r, "duration_s", r->number("duration_s", s.duration), 36000.0);
   s.sample_time = require_positive(*r, "sample_time_s", r->number("sample_time_s", s.sample_time), 10.0);
-  const double steps = s.sample_time / scene.model->opt.timestep;
-  if (std::abs(steps - std::round(steps)) > 1e-6)
-    r->fail("sample_time_s", fmt::format("must be a multiple of the model timestep {} s", scene.model->opt.timestep));
+  steps_per(s.sample_time, scene.model->opt.timestep, fmt::format("{}: field '{}'", scene.file, r->field("sample_time_s")));
   if (s.duration / s.sample_time > 1e6) r->fail("duration_s", "asks for more than a million samples");
   s.link_mass_scale = r->vector("link_mass_scale", Eigen::VectorXd(s.link_mass_scale));
   for (int i = 0; i < 3; ++i) require_positive(*r, "link_mass_scale", s.link_mass_scale[i], 10.0);

@@ -9,6 +9,20 @@
 
 namespace armsim::test {
 
+// Whether the suite (and so the armsim it runs, built in the same tree) uses AddressSanitizer,
+// whose shadow memory and LeakSanitizer tracer some checks must allow for.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 inline std::string source_path(const std::string& relative) { return std::string(ARMSIM_SOURCE_DIR) + "/" + relative; }
 inline std::string arm_model_path() { return source_path("models/arm3.xml"); }
 

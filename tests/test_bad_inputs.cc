@@ -388,9 +388,13 @@ Outcome run_in(const fs::path& dir, const std::string& command, const std::strin
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
     // A bad input must not take the shared machine's memory (a billion neurons): 6 GB of
-    // address space is far above what any good run maps, software GL included.
-    const rlimit as{rlim_t{6} << 30, rlim_t{6} << 30};
-    setrlimit(RLIMIT_AS, &as);
+    // address space is far above what any good run maps, software GL included. Not under
+    // AddressSanitizer, whose shadow memory reserves terabytes of address space up front; its
+    // allocator's own limit stands in (hard_rss_limit_mb in scripts/sanitizer-env).
+    if (!test::kAddressSanitizer) {
+      const rlimit as{rlim_t{6} << 30, rlim_t{6} << 30};
+      setrlimit(RLIMIT_AS, &as);
+    }
     if (ulimit_blocks > 0) {
       const rlimit lim{static_cast<rlim_t>(ulimit_blocks) * 512, static_cast<rlim_t>(ulimit_blocks) * 512};
       setrlimit(RLIMIT_FSIZE, &lim);
@@ -448,6 +452,10 @@ Outcome run_in(const fs::path& dir, const std::string& command, const std::strin
   if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) o.killed_by = WTERMSIG(status), o.exit_code = 128 + o.killed_by;
   // Anything of armsim's (ffmpeg, gnuplot) still running would go on writing: report and end it.
+  // Under AddressSanitizer, LeakSanitizer's tracer task (same process group) can outlive the exit
+  // by a moment: give it up to 2 s there; elsewhere nothing may remain at all.
+  for (int waited_ms = 0; test::kAddressSanitizer && waited_ms < 2000 && kill(-pid, 0) == 0; waited_ms += 20)
+    usleep(20000);
   if (kill(-pid, 0) == 0) {
     o.children_left = true;
     kill(-pid, SIGKILL);

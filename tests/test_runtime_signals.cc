@@ -2,6 +2,7 @@
 // temporary file (and kills ffmpeg), and leaves either nothing or runs marked INCOMPLETE.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -47,10 +48,15 @@ TEST_P(RuntimeSignals, DuringRenderNothingIsLeft) {
   EXPECT_EQ(test::tree(dir), std::vector<std::string>{}) << r.err;
   // ffmpeg was killed and waited for: no process still works in this test's folder (matched by
   // working directory, as the other signal's test runs the same command line at the same time).
+  // Under AddressSanitizer, LeakSanitizer's tracer task can outlive armsim's exit by a moment.
   std::string left;
-  for (const auto& proc : fs::directory_iterator("/proc")) {
-    std::error_code ec;
-    if (fs::read_symlink(proc.path() / "cwd", ec) == fs::path(dir) && !ec) left += proc.path().filename().string() + " ";
+  for (int waited_ms = 0; waited_ms == 0 || (test::kAddressSanitizer && !left.empty() && waited_ms < 2000); waited_ms += 20) {
+    if (waited_ms) usleep(20000);
+    left.clear();
+    for (const auto& proc : fs::directory_iterator("/proc")) {
+      std::error_code ec;
+      if (fs::read_symlink(proc.path() / "cwd", ec) == fs::path(dir) && !ec) left += proc.path().filename().string() + " ";
+    }
   }
   EXPECT_EQ(left, "") << "processes still running in " << dir;
 }
