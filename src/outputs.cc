@@ -5,7 +5,6 @@
 #include <cmath>
 #include <filesystem>
 
-
 namespace armsim {
 namespace fs = std::filesystem;
 

@@ -34,7 +34,6 @@ long steps_per(double interval, double dt, const std::string& what) {
 
 namespace {
 
-
 std::vector<std::string> base_columns() {
   return {"t",      "q1",     "q2",     "q3",     "qd1",    "qd2",    "qd3",    "v1",     "v2",
           "v3",     "ref_x",  "ref_y",  "ref_z",  "ref_vx", "ref_vy", "ref_vz", "ee_x",   "ee_y",
