@@ -8,5 +8,7 @@ namespace armsim {
 
 // "a, b, c" (empty for no names): the "known: ..." list of an error about an unknown name.
 std::string join_names(const std::vector<std::string>& names);
+// `text` with every occurrence of `from` (not empty) replaced by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to);
 
 }  // namespace armsim

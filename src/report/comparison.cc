@@ -3,39 +3,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <functional>
 #include <map>
 
+#include <armsim/report/metric_table.h>
 #include <armsim/report/outputs.h>
 
 namespace armsim {
 namespace {
-
-struct Row {
-  std::string label;
-  std::function<double(const Metrics&)> value;
-  const char* format;
-};
-
-const std::vector<Row>& rows() {
-  static const std::vector<Row> r = {
-      {"Mean of squared errors after reaching the path (mm^2)", [](const Metrics& m) { return m.mse_after_reach_mm2; }, "{:.4g}"},
-      {"Transition time (before reaching the path) (s)", [](const Metrics& m) { return m.transition_time.value_or(NAN); }, "{:.2f}"},
-      {"RMS position error after reaching (mm)", [](const Metrics& m) { return m.rmse_after_reach_mm; }, "{:.3g}"},
-      {"Max position error after reaching (mm)", [](const Metrics& m) { return m.max_error_after_reach_mm; }, "{:.3g}"},
-      {"Mean squared distance to the path after reaching (mm^2)", [](const Metrics& m) { return m.mse_path_distance_after_reach_mm2; }, "{:.4g}"},
-      {"RMS velocity error after reaching (mm/s)", [](const Metrics& m) { return m.rms_velocity_error_after_reach_mm_s; }, "{:.3g}"},
-      {"Control effort, integral of sum v^2 (V^2 s)", [](const Metrics& m) { return m.control_effort_v2s; }, "{:.4g}"},
-      {"Samples at the voltage limit (%)", [](const Metrics& m) { return 100 * m.fraction_at_voltage_limit; }, "{:.1f}"},
-      {"Compute per sample, median (us)", [](const Metrics& m) { return m.step_time_us.median; }, "{:.1f}"},
-      {"Compute per sample, p99 (us)", [](const Metrics& m) { return m.step_time_us.p99; }, "{:.1f}"},
-  };
-  return r;
-}
-
-std::string cell(const char* format, double v) {
-  return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string("n/a");
-}
 
 // The paper's table 5, for the two scenes it reports (units not given in the paper).
 struct PaperColumn { double mse_nmpc, mse_ctc, transition_nmpc, transition_ctc; };
@@ -58,10 +32,13 @@ std::string comparison_table_markdown(const Scene& scene, const std::vector<RunR
   fmt::format_to(out, "\n|---|");
   for (size_t i = 0; i < runs.size() + (ratio ? 1 : 0); ++i) fmt::format_to(out, "---:|");
   fmt::format_to(out, "\n");
-  for (const Row& row : rows()) {
-    fmt::format_to(out, "| {} |", row.label);
-    for (const RunResult& r : runs) fmt::format_to(out, " {} |", cell(row.format, row.value(r.metrics)));
-    if (ratio) fmt::format_to(out, " {} |", cell("{:.3g}", row.value(runs[0].metrics) / row.value(runs[1].metrics)));
+  for (const MetricColumn& column : metric_columns()) {
+    fmt::format_to(out, "| {} |", column.label);
+    for (const RunResult& r : runs) fmt::format_to(out, " {} |", display_value(column, r));
+    if (ratio) {
+      const double q = column.value(runs[0]) / column.value(runs[1]);
+      fmt::format_to(out, " {} |", std::isfinite(q) ? fmt::format("{:.3g}", q) : std::string("n/a"));
+    }
     fmt::format_to(out, "\n");
   }
   for (const RunResult& r : runs) {

@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <armsim/core/text.h>
 #include <armsim/core/units.h>
+#include <armsim/report/metric_table.h>
 
 namespace armsim {
 namespace fs = std::filesystem;
@@ -23,21 +25,13 @@ nlohmann::json summary_json(const RunResult& r) {
   j["complete"] = r.complete;
   j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);
   j["warnings"] = r.warnings;
-  j["transition_time_s"] = m.transition_time ? nlohmann::json(*m.transition_time) : nlohmann::json();
-  j["mse_after_reach_mm2"] = number_or_null(m.mse_after_reach_mm2);
-  j["rmse_after_reach_mm"] = number_or_null(m.rmse_after_reach_mm);
-  j["max_error_after_reach_mm"] = number_or_null(m.max_error_after_reach_mm);
-  j["mse_path_distance_after_reach_mm2"] = number_or_null(m.mse_path_distance_after_reach_mm2);
-  j["rms_velocity_error_after_reach_mm_s"] = number_or_null(m.rms_velocity_error_after_reach_mm_s);
-  j["control_effort_v2s"] = m.control_effort_v2s;
-  j["fraction_at_voltage_limit"] = m.fraction_at_voltage_limit;
+  for (const MetricColumn& c : metric_columns())
+    j[nlohmann::json::json_pointer("/" + replace_all(c.key, ".", "/"))] = number_or_null(c.value(r));
   j["max_joint_speed_deg_s"] = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m.max_joint_speed.size(); ++i) j["max_joint_speed_deg_s"].push_back(to_degrees(m.max_joint_speed[i]));
-  j["step_time_us"] = {{"median", m.step_time_us.median}, {"p99", m.step_time_us.p99}, {"max", m.step_time_us.max}};
   j["sample_time_s"] = r.sample_time;
   j["sim_time_s"] = r.sim_time;
   j["wall_time_s"] = r.wall_time;
-  j["real_time_factor"] = r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0;
   for (const auto& [name, value] : r.controller_metrics) j["controller_metrics"][name] = number_or_null(value);
   j["physics_steps"] = r.physics_steps;
   j["controller_samples"] = r.controller_samples;
@@ -76,13 +70,10 @@ void write_run(const RunResult& r, const std::string& dir) {
 }
 
 std::string one_line_summary(const RunResult& r) {
-  const Metrics& m = r.metrics;
-  const std::string reach = m.transition_time ? fmt::format("{:.2f} s", *m.transition_time) : "never";
-  return fmt::format("{} / {}: reached path at {}, MSE after {:.4g} mm^2 (RMS {:.3g} mm, max {:.3g} mm), "
-                     "{:.1f}% at voltage limit, step {:.1f} us median, {:.0f}x real time",
-                     r.scene, r.controller, reach, m.mse_after_reach_mm2, m.rmse_after_reach_mm,
-                     m.max_error_after_reach_mm, 100 * m.fraction_at_voltage_limit, m.step_time_us.median,
-                     r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0);
+  std::string line = fmt::format("{} / {}:", r.scene, r.controller);
+  for (const MetricColumn& c : metric_columns())
+    if (!c.brief.empty()) line += (line.back() == ':' ? " " : ", ") + brief_value(c, r);
+  return line;
 }
 
 }  // namespace armsim

@@ -1,0 +1,55 @@
+#include <armsim/report/metric_table.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include <armsim/core/units.h>
+
+namespace armsim {
+
+const std::vector<MetricColumn>& metric_columns() {
+  static const std::vector<MetricColumn> columns = {
+      {"mse_after_reach_mm2", "Mean of squared errors after reaching the path (mm^2)", "MSE after {}", "mm^2", "{:.4g}", 1,
+       [](const RunResult& r) { return r.metrics.mse_after_reach_mm2; }},
+      {"transition_time_s", "Transition time (before reaching the path) (s)", "reached path at {}", "s", "{:.2f}", 1,
+       [](const RunResult& r) { return r.metrics.transition_time.value_or(NAN); }},
+      {"rmse_after_reach_mm", "RMS position error after reaching (mm)", "RMS {}", "mm", "{:.3g}", 1,
+       [](const RunResult& r) { return r.metrics.rmse_after_reach_mm; }},
+      {"max_error_after_reach_mm", "Max position error after reaching (mm)", "max {}", "mm", "{:.3g}", 1,
+       [](const RunResult& r) { return r.metrics.max_error_after_reach_mm; }},
+      {"mse_path_distance_after_reach_mm2", "Mean squared distance to the path after reaching (mm^2)", "", "", "{:.4g}", 1,
+       [](const RunResult& r) { return r.metrics.mse_path_distance_after_reach_mm2; }},
+      {"rms_velocity_error_after_reach_mm_s", "RMS velocity error after reaching (mm/s)", "", "", "{:.3g}", 1,
+       [](const RunResult& r) { return r.metrics.rms_velocity_error_after_reach_mm_s; }},
+      {"control_effort_v2s", "Control effort, integral of sum v^2 (V^2 s)", "", "", "{:.4g}", 1,
+       [](const RunResult& r) { return r.metrics.control_effort_v2s; }},
+      {"fraction_at_voltage_limit", "Samples at the voltage limit (%)", "{}% at voltage limit", "", "{:.1f}", 100,
+       [](const RunResult& r) { return r.metrics.fraction_at_voltage_limit; }},
+      {"max_any_joint_speed_deg_s", "Max joint speed, fastest joint (deg/s)", "", "", "{:.1f}", 1,
+       [](const RunResult& r) {
+         return r.metrics.max_joint_speed.size() ? to_degrees(r.metrics.max_joint_speed.maxCoeff()) : NAN;
+       }},
+      {"step_time_us.median", "Compute per sample, median (us)", "step {} median", "us", "{:.1f}", 1,
+       [](const RunResult& r) { return r.metrics.step_time_us.median; }},
+      {"step_time_us.p99", "Compute per sample, p99 (us)", "", "", "{:.1f}", 1,
+       [](const RunResult& r) { return r.metrics.step_time_us.p99; }},
+      {"step_time_us.max", "Compute per sample, max (us)", "", "", "{:.1f}", 1,
+       [](const RunResult& r) { return r.metrics.step_time_us.max; }},
+      {"real_time_factor", "Real-time factor (simulated / wall-clock time)", "{}x real time", "", "{:.0f}", 1,
+       [](const RunResult& r) { return r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0; }},
+  };
+  return columns;
+}
+
+std::string brief_value(const MetricColumn& column, const RunResult& r) {
+  const std::string v = display_value(column, r);
+  return fmt::format(fmt::runtime(column.brief), std::isfinite(column.value(r)) && !column.unit.empty() ? v + " " + column.unit : v);
+}
+
+std::string display_value(const MetricColumn& column, const RunResult& r) {
+  const double v = column.value(r);
+  return std::isfinite(v) ? fmt::format(fmt::runtime(column.format), v * column.display_scale) : std::string("n/a");
+}
+
+}  // namespace armsim

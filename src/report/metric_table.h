@@ -1,0 +1,35 @@
+// The one table of a run's scalar metrics: summary.json, the comparison table and the one-line
+// summary all read it, so adding a metric to every output is one entry in metric_table.cc (after
+// computing it in sim/metrics.cc). Vector-valued facts (per-joint speeds) and the controller's own
+// figures (RunResult::controller_metrics) are written beside it.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <armsim/sim/simulation.h>
+
+namespace armsim {
+
+struct MetricColumn {
+  std::string key;    // summary.json field; "a.b" nests b in object a
+  std::string label;  // the comparison table's row, with its display unit
+  std::string brief;  // the one-line summary's phrase, "{}" standing for the value; empty: not there
+  std::string unit;   // appended to the value in the brief phrase (when it has one)
+  std::string format; // fmt spec of the displayed value, e.g. "{:.4g}"
+  double display_scale = 1;  // displayed = value * display_scale (fractions shown in %)
+  // The value in the key's unit; NaN when the run has none (JSON null, "n/a" in tables).
+  std::function<double(const RunResult&)> value;
+};
+
+// In the comparison table's order.
+const std::vector<MetricColumn>& metric_columns();
+
+// The column's value as displayed (scaled and formatted), or "n/a".
+std::string display_value(const MetricColumn& column, const RunResult& r);
+
+// The column's brief phrase with its value and unit, e.g. "RMS 0.326 mm" ("RMS n/a").
+std::string brief_value(const MetricColumn& column, const RunResult& r);
+
+}  // namespace armsim

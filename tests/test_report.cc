@@ -1,0 +1,78 @@
+// The metric table (src/report/metric_table.h) drives summary.json, the comparison table and the
+// one-line summary: every column appears in each with the same value, and the values agree with
+// what they are derived from.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include <armsim/core/text.h>
+#include <armsim/report/comparison.h>
+#include <armsim/report/metric_table.h>
+#include <armsim/report/outputs.h>
+#include <armsim/sim/simulation.h>
+#include "support.h"
+
+namespace armsim {
+namespace {
+
+std::vector<RunResult> short_runs(const Scene& s) {
+  RunOptions o;
+  o.duration = 3;  // ctc reaches the rectangle at 1.6 s: every metric has a value
+  return {run_scene(s, "ctc", o), run_scene(s, "constant", o)};
+}
+
+TEST(MetricTable, EveryColumnReachesEveryOutputWithOneValue) {
+  const Scene s = load_validated_scene(test::source_path("models/scenes/rectangle.toml"));
+  const std::vector<RunResult> runs = short_runs(s);
+  const std::string table = comparison_table_markdown(s, runs);
+  const nlohmann::json compared = comparison_json(s, runs);
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const RunResult& r = runs[k];
+    const nlohmann::json j = summary_json(r);
+    const std::string line = one_line_summary(r);
+    for (const MetricColumn& c : metric_columns()) {
+      SCOPED_TRACE(c.key);
+      const nlohmann::json::json_pointer at("/" + replace_all(c.key, ".", "/"));
+      ASSERT_TRUE(j.contains(at));
+      const double v = c.value(r);
+      if (std::isfinite(v)) {
+        EXPECT_EQ(j[at].get<double>(), v);
+      } else {
+        EXPECT_TRUE(j[at].is_null());
+      }
+      EXPECT_EQ(compared["runs"][k][at], j[at]);
+      EXPECT_NE(table.find("| " + c.label + " |"), std::string::npos);
+      if (!c.brief.empty()) {
+        EXPECT_NE(line.find(brief_value(c, r)), std::string::npos) << line;
+      }
+    }
+  }
+}
+
+TEST(MetricTable, ValuesAgreeWithWhatTheyComeFrom) {
+  const Scene s = load_validated_scene(test::source_path("models/scenes/rectangle.toml"));
+  const std::vector<RunResult> runs = short_runs(s);
+  const nlohmann::json ctc = summary_json(runs[0]), constant = summary_json(runs[1]);
+  // RMS and MSE are one figure; the fastest joint is the largest of the per-joint speeds.
+  EXPECT_NEAR(std::pow(ctc["rmse_after_reach_mm"].get<double>(), 2), ctc["mse_after_reach_mm2"].get<double>(), 1e-12);
+  double fastest = 0;
+  for (const auto& v : ctc["max_joint_speed_deg_s"]) fastest = std::max(fastest, v.get<double>());
+  EXPECT_EQ(ctc["max_any_joint_speed_deg_s"].get<double>(), fastest);
+  EXPECT_LE(ctc["step_time_us"]["median"].get<double>(), ctc["step_time_us"]["p99"].get<double>());
+  EXPECT_LE(ctc["step_time_us"]["p99"].get<double>(), ctc["step_time_us"]["max"].get<double>());
+  EXPECT_NEAR(ctc["real_time_factor"].get<double>(), ctc["sim_time_s"].get<double>() / ctc["wall_time_s"].get<double>(), 1e-9);
+  // Zero volts never reaches the path: no transition, no error after it, "n/a" in the line.
+  EXPECT_TRUE(constant["transition_time_s"].is_null());
+  EXPECT_TRUE(constant["mse_after_reach_mm2"].is_null());
+  EXPECT_NE(one_line_summary(runs[1]).find("reached path at n/a"), std::string::npos);
+  // The comparison's ratio column is first / second: n/a where the second has no value.
+  const std::string table = comparison_table_markdown(s, runs);
+  EXPECT_NE(table.find("| Mean of squared errors after reaching the path (mm^2) | " +
+                       fmt::format("{:.4g}", ctc["mse_after_reach_mm2"].get<double>()) + " | n/a | n/a |"),
+            std::string::npos) << table;
+}
+
+}  // namespace
+}  // namespace armsim
