@@ -61,34 +61,46 @@ const std::vector<double>& ctc_voltages(const std::string& name) {
 // Bare mj_step on a copy of the scene's plant model from the scene's start state, for the same
 // number of steps as the run loop: with 2 V on every motor (replay = false) or replaying the ctc
 // run's voltages (replay = true; one memcpy of nu doubles per step).
-void BM_BareMjStep(benchmark::State& state, const char* name, bool replay) {
-  const Scene& s = scene(name);
-  ModelPtr m = copy_model(s.plant_model.get());
-  DataPtr d = make_data(m.get());
-  const long steps = steps_of(s);
-  const int nu = m->nu;
-  const std::vector<double>* volts = replay ? &ctc_voltages(name) : nullptr;
-  for (auto _ : state) {
-    mj_resetData(m.get(), d.get());
-    for (int i = 0; i < m->nv; ++i) {
-      d->qpos[i] = s.q0[i];
-      d->qvel[i] = s.qdot0[i];
-    }
-    for (int i = 0; i < nu; ++i) d->ctrl[i] = 2.0;
-    const auto t0 = std::chrono::steady_clock::now();
-    if (volts) {
-      const double* u = volts->data();
-      for (long k = 0; k < steps; ++k, u += nu) {
-        std::memcpy(d->ctrl, u, sizeof(double) * static_cast<size_t>(nu));
-        mj_step(m.get(), d.get());
-      }
-    } else {
-      for (long k = 0; k < steps; ++k) mj_step(m.get(), d.get());
-    }
-    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    benchmark::DoNotOptimize(d->qpos[0]);
+class BareRun {
+ public:
+  BareRun(const char* name, bool replay)
+      : s_(scene(name)), m_(copy_model(s_.plant_model.get())), d_(make_data(m_.get())), steps_(steps_of(s_)),
+        volts_(replay ? &ctc_voltages(name) : nullptr) {}
+  long steps() const { return steps_; }
+  // Back to the start state (not timed).
+  void reset() {
+    mj_resetData(m_.get(), d_.get());
+    for (int i = 0; i < m_->nv; ++i) d_->qpos[i] = s_.q0[i], d_->qvel[i] = s_.qdot0[i];
+    for (int i = 0; i < m_->nu; ++i) d_->ctrl[i] = 2.0;
   }
-  state.SetItemsProcessed(state.iterations() * steps);
+  // The timed part.
+  void run() {
+    const size_t nu = static_cast<size_t>(m_->nu);
+    const double* u = volts_ ? volts_->data() : nullptr;
+    for (long k = 0; k < steps_; ++k) {
+      if (u) std::memcpy(d_->ctrl, u + static_cast<size_t>(k) * nu, sizeof(double) * nu);
+      mj_step(m_.get(), d_.get());
+    }
+    benchmark::DoNotOptimize(d_->qpos[0]);
+  }
+
+ private:
+  const Scene& s_;
+  ModelPtr m_;
+  DataPtr d_;
+  long steps_;
+  const std::vector<double>* volts_;
+};
+
+void BM_BareMjStep(benchmark::State& state, const char* name, bool replay) {
+  BareRun bare(name, replay);
+  for (auto _ : state) {
+    bare.reset();
+    const auto t0 = std::chrono::steady_clock::now();
+    bare.run();
+    state.SetIterationTime(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  state.SetItemsProcessed(state.iterations() * bare.steps());
 }
 
 void BM_RunLoop(benchmark::State& state, const char* name, const char* controller) {
@@ -128,29 +140,18 @@ std::map<std::string, Pairs>& pairs() {
 }
 void BM_Paired(benchmark::State& state, const char* name, const char* controller, bool replay) {
   const Scene& s = scene(name);
-  ModelPtr m = copy_model(s.plant_model.get());
-  DataPtr d = make_data(m.get());
-  const long steps = steps_of(s);
-  const int nu = m->nu;
-  const std::vector<double>* volts = replay ? &ctc_voltages(name) : nullptr;
+  BareRun bare(name, replay);
   RunOptions o;
   o.duration = kSimSeconds;
   Pairs& p = pairs()[std::string(name) + "/" + controller];
-  p.steps = steps;
+  p.steps = bare.steps();
   for (auto _ : state) {
-    mj_resetData(m.get(), d.get());
-    for (int i = 0; i < m->nv; ++i) d->qpos[i] = s.q0[i], d->qvel[i] = s.qdot0[i];
-    for (int i = 0; i < nu; ++i) d->ctrl[i] = 2.0;
+    bare.reset();
     const double c0 = thread_cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
-    const double* u = volts ? volts->data() : nullptr;
-    for (long k = 0; k < steps; ++k) {
-      if (u) std::memcpy(d->ctrl, u + k * nu, sizeof(double) * static_cast<size_t>(nu));
-      mj_step(m.get(), d.get());
-    }
+    bare.run();
     p.bare_wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     p.bare_cpu.push_back(thread_cpu_seconds() - c0);
-    benchmark::DoNotOptimize(d->qpos[0]);
     SceneStepper stepper(s, controller);  // set-up outside the timing, as run_scene's wall_time
     const double c1 = thread_cpu_seconds();
     const RunResult r = run_scene(stepper, s, o);

@@ -12,7 +12,6 @@
 
 #include <armsim/config/config.h>
 #include <armsim/arm/arm_kinematics.h>
-#include <armsim/arm/kinematics.h>
 #include <armsim/arm/motor.h>
 #include <armsim/task/path.h>
 
@@ -32,12 +31,10 @@ struct ControllerSetup {
   std::string model_file;        // the arm's MJCF file (its default network weights lie beside it)
   const mjModel* nominal_model;  // the controller's own copy; it may make its own mjData from it
   const Path* path;              // the task: reference at any time, present or future
-  ArmGeometry geometry;  // the paper arm's closed form (until every controller takes `kinematics`)
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the nominal arm
   std::vector<MotorParams> motors;
   // The scene's rest posture (rad, one per joint): where a redundant arm's free joints should stay.
   Eigen::VectorXd rest_q;
-  ElbowBranch elbow = ElbowBranch::kUp;
   double voltage_limit = 12.0;
   TableReader params;  // [controllers.NAME] of the scene; read every key, then reject_unknown_keys()
 };

@@ -1,5 +1,6 @@
 #include "support.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -35,6 +36,15 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
 
 std::string shipped_scene_text(const std::string& name) {
   return relocated_scene_text(read_file(source_path("models/scenes/" + name + ".toml")));
+}
+
+std::string paper_motors(const std::vector<std::pair<std::string, int>>& joint_gears) {
+  std::string block = "  <actuator>\n";
+  for (size_t i = 0; i < joint_gears.size(); ++i)
+    block += fmt::format("    <general name=\"m{}\" joint=\"{}\" gear=\"{}\" ctrllimited=\"true\" ctrlrange=\"-12 12\" "
+                         "gaintype=\"user\" biastype=\"user\" gainprm=\"5.3 0.28 0.48 64e-4 1\"/>\n",
+                         i + 1, joint_gears[i].first, joint_gears[i].second);
+  return block + "  </actuator>\n";
 }
 
 std::string relocated_scene_text(std::string text) {

@@ -4,6 +4,8 @@
 #include <mujoco/mujoco.h>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <armsim/arm/model.h>
 
@@ -35,6 +37,9 @@ std::string relocated_scene_text(std::string text);  // the same for a scene's t
 std::string write_temp_file(const std::string& name, const std::string& text);
 std::string read_file(const std::string& path);
 std::string temp_dir(const std::string& name);
+
+// An MJCF <actuator> block: one paper motor (gainprm = Ra KE KT Bm 1, +-12 V) per (joint, gear).
+std::string paper_motors(const std::vector<std::pair<std::string, int>>& joint_gears);
 
 // Loads any MJCF given as text (through a temporary file), with the motor callbacks installed.
 ModelPtr load_model_text(const std::string& xml);

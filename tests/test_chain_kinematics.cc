@@ -17,6 +17,7 @@
 #include <armsim/arm/model.h>
 #include <armsim/arm/motor.h>
 #include <armsim/core/errors.h>
+#include <armsim/core/text.h>
 #include "support.h"
 
 namespace armsim {
@@ -26,7 +27,7 @@ namespace {
 // fixed, turned base between the world and the first joint, a jointless body between the elbow
 // and the wrist, a joint anchored off its body's origin, a tilted axis, a reference angle (the
 // body turns by q - ref) and the site in a turned child body.
-const char* kArm4 = R"(
+const std::string kArm4 = R"(
 <mujoco model="arm4">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
   <option timestep="0.001" integrator="Euler"><flag contact="disable"/></option>
@@ -62,20 +63,12 @@ const char* kArm4 = R"(
       </body>
     </body>
   </worldbody>
-  <actuator>
-    <general name="m1" joint="waist" gear="100" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m2" joint="shoulder" gear="100" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m3" joint="elbow" gear="50" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m4" joint="wrist_pitch" gear="50" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-  </actuator>
-</mujoco>
-)";
+)" + test::paper_motors({{"waist", 100}, {"shoulder", 100}, {"elbow", 50}, {"wrist_pitch", 50}}) + "</mujoco>\n";
 
-std::string replace_all(std::string text, const std::string& from, const std::string& to) {
-  size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "the model no longer contains: " << from;
-  for (; at != std::string::npos; at = text.find(from, at + to.size())) text.replace(at, from.size(), to);
-  return text;
+// The model text edited (every occurrence), failing the test if there is nothing to edit.
+std::string edited(const std::string& text, const std::string& from, const std::string& to) {
+  EXPECT_NE(text.find(from), std::string::npos) << "the model no longer contains: " << from;
+  return replace_all(text, from, to);
 }
 
 ModelPtr load_arm_text(const std::string& name, const std::string& xml) {
@@ -224,7 +217,7 @@ TEST(ChainKinematics, MakeArmKinematicsPicksTheClosedFormOnlyForThePapersArm) {
   // Named as the paper's arm but built otherwise (the forearm offset sideways, which the closed
   // form's geometry does not read): the check sends it to the chain, which is right.
   const std::string text = test::read_file(test::arm_model_path());
-  const ModelPtr offset = load_arm_text("arm3_offset", replace_all(text, "<body name=\"forearm\" pos=\"0.418 0 0\">",
+  const ModelPtr offset = load_arm_text("arm3_offset", edited(text, "<body name=\"forearm\" pos=\"0.418 0 0\">",
                                                                    "<body name=\"forearm\" pos=\"0.418 0.05 0\">"));
   const auto k = make_arm_kinematics(offset.get(), IkSettings{});
   EXPECT_NE(k->kind().find("serial chain"), std::string::npos) << k->kind();
@@ -239,7 +232,7 @@ TEST(ChainKinematics, MakeArmKinematicsPicksTheClosedFormOnlyForThePapersArm) {
 
 TEST(ChainKinematics, MissingSiteOrJointsAreNamed) {
   const std::string text = test::read_file(test::arm_model_path());
-  const ModelPtr no_site = test::load_model_text(replace_all(text, "<site name=\"ee\"", "<site name=\"tool\""));
+  const ModelPtr no_site = test::load_model_text(edited(text, "<site name=\"ee\"", "<site name=\"tool\""));
   ASSERT_TRUE(no_site);
   try {
     make_arm_kinematics(no_site.get(), IkSettings{});
@@ -503,7 +496,7 @@ TEST(ChainKinematics, UnreachablePointsAreRefused) {
   const Eigen::Vector3d behind(0.54 * std::cos(210 * M_PI / 180), 0.0, 0.5 + 0.54 * std::sin(210 * M_PI / 180));
   EXPECT_FALSE(k2.inverse(behind, Eigen::VectorXd()));
   const std::string text = test::read_file(test::source_path("models/planar2.xml"));
-  const ModelPtr free = test::load_model_text(replace_all(text, "limited=\"true\"", "limited=\"false\""));
+  const ModelPtr free = test::load_model_text(edited(text, "limited=\"true\"", "limited=\"false\""));
   const ChainKinematics k2_free(free.get(), IkSettings{});
   const auto reached = k2_free.inverse(behind, Eigen::VectorXd());
   ASSERT_TRUE(reached);

@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // Waist, shoulder, elbow and a wrist pitch, the motors of the paper's arm (gainprm = Ra KE KT Bm 1).
-constexpr const char* kFourJointArm = R"(<mujoco model="arm4">
+const std::string kFourJointArm = R"(<mujoco model="arm4">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
   <option timestep="0.001" integrator="Euler"><flag contact="disable"/></option>
   <size njmax="40" nconmax="10"/>
@@ -54,14 +54,7 @@ constexpr const char* kFourJointArm = R"(<mujoco model="arm4">
       </body>
     </body>
   </worldbody>
-  <actuator>
-    <general name="m1" joint="j1" gear="100" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m2" joint="j2" gear="100" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m3" joint="j3" gear="10" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-    <general name="m4" joint="j4" gear="10" ctrllimited="true" ctrlrange="-12 12" gaintype="user" biastype="user" gainprm="5.3 0.28 0.48 64e-4 1"/>
-  </actuator>
-</mujoco>
-)";
+)" + test::paper_motors({{"j1", 100}, {"j2", 100}, {"j3", 10}, {"j4", 10}}) + "</mujoco>\n";
 
 // A circle in front of it at 1 cm/s; a short training run (its networks need only run here).
 constexpr const char* kScene = R"(name = "arm4_circle"

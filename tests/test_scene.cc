@@ -53,7 +53,7 @@ TEST(Scene, ShippedScenesLoad) {
     EXPECT_EQ(s.name, name);
     EXPECT_GT(s.duration, 0);
     // Off the path at the start, as in the paper.
-    const Eigen::Vector3d start = forward_kinematics(s.geometry, s.q0);
+    const Eigen::Vector3d start = s.kinematics->position(s.q0);
     EXPECT_GT(s.path->distance(start), 0.01) << name;
   }
 }

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/SVD>
+#include <cmath>
 #include <stdexcept>
 
 #include <armsim/arm/chain_kinematics.h>
@@ -30,6 +32,12 @@ Eigen::Matrix3Xd ArmKinematics::jacobian_derivative(const Eigen::Ref<const Eigen
   return out;
 }
 
+bool ArmKinematics::regular(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(jacobian(q));
+  const Eigen::VectorXd sv = svd.singularValues();
+  return sv[sv.size() - 1] >= 0.02 * sv[0];
+}
+
 namespace {
 
 class ClosedFormKinematics final : public ArmKinematics {
@@ -55,6 +63,13 @@ class ClosedFormKinematics final : public ArmKinematics {
     check_size(q, "q");
     check_size(qdot, "qdot");
     return armsim::jacobian_derivative(g_, q, qdot);
+  }
+  bool has_elbow_branches() const override { return true; }
+  // 5 cm off the waist axis (where the waist angle is undefined) and the elbow neither straight
+  // nor folded (|sin q3| >= 0.05, about 3 degrees).
+  bool regular(const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    const Eigen::Vector3d p = position(q);
+    return std::hypot(p.x() - g_.base.x(), p.y() - g_.base.y()) >= 0.05 && std::abs(std::sin(q[2])) >= 0.05;
   }
   std::optional<Eigen::VectorXd> inverse(const Eigen::Vector3d& p, const Eigen::VectorXd& /*seed*/) const override {
     const auto q = inverse_kinematics(g_, p, elbow_);

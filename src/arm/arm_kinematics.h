@@ -49,6 +49,12 @@ class ArmKinematics {
   // p cannot be reached (beyond the arm's reach, outside its joint ranges, or a singular point).
   virtual std::optional<Eigen::VectorXd> inverse(const Eigen::Vector3d& p, const Eigen::VectorXd& seed) const = 0;
 
+  // Whether inverse() picks an elbow branch (IkSettings::elbow): the paper arm's closed form.
+  virtual bool has_elbow_branches() const { return false; }
+  // Whether q is away from singular poses, with margin: by default the Jacobian keeps its rank
+  // (sigma_min / sigma_max >= 0.02); the closed form states the paper arm's own two singularities.
+  virtual bool regular(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+
   Eigen::Matrix3Xd jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const;
   // Throws std::invalid_argument naming `what` unless v has joints() entries.
   void check_size(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) const;

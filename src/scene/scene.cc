@@ -23,7 +23,6 @@ constexpr double kDeg = kDegree;
 // joint stops: otherwise no controller can follow it and the comparison means nothing.
 void check_reachable(const Scene& s, const TableReader& path_reader) {
   const ArmKinematics& k = *s.kinematics;
-  const bool closed_form = s.has_closed_form;
   Eigen::VectorXd seed = s.rest_q;
   for (const Eigen::Vector3d& p : sample_geometry(*s.path, 400)) {
     const auto q = k.inverse(p, seed);
@@ -31,13 +30,7 @@ void check_reachable(const Scene& s, const TableReader& path_reader) {
     for (int j = 0; q && j < k.joints(); ++j)
       if (s.model->jnt_limited[j])
         within_stops = within_stops && (*q)[j] > s.model->jnt_range[2 * j] + 0.05 && (*q)[j] < s.model->jnt_range[2 * j + 1] - 0.05;
-    if (q && closed_form) {  // the waist axis and a straight or folded elbow
-      regular = std::hypot(p.x() - s.geometry.base.x(), p.y() - s.geometry.base.y()) >= 0.05 && std::abs(std::sin((*q)[2])) >= 0.05;
-    } else if (q) {  // any arm: the Jacobian keeps its rank with margin (sigma_min / sigma_max >= 0.02)
-      const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(k.jacobian(*q));
-      const Eigen::VectorXd sv = svd.singularValues();
-      regular = sv[sv.size() - 1] >= 0.02 * sv[0];
-    }
+    if (q) regular = k.regular(*q);
     if (!q || !within_stops || !regular)
       path_reader.fail("kind", fmt::format("the path leaves the arm's workspace at ({:.3f}, {:.3f}, {:.3f}) m "
                                            "(out of reach, within 3 degrees of a singular pose or of a joint stop)",
@@ -165,18 +158,15 @@ Scene load_scene(const std::string& scene_path) {
                                        s.model->jnt_range[2 * j + 1] / kDeg));
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
-  s.elbow = elbow == "up" ? ElbowBranch::kUp : ElbowBranch::kDown;
   IkSettings ik;
-  ik.elbow = s.elbow;
+  ik.elbow = elbow == "up" ? ElbowBranch::kUp : ElbowBranch::kDown;
   ik.rest = s.rest_q;
   try {
     s.kinematics = make_arm_kinematics(s.model.get(), ik);
   } catch (const std::invalid_argument& e) {
     r.fail("model", fmt::format("{}: {}", s.model_file, e.what()));
   }
-  s.has_closed_form = s.kinematics->kind().rfind("closed-form", 0) == 0;
-  if (s.has_closed_form) s.geometry = arm_geometry(s.model.get());
-  if (r.has("elbow") && !s.has_closed_form)
+  if (r.has("elbow") && !s.kinematics->has_elbow_branches())
     r.fail("elbow", fmt::format("only the paper's arm (bodies 'waist', 'upper_arm', 'forearm' of arm3.xml's geometry) "
                                 "has elbow branches; {} is another arm, whose inverse kinematics continues along "
                                 "the path from rest_q_deg", s.model_file));

@@ -12,7 +12,6 @@
 
 #include <armsim/config/config.h>
 #include <armsim/arm/arm_kinematics.h>
-#include <armsim/arm/kinematics.h>
 #include <armsim/arm/model.h>
 #include <armsim/task/path.h>
 
@@ -38,13 +37,10 @@ struct Scene {
   std::string model_file;  // resolved relative to the scene file
   std::shared_ptr<const mjModel> model;          // nominal arm, as in the file
   std::shared_ptr<const mjModel> plant_model;    // the simulated truth (nominal with [plant] errors)
-  bool has_closed_form = false;  // the paper's waist/shoulder/elbow arm: `geometry` and `elbow` apply
-  ArmGeometry geometry;
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the arm
   std::shared_ptr<const Path> path;
   double duration = 0;
   Eigen::VectorXd q0, qdot0;  // start state (rad, rad/s), one per joint
-  ElbowBranch elbow = ElbowBranch::kUp;
   Eigen::VectorXd rest_q;  // rest posture (rad): IK's first seed and a redundant arm's null-space target
   double log_interval = 0.01;
   double reach_tolerance = 0.002;  // distance to the path that counts as on it (m)

@@ -21,8 +21,8 @@ int TimeSeries::column(const std::string& name) const {
 
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy) {
-  return ControllerSetup{scene.file, scene.model_file, nominal_copy, scene.path.get(), scene.geometry, scene.kinematics, motor_params(nominal_copy), scene.rest_q,
-                         scene.elbow, scene.voltage_limit, scene.controller_params(controller)};
+  return ControllerSetup{scene.file, scene.model_file, nominal_copy, scene.path.get(), scene.kinematics, motor_params(nominal_copy), scene.rest_q,
+                         scene.voltage_limit, scene.controller_params(controller)};
 }
 
 void check_scene_controllers(const Scene& s) {
