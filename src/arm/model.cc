@@ -122,15 +122,64 @@ void set_payload_mass(mjModel* m, double kg) {
   if (geom >= 0) m->geom_rgba[4 * geom + 3] = kg > 0 ? 1.0f : 0.0f;
 }
 
+const std::vector<ParameterErrors::Field>& ParameterErrors::fields() {
+  static const std::vector<Field> f = {
+      {"link_mass_scale", &ParameterErrors::link_mass_scale, "mass and inertia of the body each joint moves", 0, 10, false},
+      {"link_length_scale", &ParameterErrors::link_length_scale, "offsets within each link (child bodies, sites, centre of mass)", 0.5, 2, false},
+      {"ra_scale", &ParameterErrors::ra_scale, "each motor's armature resistance Ra", 0, 10, false},
+      {"ke_scale", &ParameterErrors::ke_scale, "each motor's back-EMF constant KE", 0, 10, false},
+      {"kt_scale", &ParameterErrors::kt_scale, "each motor's torque constant KT", 0, 10, false},
+      {"bm_scale", &ParameterErrors::bm_scale, "each motor's viscous friction Bm", 0, 10, true},
+      {"jm_scale", &ParameterErrors::jm_scale, "each motor's rotor inertia Jm (the joint armature)", 0, 10, false},
+      {"viscous_friction_scale", &ParameterErrors::viscous_friction_scale, "each joint's viscous friction (damping)", 0, 10, true},
+      {"dry_friction_scale", &ParameterErrors::dry_friction_scale, "each joint's dry friction (frictionloss)", 0, 10, true},
+  };
+  return f;
+}
+
+namespace {
+
+// The joint whose link body b belongs to: its own joint, else its nearest jointed ancestor's (-1
+// for the base, before the first joint).
+int link_of_body(const mjModel* m, int b) {
+  for (; b > 0; b = m->body_parentid[b])
+    if (m->body_jntnum[b] > 0) return m->body_jntadr[b];
+  return -1;
+}
+
+}  // namespace
+
 void ParameterErrors::apply(mjModel* m) const {
-  if (link_mass_scale.size() == 0) return;
-  if (link_mass_scale.size() != m->njnt)
-    throw std::invalid_argument(fmt::format("link_mass_scale: {} entries for an arm of {} joints", link_mass_scale.size(), m->njnt));
+  for (const Field& f : fields())
+    if ((this->*f.values).size() != 0 && (this->*f.values).size() != m->njnt)
+      throw std::invalid_argument(fmt::format("{}: {} entries for an arm of {} joints", f.key, (this->*f.values).size(), m->njnt));
+  const auto factor = [](const Eigen::VectorXd& v, int i) { return v.size() ? v[i] : 1.0; };
   for (int i = 0; i < m->njnt; ++i) {
-    const int b = m->jnt_bodyid[i];
-    m->body_mass[b] *= link_mass_scale[i];
-    for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= link_mass_scale[i];
+    const int b = m->jnt_bodyid[i], dof = m->jnt_dofadr[i];
+    m->body_mass[b] *= factor(link_mass_scale, i);
+    for (int k = 0; k < 3; ++k) m->body_inertia[3 * b + k] *= factor(link_mass_scale, i);
+    m->dof_armature[dof] *= factor(jm_scale, i);
+    m->dof_damping[dof] *= factor(viscous_friction_scale, i);
+    m->dof_frictionloss[dof] *= factor(dry_friction_scale, i);
   }
+  for (int a = 0; a < m->nu; ++a) {  // motor a drives joint a (the arm contract)
+    mjtNum* p = m->actuator_gainprm + a * mjNGAIN;
+    p[0] *= factor(ra_scale, a);
+    p[1] *= factor(ke_scale, a);
+    p[2] *= factor(kt_scale, a);
+    p[3] *= factor(bm_scale, a);
+  }
+  if (link_length_scale.size() == 0) return;
+  for (int b = 1; b < m->nbody; ++b) {
+    const int own = link_of_body(m, b), parent = link_of_body(m, m->body_parentid[b]);
+    if (parent >= 0)
+      for (int k = 0; k < 3; ++k) m->body_pos[3 * b + k] *= link_length_scale[parent];
+    if (own >= 0)
+      for (int k = 0; k < 3; ++k) m->body_ipos[3 * b + k] *= link_length_scale[own];
+  }
+  for (int s = 0; s < m->nsite; ++s)
+    if (const int link = link_of_body(m, m->site_bodyid[s]); link >= 0)
+      for (int k = 0; k < 3; ++k) m->site_pos[3 * s + k] *= link_length_scale[link];
 }
 
 ModelPtr copy_model(const mjModel* m) { return ModelPtr(mj_copyModel(nullptr, m)); }

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace armsim {
 
@@ -26,11 +27,30 @@ ModelPtr copy_model(const mjModel* m);
 // Sets the mass of body "payload" (a solid sphere of its geom's radius) and shows or hides its
 // geom; derived quantities are refreshed by the caller's next mj_setConst / mj_forward.
 void set_payload_mass(mjModel* m, double kg);
-// How the simulated truth differs from the nominal model (a scene's [plant], or the plant that
-// training data is recorded on). Link i is the body joint i moves.
+// How the simulated truth differs from the nominal model (a scene's [plant], an event's, or the
+// plant that training data is recorded on): factors on the model's values, one per joint (motor i
+// drives joint i); empty means 1. Link i is the body joint i moves with the jointless bodies below it.
 struct ParameterErrors {
-  Eigen::VectorXd link_mass_scale;  // mass and inertia factor per link (one per joint; empty: none)
-  void apply(mjModel* m) const;     // throws std::invalid_argument on a size that is not the model's
+  Eigen::VectorXd link_mass_scale;    // mass and rotational inertia of the body joint i moves
+  Eigen::VectorXd link_length_scale;  // offsets within link i: child bodies, sites, centre of mass
+  Eigen::VectorXd ra_scale, ke_scale, kt_scale, bm_scale;  // motor i's Ra, KE, KT, Bm (gainprm)
+  Eigen::VectorXd jm_scale;                // motor i's rotor inertia: joint i's armature, Jm n^2
+  Eigen::VectorXd viscous_friction_scale;  // joint i's damping
+  Eigen::VectorXd dry_friction_scale;      // joint i's frictionloss
+
+  // Each field by its scene key, for readers and messages.
+  struct Field {
+    const char* key;
+    Eigen::VectorXd ParameterErrors::*values;
+    const char* what;  // what it scales, for the scene README and messages
+    // The physical range of a factor: [min, max], or (0, max] for min = 0 when zero is not allowed.
+    double min, max;
+    bool zero_allowed;
+  };
+  static const std::vector<Field>& fields();
+  // Scales m's values in place; throws std::invalid_argument on a size that is not the model's.
+  // A factor of 1 leaves the value's bits unchanged.
+  void apply(mjModel* m) const;
 };
 DataPtr make_data(const mjModel* m);
 

@@ -39,7 +39,7 @@ TrainingSettings read_training_settings(const Scene& scene) {
   s.sample_time = require_positive(*r, "sample_time_s", r->number("sample_time_s", s.sample_time), 10.0);
   steps_per(s.sample_time, scene.model->opt.timestep, fmt::format("{}: field '{}'", scene.file, r->field("sample_time_s")));
   if (s.duration / s.sample_time > 1e6) r->fail("duration_s", "asks for more than a million samples");
-  s.errors = read_parameter_errors(*r, n, s.errors.link_mass_scale);
+  s.errors = read_parameter_errors(*r, n, s.errors);
   s.friction_scale = require_nonnegative(*r, "friction_scale", r->number("friction_scale", s.friction_scale), 100.0);
   s.initial_q_deg = r->vector("initial_q_deg", s.initial_q_deg);
   const std::string excitation = r->string("excitation", n == 3 ? "paper" : "operating_point");

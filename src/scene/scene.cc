@@ -83,11 +83,17 @@ std::string resolve_model_path(const std::string& scene_path, const std::string&
   return beside.string();  // load_arm_model names it as missing
 }
 
-ParameterErrors read_parameter_errors(const TableReader& r, int joints, const Eigen::VectorXd& default_scale) {
-  ParameterErrors e;
-  e.link_mass_scale = r.vector("link_mass_scale", default_scale);
-  if (e.link_mass_scale.size() != joints) r.fail("link_mass_scale", fmt::format("must hold {} numbers, one per joint", joints));
-  for (int i = 0; i < joints; ++i) require_positive(r, "link_mass_scale", e.link_mass_scale[i], 10.0);
+ParameterErrors read_parameter_errors(const TableReader& r, int joints, const ParameterErrors& defaults) {
+  ParameterErrors e = defaults;
+  for (const ParameterErrors::Field& f : ParameterErrors::fields()) {
+    if (!r.has(f.key)) continue;
+    Eigen::VectorXd& v = e.*f.values;
+    v = r.vector(f.key, joints);
+    for (int i = 0; i < joints; ++i) {
+      if (f.min > 0 || f.zero_allowed) require_between(r, f.key, v[i], f.min, f.max);
+      else require_positive(r, f.key, v[i], f.max);
+    }
+  }
   return e;
 }
 
@@ -98,7 +104,7 @@ namespace {
 std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const std::optional<TableReader>& r) {
   ModelPtr plant = copy_model(nominal);
   if (r) {
-    read_parameter_errors(*r, nominal->njnt, Eigen::VectorXd::Ones(nominal->njnt)).apply(plant.get());
+    read_parameter_errors(*r, nominal->njnt).apply(plant.get());
     r->reject_unknown_keys();
   }
   return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());

@@ -61,8 +61,9 @@ constexpr double kMaxDurationS = 3600.0;
 // "--duration"): finite, > 0, at most kMaxDurationS. Throws InputError naming `what`.
 double check_duration(double seconds, const std::string& what);
 
-// [plant]-style parameter errors: `link_mass_scale`, one factor in (0, 10] per joint.
-ParameterErrors read_parameter_errors(const TableReader& r, int joints, const Eigen::VectorXd& default_scale);
+// [plant]-style parameter errors: each key of ParameterErrors::fields() the table has, n factors in
+// the field's range; the others keep their value in `defaults`.
+ParameterErrors read_parameter_errors(const TableReader& r, int joints, const ParameterErrors& defaults = {});
 
 // The arm a scene's `model` names: relative to the scene file, else (a scene copied elsewhere that
 // names a shipped arm, e.g. "../arm3.xml") the file of that name in a data directory's models/.
