@@ -7,8 +7,12 @@
 #include <toml++/toml.h>
 
 #include <Eigen/Geometry>
+#include <unistd.h>
+
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <map>
@@ -438,6 +442,26 @@ struct KindExample {
   std::function<std::unique_ptr<Path>()> make;
 };
 
+// The trajectory example's CSV, written once into the temporary folder (an absolute path: a scene
+// resolves it against its own folder, and an absolute one stays as it is).
+struct TemporaryFile {
+  std::filesystem::path path;
+  ~TemporaryFile() {
+    std::error_code ignored;
+    std::filesystem::remove(path, ignored);
+  }
+};
+
+std::string example_trajectory_csv() {
+  static const TemporaryFile file = [] {
+    const std::filesystem::path f = std::filesystem::temp_directory_path() /
+                                    ("armsim_test_path_" + std::to_string(::getpid()) + "_trajectory.csv");
+    std::ofstream(f) << "t,x,y,z\n0,0.4,0.0,0.1\n1.0,0.41,0.02,0.1\n2.5,0.43,0.03,0.11\n";
+    return TemporaryFile{f};
+  }();
+  return file.path.string();
+}
+
 std::map<std::string, KindExample> kind_examples() {
   const AxisRectangle rect;
   const TiltedCircle circle;
@@ -450,6 +474,40 @@ std::map<std::string, KindExample> kind_examples() {
        {"kind = \"circle\"\nspeed_mps = 0.02\ncenter = [0.35, 0.1, 0.3]\nnormal = [1, 1, 1]\n"
         "start_direction = [1.0, 0.0, 0.0]\nradius_m = 0.05\n",
         [circle] { return circle.make(); }}},
+      {"polyline",
+       {"kind = \"polyline\"\nspeed_mps = 0.01\nwaypoints = [[0.4, 0.0, 0.1], [0.4, 0.1, 0.1], [0.4, 0.1, 0.2]]\n"
+        "blend_radius_m = 0.02\n",
+        [] {
+          Eigen::MatrixX3d w(3, 3);
+          w << 0.4, 0.0, 0.1, 0.4, 0.1, 0.1, 0.4, 0.1, 0.2;
+          return make_polyline(w, false, 0.02, 0.01);
+        }}},
+      {"spline",
+       {"kind = \"spline\"\nspeed_mps = 0.02\nclosed = true\n"
+        "waypoints = [[0.4, 0.0, 0.1], [0.45, 0.05, 0.12], [0.4, 0.1, 0.1], [0.35, 0.05, 0.08]]\n",
+        [] {
+          Eigen::MatrixX3d w(4, 3);
+          w << 0.4, 0.0, 0.1, 0.45, 0.05, 0.12, 0.4, 0.1, 0.1, 0.35, 0.05, 0.08;
+          return make_spline(w, true, 0.02);
+        }}},
+      {"helix",
+       {"kind = \"helix\"\nspeed_mps = 0.02\ncenter = [0.4, 0.0, 0.1]\naxis = [0, 0, 1]\n"
+        "start_direction = [1, 0, 0]\nradius_m = 0.05\npitch_m = 0.02\nturns = 2.5\n",
+        [] { return make_helix({0.4, 0.0, 0.1}, {0, 0, 1}, {1, 0, 0}, 0.05, 0.02, 2.5, 0.02); }}},
+      {"lissajous",
+       {"kind = \"lissajous\"\nspeed_mps = 0.02\ncenter = [0.4, 0.0, 0.1]\nu = [0, 1, 0]\nv = [0, 0, 1]\n"
+        "amplitude_u_m = 0.06\namplitude_v_m = 0.03\nprofile = \"trapezoid\"\naccel_mps2 = 0.01\n",
+        [] {
+          return make_trapezoid(make_lissajous({0.4, 0.0, 0.1}, {0, 1, 0}, {0, 0, 1}, 0.06, 0.03, 1, 2, 0.0, 0.02),
+                                0.01);
+        }}},
+      {"trajectory",
+       {"kind = \"trajectory\"\nfile = \"" + example_trajectory_csv() + "\"\n",
+        [] {
+          Eigen::MatrixX3d p(3, 3);
+          p << 0.4, 0.0, 0.1, 0.41, 0.02, 0.1, 0.43, 0.03, 0.11;
+          return make_trajectory({0.0, 1.0, 2.5}, p);
+        }}},
   };
 }
 
@@ -515,7 +573,8 @@ TEST(ReadPath, UnknownKindListsTheRegisteredNames) {
   EXPECT_NE(why.find("unknown path kind 'triangle' (known: " + join_names(registered_names()) + ")"), std::string::npos)
       << why;
   // Today's message, which scenes' users and tests/bad_inputs see.
-  EXPECT_NE(why.find("(known: rectangle, circle)"), std::string::npos) << why;
+  EXPECT_NE(why.find("(known: rectangle, circle, polyline, spline, helix, lissajous, trajectory)"), std::string::npos)
+      << why;
 }
 
 TEST(ReadPath, UnknownKeyIsRefusedNamingIt) {

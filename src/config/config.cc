@@ -120,6 +120,29 @@ Eigen::VectorXd TableReader::vector(const std::string& key, const Eigen::VectorX
   return has(key) ? vector(key, static_cast<int>(fallback.size())) : (read_.insert(key), fallback);
 }
 
+Eigen::MatrixXd TableReader::rows(const std::string& key, int size, int min_count, int max_count) const {
+  const std::string shape = fmt::format("an array of {} to {} arrays of {} numbers", min_count, max_count, size);
+  const toml::node* n = node(key);
+  if (!n) fail(key, "missing (" + shape + " is required)");
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "must be " + shape);
+  const int count = static_cast<int>(a->size());
+  if (count < min_count || count > max_count) fail(key, fmt::format("must be {} (got {})", shape, count));
+  Eigen::MatrixXd m(count, size);
+  for (int r = 0; r < count; ++r) {
+    const toml::array* row = (*a)[r].as_array();
+    if (!row || static_cast<int>(row->size()) != size)
+      fail(key, fmt::format("element {} must be an array of {} numbers", r, size));
+    for (int c = 0; c < size; ++c) {
+      std::string why;
+      const std::optional<double> x = finite_number((*row)[c], why);
+      if (!x) fail(key, fmt::format("element {}[{}]: {}", r, c, why));
+      m(r, c) = *x;
+    }
+  }
+  return m;
+}
+
 TableReader TableReader::table(const std::string& key) const {
   const toml::node* n = node(key);
   if (!n) fail(key, "missing (a table is required)");

@@ -33,6 +33,9 @@ class TableReader {
   std::string string(const std::string& key, const std::string& fallback) const;
   Eigen::VectorXd vector(const std::string& key, int size) const;  // required, exactly `size` finite numbers
   Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& fallback) const;
+  // Required array of min_count to max_count arrays of exactly `size` finite numbers each
+  // (`waypoints = [[x, y, z], ...]`), one row of the result per element.
+  Eigen::MatrixXd rows(const std::string& key, int size, int min_count, int max_count) const;
   TableReader table(const std::string& key) const;  // required sub-table
   std::optional<TableReader> optional_table(const std::string& key) const;
   std::vector<TableReader> array_of_tables(const std::string& key) const;  // [[key]] entries, may be empty

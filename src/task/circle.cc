@@ -29,19 +29,10 @@ class Circle final : public Path {
   PathSample sample(double t) const override {
     if (t < 0.0) return {center_ + radius_ * e1_, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     const double angle = speed_ * time_in_lap(t, length() / speed_) / radius_;
-    const Eigen::Vector3d radial = std::cos(angle) * e1_ + std::sin(angle) * e2_;
-    const Eigen::Vector3d tangent = -std::sin(angle) * e1_ + std::cos(angle) * e2_;
-    return {center_ + radius_ * radial, speed_ * tangent, -(speed_ * speed_ / radius_) * radial};
+    return on_circle(center_, e1_, e2_, radius_, angle, speed_);
   }
 
-  // Nearest point of the circle lies in the half-plane through the axis and p, so the distance
-  // is that from (rho, h) to (r, 0) in that half-plane; on the axis (rho = 0) every point is nearest.
-  double distance(const Eigen::Vector3d& p) const override {
-    const Eigen::Vector3d offset = p - center_;
-    const double height = offset.dot(normal_);
-    const double rho = (offset - height * normal_).norm();
-    return std::hypot(height, rho - radius_);
-  }
+  double distance(const Eigen::Vector3d& p) const override { return distance_to_circle(p, center_, normal_, radius_); }
 
   double length() const override { return 2.0 * kPi * radius_; }
   double speed() const override { return speed_; }

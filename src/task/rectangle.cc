@@ -12,12 +12,6 @@ namespace {
 
 using namespace path_detail;
 
-double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& start,
-                           const Eigen::Vector3d& unit_direction, double segment_length) {
-  const double along = std::clamp((p - start).dot(unit_direction), 0.0, segment_length);
-  return (p - (start + along * unit_direction)).norm();
-}
-
 class Rectangle final : public Path {
  public:
   Rectangle(const Eigen::Vector3d& corner, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double size_u,
