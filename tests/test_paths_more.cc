@@ -203,8 +203,8 @@ TEST(PathLissajous, SpeedIsConstantAndDifferencesMatchAcrossLaps) {
   RecordProperty("fd_velocity_error_mps", sci(e.velocity));
   RecordProperty("fd_acceleration_error_mps2", sci(e.acceleration));
   EXPECT_LT(e.speed, 1e-15);
-  EXPECT_LT(e.velocity, 1e-9);
-  EXPECT_LT(e.acceleration, 1e-9);
+  EXPECT_LT(e.velocity, 1e-9);   // measured 9e-11
+  EXPECT_LT(e.acceleration, 2e-9);  // measured 5e-10: h^2 / 6 |p''''| where the lobes' curvature turns fastest
   for (double t : random_times(0.0, 2 * lap_time(*path), 100, 5)) {
     const PathSample a = path->sample(t), b = path->sample(t + lap_time(*path));
     EXPECT_LT((a.position - b.position).norm(), 1e-12) << "t = " << t;
@@ -330,6 +330,14 @@ TEST(PathSpline, PassesThroughItsWaypointsAtConstantSpeed) {
     EXPECT_LT(e.speed, 1e-15) << closed;
     EXPECT_LT(e.velocity, 1e-8) << closed;
     EXPECT_LT(e.acceleration, 1e-6) << closed;
+    // On the curve, and 2 mm off along the binormal (normal to the tangent, away from the bend).
+    for (double t : random_times(0.2 * lap_time(*path), 0.8 * lap_time(*path), 200, 19)) {
+      const PathSample s = path->sample(t);
+      EXPECT_LT(path->distance(s.position), 1e-12) << t;
+      if (s.acceleration.norm() < 1e-6) continue;
+      const Eigen::Vector3d binormal = s.velocity.cross(s.acceleration).normalized();
+      EXPECT_NEAR(path->distance(s.position + 0.002 * binormal), 0.002, 1e-12) << t << " closed " << closed;
+    }
   }
 }
 

@@ -124,12 +124,6 @@ double ArcLengthTable::integral(double from, double to) const {
   return half * sum;
 }
 
-double ArcLengthTable::arc_length_at(double u) const {
-  u = std::clamp(u, nodes_.front(), nodes_.back());
-  const size_t i = interval_of(nodes_, u);
-  return cumulative_[i] + integral(nodes_[i], u);
-}
-
 double ArcLengthTable::parameter_at(double s) const {
   s = std::clamp(s, 0.0, length());
   const size_t i = interval_of(cumulative_, s);
@@ -153,21 +147,19 @@ double ArcLengthTable::parameter_at(double s) const {
 
 // ---- distance ----------------------------------------------------------------------------------
 
-CurveDistance::CurveDistance(Curve curve, std::vector<double> nodes, bool closed)
-    : curve_(std::move(curve)), nodes_(std::move(nodes)) {
-  (void)closed;  // a closed curve's last node is its first point again: the chords close the lap
-  double max_curvature_term = 0.0, widest = 0.0;
+CurveDistance::CurveDistance(Curve curve, std::vector<double> nodes) : curve_(std::move(curve)), nodes_(std::move(nodes)) {
+  double max_second_derivative = 0.0, widest = 0.0;
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const CurvePoint c = curve_(nodes_[i]);
     points_.push_back(c.position);
-    max_curvature_term = std::max(max_curvature_term, c.second.norm());
+    max_second_derivative = std::max(max_second_derivative, c.second.norm());
     if (i + 1 < nodes_.size()) {
       widest = std::max(widest, nodes_[i + 1] - nodes_[i]);
-      max_curvature_term = std::max(max_curvature_term, curve_(0.5 * (nodes_[i] + nodes_[i + 1])).second.norm());
+      max_second_derivative = std::max(max_second_derivative, curve_(0.5 * (nodes_[i] + nodes_[i + 1])).second.norm());
     }
   }
   // A chord strays at most h^2/8 max|r''| from its arc; twice that for |r''| between the samples.
-  sag_ = 2.0 * widest * widest / 8.0 * max_curvature_term;
+  sag_ = 2.0 * widest * widest / 8.0 * max_second_derivative;
 }
 
 double CurveDistance::operator()(const Eigen::Vector3d& p) const {
@@ -217,7 +209,7 @@ class ArcLengthPath final : public Path {
       : kind_(std::move(kind)),
         curve_(curve),
         table_(curve, table_nodes),
-        distance_(curve, std::move(distance_nodes), closed),
+        distance_(curve, std::move(distance_nodes)),
         closed_(closed),
         speed_(speed) {
     require_positive(speed, ("make_" + kind_ + ": speed must be a finite value > 0").c_str());

@@ -59,7 +59,6 @@ class ArcLengthTable {
  public:
   ArcLengthTable(Curve curve, std::vector<double> nodes);
   double length() const { return cumulative_.back(); }
-  double arc_length_at(double u) const;  // u clamped to the nodes' range
   double parameter_at(double s) const;   // s clamped to [0, length()]
   // Smallest |r'| at the quadrature points: 0 (or nearly) means a cusp, where u(s) is singular.
   double min_rate() const { return min_rate_; }
@@ -76,8 +75,9 @@ constexpr int kDistanceCandidates = 16;
 
 class CurveDistance {
  public:
-  // Samples the curve at `nodes` (for a closed curve the last node closes the lap).
-  CurveDistance(Curve curve, std::vector<double> nodes, bool closed);
+  // Samples the curve at `nodes` (for a closed curve the last node's point is the first's again,
+  // so the chords close the lap).
+  CurveDistance(Curve curve, std::vector<double> nodes);
   double operator()(const Eigen::Vector3d& p) const;
 
  private:

@@ -1,6 +1,7 @@
 // Path kind "polyline": straight segments through waypoints, open or closed, corners optionally
 // rounded by circular arcs; exact arc lengths, so constant speed and distance are closed forms.
 #include <Eigen/Geometry>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,7 +21,8 @@ using namespace path_detail;
 // center + radius e1 towards e2, through `angle`.
 struct Piece {
   bool arc = false;
-  Eigen::Vector3d start, direction, center, e1, e2;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero(), direction = Eigen::Vector3d::Zero(), center = Eigen::Vector3d::Zero(),
+                  e1 = Eigen::Vector3d::Zero(), e2 = Eigen::Vector3d::Zero();
   double radius = 0.0, angle = 0.0, length = 0.0;
 };
 
@@ -76,10 +78,9 @@ class Polyline final : public Path {
     }
     for (int i = 0; i < segments; ++i)
       if (trim_start[i] + trim_end[i] > lengths[i] * (1.0 + 1e-12))
-        throw std::invalid_argument("make_polyline: blend_radius_m must let the corner arcs fit: segment " +
-                                    std::to_string(i) + " (waypoints " + std::to_string(i) + " to " +
-                                    std::to_string((i + 1) % n) + ") is " + std::to_string(lengths[i]) +
-                                    " m long, its arcs take " + std::to_string(trim_start[i] + trim_end[i]) + " m");
+        throw std::invalid_argument(fmt::format("make_polyline: blend_radius_m must let the corner arcs fit: segment "
+                                                "{} (waypoints {} to {}) is {:g} m long, its arcs take {:g} m",
+                                                i, i, (i + 1) % n, lengths[i], trim_start[i] + trim_end[i]));
     // Segment i (trimmed), then the arc at its end waypoint; a closed lap ends with waypoint 0's arc.
     for (int i = 0; i < segments; ++i) {
       Piece segment;

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include <armsim/core/errors.h>
 #include <armsim/task/arc_length.h>
 #include <armsim/task/path.h>
@@ -30,8 +32,7 @@ class Trajectory final : public Path {
         table_([this](double t) { return spline_.at(t); }, subdivided(times, kTablePartsPerStep)),
         distance_([this](double t) { return spline_.at(t); },
                   subdivided(times, std::clamp(kMaxDistanceChords / static_cast<int>(times.size() - 1), 1,
-                                               kMaxDistancePartsPerStep)),
-                  false),
+                                               kMaxDistancePartsPerStep))),
         start_(positions.row(0).transpose()),
         end_(positions.row(positions.rows() - 1).transpose()),
         duration_(times.back()) {
@@ -121,8 +122,7 @@ TrajectoryData read_trajectory_csv(const fs::path& file, const std::string& show
     }
     if (data.times.empty() && values[0] != 0.0) fail(line, "the times must start at 0 s");
     if (!data.times.empty() && !(values[0] > data.times.back()))
-      fail(line, "the times must increase strictly (" + std::to_string(values[0]) + " s after " +
-                     std::to_string(data.times.back()) + " s)");
+      fail(line, fmt::format("the times must increase strictly ({:g} s after {:g} s)", values[0], data.times.back()));
     data.times.push_back(values[0]);
     data.positions.emplace_back(values[1], values[2], values[3]);
   }
