@@ -21,6 +21,10 @@
 #include <vector>
 
 #include <armsim/core/errors.h>
+#include <armsim/scene/feasibility.h>
+#include <armsim/sim/simulation.h>
+
+#include "support.h"
 
 namespace armsim {
 namespace {
@@ -600,6 +604,20 @@ TEST_F(TrajectoryFiles, FileIsRelativeToTheSceneAndChecked) {
   EXPECT_NE(why.find("field 'path.speed_mps': does not apply to kind 'trajectory'"), std::string::npos) << why;
   why = read_failure("kind = \"trajectory\"\nfile = \"data/ok.csv\"\nprofile = \"trapezoid\"\n", scene());
   EXPECT_NE(why.find("field 'path.profile': does not apply"), std::string::npos) << why;
+}
+
+// ---- the shipped figure-8 scene ----------------------------------------------------------------
+
+TEST(ShippedFigure8, LoadsFeasibleAndStartsFromRest) {
+  const Scene scene = load_validated_scene(test::source_path("models/scenes/figure8.toml"));
+  EXPECT_TRUE(scene.warnings.empty());
+  EXPECT_EQ(scene.path->kind(), "lissajous");
+  EXPECT_EQ(scene.path->sample(0.0).velocity, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(scene.path->sample(2.0).velocity.norm(), 0.02, 1e-15);  // 2 cm/s after 2 s at 1 cm/s^2
+  // One lap and the ramp fit in the run, with margin for the arm to reach the path first.
+  EXPECT_GT(scene.duration, lap_time(*scene.path) + 2.0);
+  const FeasibilityReport report = path_feasibility(scene, 0.0);
+  EXPECT_LT(report.max_abs_voltage.maxCoeff(), 0.5 * scene.voltage_limit);
 }
 
 }  // namespace
