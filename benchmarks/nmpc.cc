@@ -1,15 +1,9 @@
 // The NMPC's cost per controller sample (on-line update plus solve), against the speed targets:
 //
-//  1. PUMA 560 (6 joints, scene puma_rectangle, Np = 5, Nc = 2), neural prediction model:
-//     median <= 500 us and p99 <= 5 ms per sample, over all samples of all repetitions.
-//     There are no trained networks for the PUMA yet: the model is a NeuralModel(6, 3) with
-//     Nguyen-Widrow weights (initialize_weights) and a scaling set by hand from the arm's typical
-//     ranges (see puma_scaling), so that predictions stay of a sane size (changes of a few
-//     centi-radians and a few centi-rad/s per 0.2 s sample). Such a network is not a model of the
-//     arm, so the NMPC does not drive the plant: computed torque (the scene's `ctc`, 1 kHz) keeps
-//     the plant on the path, and every 0.2 s the NMPC computes on the measured state, warm-started
-//     from its own previous plan, as it would in closed loop. The states it sees are those of an
-//     arm tracking the path; each compute call is timed (wall clock, as SceneStepper does).
+//  1. PUMA 560 (6 joints), closed loop in the shipped scenes puma_rectangle and puma_circle
+//     (Np 5, Nc 2, 50 ms samples) with the shipped networks (models/puma560.neural.json), as
+//     `armsim run <scene> -c nmpc` does: median <= 500 us and p99 <= 5 ms per sample, over all
+//     samples of all repetitions of both scenes.
 //  2. The paper's arm (scene rectangle, controller `nmpc`, Np = 5, Nc = 2): the per-sample median
 //     was 48 us on this machine; target: not slower than 1.1 x 48 us. Also the older targets of
 //     issue 4 (median <= 100 us, p99 <= 1 ms, whole scene >= 100x faster than real time).
@@ -26,16 +20,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <ctime>
 #include <cmath>
 #include <map>
-#include <memory>
 
-#include <armsim/arm/model.h>
-#include <armsim/arm/plant.h>
 #include <armsim/controllers/controller.h>
-#include <armsim/controllers/nmpc/neuro_nmpc.h>
 #include <armsim/controllers/nmpc/nmpc.h>
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
@@ -73,26 +62,7 @@ double percentile(std::vector<double> v, double p) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 1. The PUMA, neural NMPC shadowing a computed-torque run.
-
-// Scaling of an untrained PUMA model from the scene's ranges: angles about the rest posture in
-// units of 0.5 rad, speeds in units of 0.2 rad/s (the scenes' joint speeds stay below 0.17 rad/s),
-// voltages in units of 10 V (the scenes need at most 7.7 V); one sample (0.2 s) changes an angle
-// by up to ~0.03 rad and a speed by a few hundredths of a rad/s, hence the output scales.
-ModelScaling puma_scaling(const Scene& s) {
-  const int n = static_cast<int>(s.q0.size());
-  ModelScaling sc;
-  sc.state_offset = Eigen::VectorXd::Zero(2 * n);
-  sc.state_offset.head(n) = s.rest_q.size() == n ? s.rest_q : Eigen::VectorXd::Zero(n);
-  sc.state_scale.resize(2 * n);
-  sc.state_scale << Eigen::VectorXd::Constant(n, 0.5), Eigen::VectorXd::Constant(n, 0.2);
-  sc.voltage_offset = Eigen::VectorXd::Zero(n);
-  sc.voltage_scale = Eigen::VectorXd::Constant(n, 10.0);
-  sc.delta_offset = Eigen::VectorXd::Zero(2 * n);
-  sc.delta_scale.resize(2 * n);
-  sc.delta_scale << Eigen::VectorXd::Constant(n, 0.02), Eigen::VectorXd::Constant(n, 0.05);
-  return sc;
-}
+// 1. The PUMA, neural NMPC in closed loop in its shipped scenes.
 
 struct PumaResults {
   std::vector<double> compute_us;   // every sample of every repetition (wall clock)
@@ -100,8 +70,9 @@ struct PumaResults {
   std::vector<double> run_medians;  // per repetition
   std::vector<double> evaluations;  // cost evaluations per sample
   std::vector<double> times;        // sample instant (s) of each
-  long fallbacks = 0, samples = 0;
-  double max_path_error_mm = 0;  // of the ctc-driven plant, at the NMPC's samples from 2 s on
+  std::vector<std::string> scenes;  // scene of each
+  long samples = 0, at_cap = 0;      // at_cap: samples whose solve stopped at max_evaluations
+  int max_evaluations = 0;
 };
 PumaResults& puma_results() {
   static PumaResults r;
@@ -110,64 +81,30 @@ PumaResults& puma_results() {
 
 void BM_PumaNeuralNmpc(benchmark::State& state, const char* name) {
   const Scene& s = scene(name);
-  const int n = static_cast<int>(s.q0.size());
-  std::uint64_t seed = 1;
   for (auto _ : state) {
-    // The NMPC: settings of an absent [controllers.nmpc] table (Np 5, Nc 2, 0.2 s, posture weight
-    // for a redundant arm), its own nominal model copy, the untrained network.
-    ModelPtr nmpc_nominal = copy_model(s.model.get());
-    const ControllerSetup setup = make_controller_setup(s, "nmpc", nmpc_nominal.get());
-    const NmpcSettings settings = read_nmpc_settings(setup.params, n);
-    NeuralModel net(n, 3);
-    net.initialize_weights(seed++);
-    net.set_scaling(puma_scaling(s));
-    OnlineOptions online;
-    online.mu = settings.online_mu;
-    online.window = settings.online_window;
-    NmpcController nmpc(setup, settings,
-                        std::make_unique<NeuralPrediction>(std::move(net), online, settings.online_training));
-
-    // The driver: the scene's computed torque at 1 kHz on the plant.
-    ModelPtr ctc_nominal = copy_model(s.model.get());
-    const std::unique_ptr<Controller> ctc =
-        find_controller("ctc").make(make_controller_setup(s, "ctc", ctc_nominal.get()));
-    Plant plant(s.plant_model.get());
-    plant.reset(s.q0, s.qdot0);
-    const double dt = plant.timestep();
-    const long ctc_every = std::lround(ctc->sample_time() / dt);
-    const long nmpc_every = std::lround(nmpc.sample_time() / dt);
-    const long steps = std::lround(s.duration / dt);
-    const int evaluations_index = 6;  // NmpcController::diagnostic_names(): "evaluations"
-
-    MeasuredState x;
-    std::vector<double> us, diag;
-    us.reserve(static_cast<size_t>(steps / nmpc_every + 1));
+    SceneStepper stepper(s, "nmpc");
+    const std::vector<std::string> diag_names = stepper.controller().diagnostic_names();
+    const auto evaluations_index = std::find(diag_names.begin(), diag_names.end(), "evaluations") - diag_names.begin();
+    const long steps = std::lround(s.duration / stepper.plant().timestep());
     PumaResults& r = puma_results();
+    r.max_evaluations = dynamic_cast<const NmpcController&>(stepper.controller()).settings().max_evaluations;
+    std::vector<double> us, diag;
     double wall = 0;
     for (long k = 0; k < steps; ++k) {
-      x.time = k * dt;
-      if (k % nmpc_every == 0 || k % ctc_every == 0) plant.read_state(x.q, x.qdot);
-      if (k % nmpc_every == 0) {
-        const double c0 = thread_cpu_us();
-        const auto t0 = std::chrono::steady_clock::now();
-        const Eigen::VectorXd u = nmpc.compute(x);
-        const double t = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      const double c0 = thread_cpu_us();
+      if (stepper.prepare()) {
         r.cpu_us.push_back(thread_cpu_us() - c0);
-        benchmark::DoNotOptimize(u.data());
-        us.push_back(t);
-        wall += t * 1e-6;
-        nmpc.diagnostics(diag);
-        r.evaluations.push_back(diag.at(evaluations_index));
-        r.times.push_back(x.time);
-        const Eigen::Vector3d ee = plant.ee_position();
-        if (x.time >= 2.0) r.max_path_error_mm = std::max(r.max_path_error_mm, 1e3 * (ee - s.path->sample(x.time).position).norm());
+        us.push_back(stepper.last_compute_us());
+        wall += stepper.last_compute_us() * 1e-6;
+        stepper.controller().diagnostics(diag);
+        r.evaluations.push_back(diag.at(static_cast<size_t>(evaluations_index)));
+        r.at_cap += r.evaluations.back() >= r.max_evaluations;
+        r.times.push_back(stepper.time());
+        r.scenes.push_back(name);
       }
-      if (k % ctc_every == 0)
-        plant.set_voltages(ctc->compute(x).cwiseMax(-s.voltage_limit).cwiseMin(s.voltage_limit));
-      plant.step();
+      stepper.advance();
     }
     state.SetIterationTime(wall);  // the NMPC's compute calls only
-    r.fallbacks += nmpc.fallbacks();
     r.samples += static_cast<long>(us.size());
     r.run_medians.push_back(median(us));
     r.compute_us.insert(r.compute_us.end(), us.begin(), us.end());
@@ -177,6 +114,8 @@ void BM_PumaNeuralNmpc(benchmark::State& state, const char* name) {
   }
 }
 BENCHMARK_CAPTURE(BM_PumaNeuralNmpc, puma_rectangle, "puma_rectangle")
+    ->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_PumaNeuralNmpc, puma_circle, "puma_circle")
     ->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 
 // ---------------------------------------------------------------------------------------------
@@ -254,28 +193,30 @@ int main(int argc, char** argv) {
   fmt::print("\n");
   const PumaResults& p = puma_results();
   if (!p.compute_us.empty()) {
-    fmt::print("PUMA 560, neural NMPC (untrained NeuralModel(6, 3)), Np 5, Nc 2; {} samples over {} runs of "
-               "puma_rectangle:\n", p.samples, p.run_medians.size());
+    fmt::print("PUMA 560, neural NMPC (shipped networks), Np 5, Nc 2, closed loop; {} samples over {} runs of "
+               "puma_rectangle and puma_circle:\n", p.samples, p.run_medians.size());
     report("puma: per-sample compute, median (us)", median(p.compute_us), "us", 500, true);
     report("puma: per-sample compute, p99 (us)", percentile(p.compute_us, 99), "us", 5000, true);
-    fmt::print("{:<48} {:>9.1f} us (median of the per-run medians: {:.1f} .. {:.1f})\n",
+    fmt::print("{:<48} {:>9.1f} us (per-run medians: {:.1f} .. {:.1f})\n",
                "puma: per-sample compute, max", *std::max_element(p.compute_us.begin(), p.compute_us.end()),
                *std::min_element(p.run_medians.begin(), p.run_medians.end()),
                *std::max_element(p.run_medians.begin(), p.run_medians.end()));
     fmt::print("{:<48} {:>9.1f} us / {:.1f} us (information)\n", "puma: per-sample CPU time, median / p99",
                median(p.cpu_us), percentile(p.cpu_us, 99));
-    fmt::print("{:<48} {:>9.0f}    (max {:.0f}); solver fallbacks {}; reference error after 2 s <= {:.2f} mm\n",
+    fmt::print("{:<48} {:>9.0f}    (max {:.0f}); {} samples ({:.1f}%) stopped at max_evaluations = {}\n",
                "puma: cost evaluations per sample, median", median(p.evaluations),
-               *std::max_element(p.evaluations.begin(), p.evaluations.end()), p.fallbacks, p.max_path_error_mm);
+               *std::max_element(p.evaluations.begin(), p.evaluations.end()), p.at_cap,
+               100.0 * p.at_cap / p.samples, p.max_evaluations);
   }
   if (!p.compute_us.empty()) {
     // Where the tail comes from: the slowest samples, with their instant and solver effort.
     std::vector<size_t> order(p.compute_us.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return p.compute_us[a] > p.compute_us[b]; });
-    fmt::print("{:<48}", "puma: slowest samples (us @ t s, evaluations)");
+    fmt::print("{:<48}", "puma: slowest samples (us @ scene:t s, evals)");
     for (size_t i = 0; i < std::min<size_t>(6, order.size()); ++i)
-      fmt::print(" {:.0f}@{:.1f},{:.0f}", p.compute_us[order[i]], p.times[order[i]], p.evaluations[order[i]]);
+      fmt::print(" {:.0f}@{}:{:.2f},{:.0f}", p.compute_us[order[i]], p.scenes[order[i]], p.times[order[i]],
+                 p.evaluations[order[i]]);
     fmt::print("\n");
   }
   for (const char* name : {"rectangle", "circle"}) {
