@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <armsim/arm/chain_kinematics.h>
 #include <armsim/core/units.h>
 
 namespace armsim {
@@ -88,14 +89,27 @@ void add_row_times(const Eigen::RowVectorXd& g, const Eigen::MatrixXd& S, Eigen:
     out.noalias() += (g * S).transpose();
 }
 
-// out = A S (A 2n x 2n, S and out 2n x m).
-void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::MatrixXd& out) {
-  if (A.rows() == 6) {
+// out's first m columns = A times S's (A 2n x 2n, S and out 2n x at least m). The dynamic case
+// sums each entry over k in order, as column updates out_j += A_k S_kj that vectorise over the
+// rows: the blocked (gemm) kernel's order when 2n is a multiple of 4 (bit for bit, checked on
+// random data; e.g. the PUMA's 12 x 12), without its packing of A and S.
+void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::Index m, Eigen::MatrixXd& out) {
+  const Eigen::Index rows = A.rows();
+  if (rows == 6) {
     using Block6 = Eigen::Matrix<double, 6, Eigen::Dynamic>;
-    Eigen::Map<Block6>(out.data(), 6, out.cols()).noalias() =
-        Eigen::Map<const Eigen::Matrix<double, 6, 6>>(A.data()) * Eigen::Map<const Block6>(S.data(), 6, S.cols());
-  } else {
-    out.noalias() = A * S;
+    Eigen::Map<Block6>(out.data(), 6, m).noalias() =
+        Eigen::Map<const Eigen::Matrix<double, 6, 6>>(A.data()) * Eigen::Map<const Block6>(S.data(), 6, m);
+    return;
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    double* o = out.col(j).data();
+    const double* s = S.col(j).data();
+    for (Eigen::Index i = 0; i < rows; ++i) o[i] = 0.0;
+    for (Eigen::Index k = 0; k < rows; ++k) {
+      const double* a = A.col(k).data();
+      const double sk = s[k];
+      for (Eigen::Index i = 0; i < rows; ++i) o[i] += a[i] * sk;
+    }
   }
 }
 
@@ -180,6 +194,7 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       model_(std::move(model)),
       path_(setup.path),
       kinematics_(setup.kinematics),
+      chain_(dynamic_cast<const ChainKinematics*>(kinematics_.get())),
       n_(checked_joints(setup, model_.get())),
       rest_q_(setup.rest_q.size() ? setup.rest_q : Eigen::VectorXd::Zero(n_)),
       voltage_limit_(setup.voltage_limit),
@@ -217,8 +232,19 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
 double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen::RowVectorXd* gradient) {
   const int n = n_;
   const auto q = x.head(n), qd = x.tail(n);
-  kinematics_->jacobian(q, J_);
-  const Eigen::Vector3d dp_vec = kinematics_->position(q) - ref.position;
+  // The partials d J / d q serve the velocity term's gradient only.
+  const bool partials = gradient && r_ > 0;
+  bool have_partials = false;
+  Eigen::Vector3d p;
+  if (chain_) {
+    Eigen::Ref<Eigen::Matrix3Xd> dJ(dJ_);
+    chain_->position_jacobian(q, p, J_, partials ? &dJ : nullptr);
+    have_partials = partials;
+  } else {
+    kinematics_->jacobian(q, J_);
+    p = kinematics_->position(q);
+  }
+  const Eigen::Vector3d dp_vec = p - ref.position;
   Eigen::Vector3d v;
   fixed3::mat_vec(J_, 0, n, qd, v);
   const Eigen::Vector3d dv_vec = v - ref.velocity;
@@ -234,7 +260,7 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
   if (q_ > 0 && fp.slope > 0 && dp > 1e-12) fixed3::add_scaled_row_mat(q_ * fp.slope / dp, dp_vec, J_, g.data());
   if (r_ > 0 && fv.slope > 0 && dv > 1e-12) {
     // v = J(q) qd: dv/dq has columns dJ/dq_k qd, dv/dqd = J.
-    kinematics_->jacobian_partials(q, dJ_);
+    if (!have_partials) kinematics_->jacobian_partials(q, dJ_);
     for (int k = 0; k < n; ++k) {
       fixed3::mat_vec(dJ_, k * n, n, qd, v);
       dv_dq_.col(k) = v;
@@ -251,14 +277,19 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
 void NmpcController::rollout(ConstVectorRef x0, const Eigen::VectorXd& U, bool with_sensitivities) {
   const int nc = settings_.control_horizon, n = n_;
   states_[0] = x0;
-  sensitivities_[0].setZero();
   for (int j = 0; j < settings_.prediction_horizon; ++j) {
     const int block = std::min(j, nc - 1);  // moves after Nc repeat the last one
     model_->step(states_[j], U.segment(n * block, n), states_[j + 1], with_sensitivities ? &A_ : nullptr,
                  with_sensitivities ? &B_ : nullptr);
     if (with_sensitivities) {
-      fixed3::mul_into(A_, sensitivities_[j], sensitivities_[j + 1]);
-      sensitivities_[j + 1].middleCols(n * block, n) += B_;
+      // S_j depends on the first min(j, Nc) moves only: its other columns are zero (as allocated)
+      // and stay so, and A S_j needs only the first ones (none for S_0 = 0).
+      if (j > 0) fixed3::mul_into(A_, sensitivities_[j], n * std::min(j, nc), sensitivities_[j + 1]);
+      auto move = sensitivities_[j + 1].middleCols(n * block, n);  // d x_{j+1} / d u_block
+      if (j < nc)
+        move = B_;  // u_j's first appearance: A S_j has zeros there
+      else
+        move += B_;
     }
   }
 }

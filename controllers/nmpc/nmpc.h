@@ -43,6 +43,8 @@
 
 namespace armsim {
 
+class ChainKinematics;
+
 using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 using ConstVectorRef = const Eigen::Ref<const Eigen::VectorXd>&;
 
@@ -148,6 +150,7 @@ class NmpcController : public Controller {
   std::unique_ptr<PredictionModel> model_;
   const Path* path_;
   std::shared_ptr<const ArmKinematics> kinematics_;
+  const ChainKinematics* chain_;  // kinematics_ when it is a chain (one forward pass per stage), else null
   int n_;  // joints
   Eigen::VectorXd rest_q_;  // n (zeros if the setup gave none)
   double voltage_limit_;

@@ -176,14 +176,30 @@ Eigen::Vector3d ChainKinematics::position(const Eigen::Ref<const Eigen::VectorXd
   return p;
 }
 
+void ChainKinematics::scatter_jacobian(const Mat3X& Jl, Eigen::Ref<Eigen::Matrix3Xd> J) const {
+  J.setZero();
+  for (size_t i = 0; i < links_; ++i) J.col(link_[i].joint) = Jl.col(i);
+}
+
+void ChainKinematics::scatter_partials(const Mat3X& z, const Mat3X& Jl, Eigen::Ref<Eigen::Matrix3Xd> dJ) const {
+  dJ.setZero();
+  // d J_a / d q_b = z_min(a,b) x J_max(a,b) along the chain (links in path order).
+  for (size_t a = 0; a < links_; ++a)
+    for (size_t b = a; b < links_; ++b) {
+      const Eigen::Vector3d h = z.col(a).cross(Jl.col(b));
+      const int ja = link_[a].joint, jb = link_[b].joint;
+      dJ.col(jb * n_ + ja) = h;  // dJ_a / dq_b
+      dJ.col(ja * n_ + jb) = h;  // dJ_b / dq_a
+    }
+}
+
 void ChainKinematics::jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::Matrix3Xd> J) const {
   check_size(q, "q");
   check_columns(J, n_, "Jacobian");
   Eigen::Vector3d p;
   Mat3X z, Jl;
   jacobian_columns(q, p, z, Jl);
-  J.setZero();
-  for (size_t i = 0; i < links_; ++i) J.col(link_[i].joint) = Jl.col(i);
+  scatter_jacobian(Jl, J);
 }
 
 void ChainKinematics::jacobian_partials(const Eigen::Ref<const Eigen::VectorXd>& q,
@@ -193,15 +209,18 @@ void ChainKinematics::jacobian_partials(const Eigen::Ref<const Eigen::VectorXd>&
   Eigen::Vector3d p;
   Mat3X z, J;
   jacobian_columns(q, p, z, J);
-  dJ.setZero();
-  // d J_a / d q_b = z_min(a,b) x J_max(a,b) along the chain (links in path order).
-  for (size_t a = 0; a < links_; ++a)
-    for (size_t b = a; b < links_; ++b) {
-      const Eigen::Vector3d h = z.col(a).cross(J.col(b));
-      const int ja = link_[a].joint, jb = link_[b].joint;
-      dJ.col(jb * n_ + ja) = h;  // dJ_a / dq_b
-      dJ.col(ja * n_ + jb) = h;  // dJ_b / dq_a
-    }
+  scatter_partials(z, J, dJ);
+}
+
+void ChainKinematics::position_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Vector3d& p,
+                                        Eigen::Ref<Eigen::Matrix3Xd> J, Eigen::Ref<Eigen::Matrix3Xd>* dJ) const {
+  check_size(q, "q");
+  check_columns(J, n_, "Jacobian");
+  if (dJ) check_columns(*dJ, n_ * n_, "Jacobian partials");
+  Mat3X z, Jl;
+  jacobian_columns(q, p, z, Jl);  // the same p as forward() alone
+  scatter_jacobian(Jl, J);
+  if (dJ) scatter_partials(z, Jl, *dJ);
 }
 
 Eigen::Matrix3Xd ChainKinematics::jacobian_derivative(const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -89,6 +89,11 @@ class ChainKinematics final : public ArmKinematics {
                                        const Eigen::Ref<const Eigen::VectorXd>& qdot) const override;
   std::optional<Eigen::VectorXd> inverse(const Eigen::Vector3d& p, const Eigen::VectorXd& seed) const override;
   using ArmKinematics::jacobian;
+  // position(q), jacobian(q, J) and, when dJ is non-null, jacobian_partials(q, *dJ) (the same
+  // values, bit for bit) from one forward pass: what a cost of the end effector's position and
+  // velocity needs per state (the NMPC's stage cost).
+  void position_jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Vector3d& p,
+                         Eigen::Ref<Eigen::Matrix3Xd> J, Eigen::Ref<Eigen::Matrix3Xd>* dJ) const;
 
   // What one inverse() call did (diagnostics and tests).
   struct IkStats {
@@ -124,6 +129,9 @@ class ChainKinematics final : public ArmKinematics {
   // p, z and the Jacobian columns J by link.
   void jacobian_columns(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Vector3d& p, Mat3X& z, Mat3X& J) const;
   void check_columns(const Eigen::Ref<Eigen::Matrix3Xd>& M, int cols, const char* what) const;
+  // The by-link columns (of jacobian_columns) into the by-joint J (3 x n) and partials (3 x n^2).
+  void scatter_jacobian(const Mat3X& Jl, Eigen::Ref<Eigen::Matrix3Xd> J) const;
+  void scatter_partials(const Mat3X& z, const Mat3X& Jl, Eigen::Ref<Eigen::Matrix3Xd> dJ) const;
 
   Vec clamp(const Vec& q) const;  // into the ranges, kRangeMargin inside
   Vec start_posture(const Eigen::VectorXd& seed) const;
