@@ -1,4 +1,5 @@
 #include <armsim/neural/neural_model.h>
+#include <armsim/neural/neural_training.h>
 
 #include <gtest/gtest.h>
 
@@ -90,6 +91,31 @@ TEST(NeuralModel, PredictFormsAgree) {
   EXPECT_EQ(store.block(0, 7, 6, 3), du);
   Eigen::VectorXd wrong(5);
   EXPECT_THROW(m.predict_into(x, u, wrong), std::invalid_argument);
+}
+
+// The predict paths (all networks at once, on their own copy of the weights) give predict_state's
+// bits on other shapes too, and follow every change of the weights.
+TEST(NeuralModel, PredictFollowsEveryWeightChange) {
+  for (const auto& [joints, hidden] : {std::pair{6, 3}, std::pair{1, 1}, std::pair{16, 2}, std::pair{2, 7}}) {
+    NeuralModel m = make_model(joints, hidden, 5);
+    const Eigen::VectorXd x = test_state(joints), u = test_voltage(joints);
+    const auto agree = [&](const char* after) {
+      Eigen::MatrixXd dx, du;
+      const Eigen::VectorXd a = m.predict(x, u), b = m.predict(x, u, &dx, &du);
+      for (int i = 0; i < m.networks(); ++i) {
+        EXPECT_EQ(a(i), m.predict_state(i, x, u)) << joints << " joints, network " << i << ", " << after;
+        EXPECT_EQ(b(i), a(i)) << joints << " joints, network " << i << ", " << after;
+      }
+    };
+    agree("initialised");
+    m.set_weights(joints - 1, m.weights(0) * 0.5);
+    agree("set_weights");
+    OnlineTrainer trainer(m);
+    trainer.update(m, x, u, x + Eigen::VectorXd::Constant(2 * joints, 0.01));
+    agree("an on-line update");
+    m.initialize_weights(9);
+    agree("re-initialised");
+  }
 }
 
 }  // namespace

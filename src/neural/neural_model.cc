@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -19,7 +20,8 @@ namespace {
 constexpr const char* kFormatName = "armsim-neural-model";
 constexpr int kFormatVersion = 1;
 constexpr const char* kOutputKind = "standardised state change";
-constexpr int kMaxInputs = 2 * NeuralModel::kMaxJoints + 1;
+constexpr int kMaxNetworks = 2 * NeuralModel::kMaxJoints;
+constexpr int kMaxInputs = kMaxNetworks + 1;
 
 template <class Matrix>
 void require_size(const Matrix& m, Eigen::Index rows, Eigen::Index cols, const char* what) {
@@ -48,6 +50,7 @@ NeuralModel::NeuralModel(int joints, int hidden) : joints_(joints), hidden_(hidd
   set_scaling({Eigen::VectorXd::Zero(n2), Eigen::VectorXd::Ones(n2), Eigen::VectorXd::Zero(joints),
                Eigen::VectorXd::Ones(joints), Eigen::VectorXd::Zero(n2), Eigen::VectorXd::Ones(n2)});
   weights_ = Eigen::MatrixXd::Zero(weights_per_network(), networks());
+  by_weight_ = weights_;
 }
 
 void NeuralModel::set_scaling(const ModelScaling& scaling) {
@@ -82,6 +85,7 @@ void NeuralModel::set_weights(int network, const Eigen::VectorXd& w) {
     throw std::invalid_argument(fmt::format("NeuralModel: network {} needs {} weights, got {}",
                                             network, weights_per_network(), w.size()));
   weights_.col(network) = w;
+  by_weight_.col(network) = w;
 }
 
 void NeuralModel::initialize_weights(std::uint64_t seed) {
@@ -89,7 +93,7 @@ void NeuralModel::initialize_weights(std::uint64_t seed) {
   const int R = inputs(), H = hidden_;
   const double magnitude = 0.7 * std::pow(static_cast<double>(H), 1.0 / R);
   for (int i = 0; i < networks(); ++i) {
-    double* w = weights_data(i);
+    double* w = weights_.col(i).data();
     double* b1 = w + H * R;
     double* W2 = b1 + H;
     for (int h = 0; h < H; ++h) {
@@ -103,6 +107,7 @@ void NeuralModel::initialize_weights(std::uint64_t seed) {
     }
     for (int h = 0; h <= H; ++h) W2[h] = uniform(rng, -0.5, 0.5);  // W2 and b2
   }
+  by_weight_ = weights_;
 }
 
 // ---- forward passes -----------------------------------------------------------------------------
@@ -183,15 +188,7 @@ void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
   require_size(x, states(), 1, "x");
   require_size(u, joints_, 1, "u");
   require_size(x_next, states(), 1, "x_next");
-  double s[kMaxInputs];
-  scale_state(x, s);
-  const int n2 = states();
-  for (int i = 0; i < n2; ++i) {
-    const int j = i % joints_;
-    s[n2] = (u(j) - scaling_.voltage_offset(j)) * inv_voltage_scale_(j);
-    const double y = network_output(weights_data(i), s);
-    x_next(i) = x(i) + scaling_.delta_offset(i) + scaling_.delta_scale(i) * y;
-  }
+  predict_all(x, u, x_next, nullptr, nullptr);
 }
 
 void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -203,31 +200,67 @@ void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
   require_size(x_next, states(), 1, "x_next");
   require_size(dxnext_dx, states(), states(), "dxnext_dx");
   require_size(dxnext_du, states(), joints_, "dxnext_du");
-  const int n2 = states(), R = inputs(), H = hidden_;
-  double s[kMaxInputs], dy_ds[kMaxInputs];
+  predict_all(x, u, x_next, &dxnext_dx, &dxnext_du);
+}
+
+// Every network's sums in the order of neuron() and network_output() (so the same bits as
+// predict_state), but each step done for all 2n networks at once: with by_weight_, one weight of
+// every network is a contiguous row, and the loops over the networks vectorise.
+void NeuralModel::predict_all(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                              Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
+                              Eigen::Ref<Eigen::MatrixXd>* du) const {
+  const int N = networks(), R = inputs(), H = hidden_;
+  double s[kMaxInputs];                         // the scaled states, inputs 0 .. R - 2 of every network
+  double v[kMaxNetworks];                       // input R - 1 of network i: its joint's scaled voltage
+  double a[kMaxNetworks], y[kMaxNetworks], g[kMaxNetworks];
+  double dy[kMaxInputs * kMaxNetworks];         // d y_i / d s_r at r N + i
   scale_state(x, s);
-  dxnext_du.setZero();
-  for (int i = 0; i < n2; ++i) {
+  for (int i = 0; i < N; ++i) {
     const int j = i % joints_;
-    s[n2] = (u(j) - scaling_.voltage_offset(j)) * inv_voltage_scale_(j);
-    // Forward pass with dy/ds = sum_h W2_h (1 - t_h^2) W1(h, :) accumulated on the way.
-    const double* w = weights_data(i);
-    const double* b1 = w + H * R;
-    const double* W2 = b1 + H;
-    double y = W2[H];
-    for (int r = 0; r < R; ++r) dy_ds[r] = 0.0;
-    for (int h = 0; h < H; ++h) {
-      const double* row = w + h * R;
-      const double t = neuron(row, b1[h], s, R);
-      y += W2[h] * t;
-      const double g = W2[h] * (1.0 - t * t);
-      for (int r = 0; r < R; ++r) dy_ds[r] += g * row[r];
+    v[i] = (u(j) - scaling_.voltage_offset(j)) * inv_voltage_scale_(j);
+  }
+  const double* W1 = by_weight_.data();  // W1(h, r) of network i at (h R + r) N + i
+  const double* b1 = W1 + H * R * N;
+  const double* W2 = b1 + H * N;
+  const double* b2 = W2 + H * N;
+  for (int i = 0; i < N; ++i) y[i] = b2[i];
+  if (dx) std::fill(dy, dy + R * N, 0.0);
+  for (int h = 0; h < H; ++h) {
+    const double* row = W1 + h * R * N;
+    for (int i = 0; i < N; ++i) a[i] = b1[h * N + i];
+    for (int r = 0; r < R - 1; ++r) {
+      const double* w = row + r * N;
+      const double sr = s[r];
+      for (int i = 0; i < N; ++i) a[i] += w[i] * sr;
     }
-    const double scale = scaling_.delta_scale(i);
-    x_next(i) = x(i) + scaling_.delta_offset(i) + scale * y;
-    for (int k = 0; k < n2; ++k) dxnext_dx(i, k) = scale * dy_ds[k] * inv_state_scale_(k);
-    dxnext_dx(i, i) += 1.0;  // the network predicts the change: x_next_i = x_i + ...
-    dxnext_du(i, j) = scale * dy_ds[n2] * inv_voltage_scale_(j);
+    const double* wu = row + (R - 1) * N;
+    for (int i = 0; i < N; ++i) a[i] += wu[i] * v[i];
+    for (int i = 0; i < N; ++i) a[i] = tansig(a[i]);
+    for (int i = 0; i < N; ++i) y[i] += W2[h * N + i] * a[i];
+    if (!dx) continue;
+    // dy/ds = sum_h W2_h (1 - t_h^2) W1(h, :).
+    for (int i = 0; i < N; ++i) g[i] = W2[h * N + i] * (1.0 - a[i] * a[i]);
+    for (int r = 0; r < R; ++r) {
+      const double* w = row + r * N;
+      double* d = dy + r * N;
+      for (int i = 0; i < N; ++i) d[i] += g[i] * w[i];
+    }
+  }
+  const double* scale = scaling_.delta_scale.data();
+  for (int i = 0; i < N; ++i) x_next(i) = x(i) + scaling_.delta_offset(i) + scale[i] * y[i];
+  if (!dx) return;
+  for (int k = 0; k < N; ++k) {
+    double* out = dx->col(k).data();
+    const double* d = dy + k * N;
+    const double inv = inv_state_scale_(k);
+    for (int i = 0; i < N; ++i) out[i] = scale[i] * d[i] * inv;
+  }
+  for (int i = 0; i < N; ++i) (*dx)(i, i) += 1.0;  // the network predicts the change: x_next_i = x_i + ...
+  du->setZero();
+  const double* d = dy + (R - 1) * N;
+  for (int i = 0; i < N; ++i) {
+    const int j = i % joints_;
+    (*du)(i, j) = scale[i] * d[i] * inv_voltage_scale_(j);
   }
 }
 

@@ -105,8 +105,8 @@ class NeuralModel {
   double scaled_target(int network, const Eigen::Ref<const Eigen::VectorXd>& x,
                        const Eigen::Ref<const Eigen::VectorXd>& x_next) const;
   double network_output(const double* w, const double* s, double* dy_dw = nullptr) const;
-  // Raw pointer to a network's weights (contiguous, appendix ordering), for training loops.
-  double* weights_data(int network) { return weights_.col(network).data(); }
+  // Raw pointer to a network's weights (contiguous, appendix ordering), for training loops; they
+  // change through set_weights only (which keeps the predict paths' copy in step).
   const double* weights_data(int network) const { return weights_.col(network).data(); }
 
   // Versioned JSON weights file ("armsim-neural-model", version 1). save() refuses non-finite
@@ -118,12 +118,20 @@ class NeuralModel {
  private:
   void check_network(int network) const;
   void scale_state(const Eigen::Ref<const Eigen::VectorXd>& x, double* s) const;
+  // Both predict_into: all 2n networks at once, neuron by neuron, on by_weight_ (the dxnext_dx
+  // and dxnext_du blocks are written when dx is non-null).
+  void predict_all(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                   Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
+                   Eigen::Ref<Eigen::MatrixXd>* du) const;
 
   int joints_;
   int hidden_;
   ModelScaling scaling_;
   Eigen::VectorXd inv_state_scale_, inv_voltage_scale_;  // cached reciprocals for the hot path
   Eigen::MatrixXd weights_;                               // column i = network i
+  // The same weights row-major: row w holds weight w of every network, so that the predict paths
+  // evaluate one neuron of all 2n networks as vector operations over the networks.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> by_weight_;
 };
 
 }  // namespace armsim

@@ -182,7 +182,7 @@ OnlineStatus OnlineTrainer::update_network(NeuralModel& model, int network) {
   }
   w_trial_ = Eigen::Map<const Eigen::VectorXd>(w, params_) + dw_;
   if (!w_trial_.allFinite()) return status = OnlineStatus::kRejected;
-  Eigen::Map<Eigen::VectorXd>(model.weights_data(network), params_) = w_trial_;
+  model.set_weights(network, w_trial_);
   return status = OnlineStatus::kUpdated;
 }
 
