@@ -563,5 +563,102 @@ TEST(Nmpc4Joint, RunsSamplesWithinTheBounds) {
   }
 }
 
+// The PUMA (6 joints, the serial-chain kinematics, the shipped networks) at Nc = 3, so that the
+// roll-out's sensitivities have columns that are still zero at the first steps.
+struct Puma {
+  Scene scene = shipped("puma_circle");
+  ModelPtr nominal = copy_model(scene.model.get());
+  ControllerSetup setup = make_controller_setup(scene, "nmpc", nominal.get());
+  NmpcSettings settings = [this] {
+    NmpcSettings s = read_nmpc_settings(setup.params, 6);
+    s.control_horizon = 3;
+    return s;
+  }();
+  std::unique_ptr<NmpcController> make(const ControllerSetup& with) const {
+    return std::make_unique<NmpcController>(
+        with, settings,
+        std::make_unique<NeuralPrediction>(NeuralModel::load(default_weights_file(scene.model_file), 6), OnlineOptions{},
+                                           true));
+  }
+  Eigen::VectorXd x0() const {
+    Eigen::VectorXd x(12);
+    x << scene.q0, Eigen::VectorXd::LinSpaced(6, -0.05, 0.04);
+    return x;
+  }
+};
+
+// Another ArmKinematics in front of the chain: the NMPC then takes the base class's calls instead
+// of the chain's one-pass position_jacobian.
+class Forwarding final : public ArmKinematics {
+ public:
+  explicit Forwarding(std::shared_ptr<const ArmKinematics> k) : k_(std::move(k)) {}
+  int joints() const override { return k_->joints(); }
+  std::string kind() const override { return k_->kind(); }
+  Eigen::Vector3d position(const Eigen::Ref<const Eigen::VectorXd>& q) const override { return k_->position(q); }
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::Matrix3Xd> J) const override {
+    k_->jacobian(q, J);
+  }
+  void jacobian_partials(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::Matrix3Xd> dJ) const override {
+    k_->jacobian_partials(q, dJ);
+  }
+  Eigen::Matrix3Xd jacobian_derivative(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                       const Eigen::Ref<const Eigen::VectorXd>& qdot) const override {
+    return k_->jacobian_derivative(q, qdot);
+  }
+  std::optional<Eigen::VectorXd> inverse(const Eigen::Vector3d& p, const Eigen::VectorXd& seed) const override {
+    return k_->inverse(p, seed);
+  }
+
+ private:
+  std::shared_ptr<const ArmKinematics> k_;
+};
+
+TEST(NmpcPuma, NeuralGradientsMatchFiniteDifferences) {
+  const Puma puma;
+  const std::unique_ptr<NmpcController> nmpc = puma.make(puma.setup);
+  ASSERT_EQ(nmpc->decision_variables(), 18);
+  const Eigen::VectorXd x0 = puma.x0();
+  int nonzero = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    nmpc->set_weights(trial == 0 ? 0.0 : 30.0, trial == 1 ? 0.0 : 30.0);
+    const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(18, -3 + trial, 4 - trial);
+    nonzero += check_cost_gradient(*nmpc, x0, U, 1e-6, 1e-5, fmt::format("trial {}", trial));
+  }
+  EXPECT_EQ(nonzero, 3);
+  const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(18, -4, 5);
+  Eigen::MatrixXd jac;
+  nmpc->predicted_speeds(x0, U, &jac);
+  for (Eigen::Index i = 0; i < U.size(); ++i) {
+    Eigen::VectorXd up = U, um = U;
+    up[i] += 1e-6;
+    um[i] -= 1e-6;
+    const Eigen::VectorXd fd = (nmpc->predicted_speeds(x0, up, nullptr) - nmpc->predicted_speeds(x0, um, nullptr)) / 2e-6;
+    EXPECT_LT((jac.col(i) - fd).norm(), 1e-6 * (1 + fd.norm())) << "column " << i;
+  }
+}
+
+TEST(NmpcPuma, ChainFastPathGivesTheSameBits) {
+  const Puma puma;
+  ControllerSetup forwarded = puma.setup;
+  forwarded.kinematics = std::make_shared<Forwarding>(puma.setup.kinematics);
+  const std::unique_ptr<NmpcController> fast = puma.make(puma.setup), plain = puma.make(forwarded);
+  const Eigen::VectorXd x0 = puma.x0();
+  for (int trial = 0; trial < 3; ++trial) {
+    fast->set_weights(trial == 0 ? 0.0 : 30.0, trial == 1 ? 0.0 : 30.0);
+    plain->set_weights(trial == 0 ? 0.0 : 30.0, trial == 1 ? 0.0 : 30.0);
+    const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(18, -3 + trial, 4 - trial);
+    Eigen::VectorXd g_fast, g_plain;
+    EXPECT_EQ(fast->plan_cost(x0, 0.5, U, &g_fast), plain->plan_cost(x0, 0.5, U, &g_plain)) << trial;
+    EXPECT_EQ(g_fast, g_plain) << trial;
+  }
+  // And whole samples, the on-line adaptation included.
+  MeasuredState x{0, puma.scene.q0, Eigen::VectorXd::Zero(6)};
+  for (int k = 0; k < 3; ++k) {
+    x.time = k * fast->sample_time();
+    EXPECT_EQ(fast->compute(x), plain->compute(x)) << "sample " << k;
+    x.qdot = Eigen::VectorXd::Constant(6, 0.01 * k);
+  }
+}
+
 }  // namespace
 }  // namespace armsim
