@@ -89,27 +89,37 @@ void add_row_times(const Eigen::RowVectorXd& g, const Eigen::MatrixXd& S, Eigen:
     out.noalias() += (g * S).transpose();
 }
 
-// out's first m columns = A times S's (A 2n x 2n, S and out 2n x at least m). The dynamic case
-// sums each entry over k in order, as column updates out_j += A_k S_kj that vectorise over the
-// rows: the blocked (gemm) kernel's order when 2n is a multiple of 4 (bit for bit, checked on
-// random data; e.g. the PUMA's 12 x 12), without its packing of A and S.
-void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::Index m, Eigen::MatrixXd& out) {
-  const Eigen::Index rows = A.rows();
-  if (rows == 6) {
-    using Block6 = Eigen::Matrix<double, 6, Eigen::Dynamic>;
-    Eigen::Map<Block6>(out.data(), 6, m).noalias() =
-        Eigen::Map<const Eigen::Matrix<double, 6, 6>>(A.data()) * Eigen::Map<const Block6>(S.data(), 6, m);
-    return;
-  }
+// out's first m columns = A times S's (R x R times R x m) for R known at compile time: each entry
+// summed over k in order from 0, as the blocked (gemm) kernel does on 12 x 12 (bit for bit,
+// checked on random data), in registers and without gemm's packing; about twice as fast.
+template <int R>
+void mul_fixed(const double* A, const double* S, Eigen::Index m, double* out) {
   for (Eigen::Index j = 0; j < m; ++j) {
-    double* o = out.col(j).data();
-    const double* s = S.col(j).data();
-    for (Eigen::Index i = 0; i < rows; ++i) o[i] = 0.0;
-    for (Eigen::Index k = 0; k < rows; ++k) {
-      const double* a = A.col(k).data();
+    double acc[R] = {};
+    const double* s = S + j * R;
+    for (int k = 0; k < R; ++k) {
+      const double* a = A + k * R;
       const double sk = s[k];
-      for (Eigen::Index i = 0; i < rows; ++i) o[i] += a[i] * sk;
+      for (int i = 0; i < R; ++i) acc[i] += a[i] * sk;
     }
+    std::copy(acc, acc + R, out + j * R);
+  }
+}
+
+// out = A S (A 2n x 2n, S and out 2n x n Nc), of which only the first m columns of S may be
+// non-zero. The other columns of out are left as they are on the fixed-size paths (the paper's
+// arm, the PUMA); the dynamic product takes all columns, because gemm's sums depend on the width
+// of the block for some sizes.
+void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::Index m, Eigen::MatrixXd& out) {
+  switch (A.rows()) {
+    case 6: {
+      using Block6 = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+      Eigen::Map<Block6>(out.data(), 6, m).noalias() =
+          Eigen::Map<const Eigen::Matrix<double, 6, 6>>(A.data()) * Eigen::Map<const Block6>(S.data(), 6, m);
+      return;
+    }
+    case 12: return mul_fixed<12>(A.data(), S.data(), m, out.data());
+    default: out.noalias() = A * S;
   }
 }
 
@@ -283,7 +293,7 @@ void NmpcController::rollout(ConstVectorRef x0, const Eigen::VectorXd& U, bool w
                  with_sensitivities ? &B_ : nullptr);
     if (with_sensitivities) {
       // S_j depends on the first min(j, Nc) moves only: its other columns are zero (as allocated)
-      // and stay so, and A S_j needs only the first ones (none for S_0 = 0).
+      // and A S_j needs only the first ones (none for S_0 = 0).
       if (j > 0) fixed3::mul_into(A_, sensitivities_[j], n * std::min(j, nc), sensitivities_[j + 1]);
       auto move = sensitivities_[j + 1].middleCols(n * block, n);  // d x_{j+1} / d u_block
       if (j < nc)
