@@ -209,7 +209,21 @@ void NeuralModel::predict_into(const Eigen::Ref<const Eigen::VectorXd>& x,
 void NeuralModel::predict_all(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                               Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
                               Eigen::Ref<Eigen::MatrixXd>* du) const {
-  const int N = networks(), R = inputs(), H = hidden_;
+  // The loops over the networks are short: with their length known at compile time (the common
+  // arms: 2, 3 and 6 joints) they unroll without run-time checks.
+  switch (networks()) {
+    case 4: return predict_sized<4>(x, u, x_next, dx, du);
+    case 6: return predict_sized<6>(x, u, x_next, dx, du);
+    case 12: return predict_sized<12>(x, u, x_next, dx, du);
+    default: return predict_sized<0>(x, u, x_next, dx, du);
+  }
+}
+
+template <int kNetworks>
+void NeuralModel::predict_sized(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                                Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
+                                Eigen::Ref<Eigen::MatrixXd>* du) const {
+  const int N = kNetworks > 0 ? kNetworks : networks(), R = inputs(), H = hidden_;
   double s[kMaxInputs];                         // the scaled states, inputs 0 .. R - 2 of every network
   double v[kMaxNetworks];                       // input R - 1 of network i: its joint's scaled voltage
   double a[kMaxNetworks], y[kMaxNetworks], g[kMaxNetworks];

@@ -123,6 +123,10 @@ class NeuralModel {
   void predict_all(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
                    Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
                    Eigen::Ref<Eigen::MatrixXd>* du) const;
+  template <int kNetworks>  // 2n, or 0: read at run time
+  void predict_sized(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& u,
+                     Eigen::Ref<Eigen::VectorXd> x_next, Eigen::Ref<Eigen::MatrixXd>* dx,
+                     Eigen::Ref<Eigen::MatrixXd>* du) const;
 
   int joints_;
   int hidden_;
