@@ -20,7 +20,7 @@ TEST(Cli, ListNamesScenesAndControllers) {
 TEST(Cli, CheckReportsFeasibility) {
   const test::CommandResult r = test::run_armsim("check circle");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("payload  8.0 kg"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("25.00-50.00 s, event at 25 s: payload 8 kg: voltages"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("INFEASIBLE"), std::string::npos) << r.output;
 }
 

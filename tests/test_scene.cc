@@ -72,9 +72,9 @@ TEST(Scene, CircleMatchesThePaper) {
 TEST(Scene, ShippedScenesAreFeasibleWithinTheVoltageLimitPayloadIncluded) {
   for (const char* name : {"rectangle", "circle"}) {
     const Scene s = load_validated_scene(test::source_path(std::string("models/scenes/") + name + ".toml"));
-    for (double payload : scene_payloads(s)) {
-      const FeasibilityReport f = path_feasibility(s, payload);
-      EXPECT_TRUE(f.feasible(s.voltage_limit)) << name << " with " << payload << " kg needs "
+    for (const PlantPhase& phase : plant_phases(s)) {
+      const FeasibilityReport f = path_feasibility(s, phase);
+      EXPECT_TRUE(f.feasible(s.voltage_limit)) << name << " from " << phase.start << " s (" << phase.cause << ") needs "
                                                << f.max_abs_voltage.transpose() << " V";
       EXPECT_GT(f.max_abs_voltage.maxCoeff(), 0.1);  // the check computed something
     }

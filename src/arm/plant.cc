@@ -86,6 +86,16 @@ void Plant::set_payload_mass(double kg) {
   check_state(t);
 }
 
+void Plant::adopt_parameters(const mjModel* model) {
+  if (model->nbuffer != model_->nbuffer || model->nbody != model_->nbody || model->nu != model_->nu)
+    throw std::invalid_argument("Plant::adopt_parameters: a model of another arm");
+  const double payload = payload_mass(), t = data_->time;
+  mj_copyModel(model_.get(), model);
+  armsim::set_payload_mass(model_.get(), payload);
+  mj_forward(model_.get(), data_.get());
+  check_state(t);
+}
+
 void Plant::step() {
   const double t = data_->time;
   mj_step(model_.get(), data_.get());

@@ -37,6 +37,9 @@ class Plant {
   void set_voltages(const Eigen::VectorXd& volts);  // clipped by MuJoCo to each ctrlrange
   void set_disturbance(const Eigen::VectorXd& joint_torques);  // added as qfrc_applied (N m)
   void set_payload_mass(double kg);  // a point-like sphere at the end-effector
+  // Takes every parameter of `model` (the same arm with other parameter errors: its sizes must be
+  // this plant's), keeping the state and the payload: a plant that changes during a run.
+  void adopt_parameters(const mjModel* model);
   // One physics step; throws PlantUnstable if it left a non-physical state (a few integer and
   // floating-point comparisons: the numbers are never changed).
   void step();

@@ -78,22 +78,28 @@ int command_check() {
   if (const toml::table* tables = scene.document->get_as<toml::table>("controllers"))
     for (const auto& [table, value] : *tables)
       fmt::print("  [controllers.{}]: checked by building its controller\n", table.str());
-  fmt::print("  path: {} of {:.3f} m at {:.3f} m/s ({:.1f} s per lap); duration {} s\n", scene.path->kind(),
-             scene.path->length(), scene.path->speed(), scene.path->length() / scene.path->speed(), scene.duration);
+  const Path& path = *scene.path;
+  fmt::print("  path: {} of {:.3f} m at {:.3f} m/s ({:.1f} s {}); duration {} s\n", path.kind(), path.length(),
+             path.speed(), path.length() / path.speed(), path.closed() ? "per lap" : "end to end", scene.duration);
+  const std::string speed_limit =
+      scene.joint_speed_limit > 0 ? fmt::format("limit {:.1f} deg/s", to_degrees(scene.joint_speed_limit)) : "no limit stated";
   bool ok = true;
-  for (double payload : scene_payloads(scene)) {
-    const FeasibilityReport f = path_feasibility(scene, payload);
-    const bool feasible = f.feasible(scene.voltage_limit);
-    ok = ok && feasible;
+  // One verdict per stretch of the run in which the plant stays the same (the start, each event).
+  for (const PlantPhase& phase : plant_phases(scene)) {
+    const FeasibilityReport f = path_feasibility(scene, phase);
+    const bool volts_ok = f.within_voltage(scene.voltage_limit), speed_ok = f.within_speed(scene.joint_speed_limit);
+    ok = ok && volts_ok && speed_ok;
     std::vector<std::string> volts, speeds;
     for (Eigen::Index i = 0; i < f.max_abs_voltage.size(); ++i) {
       volts.push_back(fmt::format("{:.2f}", f.max_abs_voltage[i]));
       speeds.push_back(fmt::format("{:.1f}", to_degrees(f.max_abs_joint_speed[i])));
     }
-    fmt::print("  payload {:4.1f} kg: voltages needed on the path |v| <= [{}] V (limit {} V), "
-               "joint speeds <= [{}] deg/s: {}\n",
-               payload, fmt::join(volts, ", "), scene.voltage_limit, fmt::join(speeds, ", "),
-               feasible ? "feasible" : "INFEASIBLE");
+    const std::string carrying = phase.cause.find("payload") == std::string::npos ? fmt::format(" (payload {} kg)", phase.payload_kg) : "";
+    fmt::print("  {:.2f}-{:.2f} s, {}{}: voltages |v| <= [{}] V (limit {} V){}, joint speeds <= [{}] deg/s "
+               "({}){}: {}\n",
+               phase.start, phase.end, phase.cause, carrying, fmt::join(volts, ", "), scene.voltage_limit,
+               volts_ok ? "" : " EXCEEDED", fmt::join(speeds, ", "), speed_limit, speed_ok ? "" : " EXCEEDED",
+               volts_ok && speed_ok ? "feasible" : "INFEASIBLE");
   }
   fmt::print("  warnings: {}\n", scene.warnings.size());
   return ok ? 0 : 1;

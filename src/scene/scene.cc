@@ -43,6 +43,8 @@ void check_reachable(const Scene& s, const TableReader& path_reader) {
 // (about ten times the 1:100 motors' stall torque at the joint).
 constexpr double kMaxPayloadKg = 100.0, kMaxDisturbanceNm = 1000.0;
 
+// An event's own keys; its [events.plant] table is read by read_event_plant once the events are in
+// time order.
 SceneEvent read_event(const TableReader& r, int joints) {
   SceneEvent e;
   e.time = require_nonnegative(r, "time_s", r.number("time_s"), kMaxDurationS);
@@ -58,10 +60,18 @@ SceneEvent read_event(const TableReader& r, int joints) {
   } else if (r.has("duration_s")) {
     r.fail("duration_s", "only a disturbance_nm event has a duration");
   }
-  if (!e.sets_payload && !e.sets_disturbance)
-    r.fail("time_s", "an event needs payload_kg or disturbance_nm (with duration_s)");
+  r.ignore("plant");
+  if (!e.sets_payload && !e.sets_disturbance && !r.has("plant"))
+    r.fail("time_s", "an event needs payload_kg, disturbance_nm (with duration_s) or a [events.plant] table");
   r.reject_unknown_keys();
   return e;
+}
+
+// The truth a set of parameter errors makes of the nominal arm.
+std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const ParameterErrors& errors) {
+  ModelPtr plant = copy_model(nominal);
+  errors.apply(plant.get());
+  return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());
 }
 
 }  // namespace
@@ -96,21 +106,6 @@ ParameterErrors read_parameter_errors(const TableReader& r, int joints, const Pa
   }
   return e;
 }
-
-namespace {
-
-// The simulated truth may differ from the nominal model every controller gets: link masses
-// scaled per joint. Controllers never see this table.
-std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const std::optional<TableReader>& r) {
-  ModelPtr plant = copy_model(nominal);
-  if (r) {
-    read_parameter_errors(*r, nominal->njnt).apply(plant.get());
-    r->reject_unknown_keys();
-  }
-  return std::shared_ptr<const mjModel>(plant.release(), ModelDeleter());
-}
-
-}  // namespace
 
 double check_duration(double seconds, const std::string& what) {
   if (!std::isfinite(seconds) || !(seconds > 0) || seconds > kMaxDurationS)
@@ -162,6 +157,8 @@ Scene load_scene(const std::string& scene_path) {
       s.warnings.push_back(fmt::format("{}: field 'initial_q_deg': joint {} starts at {} deg, beyond its stops [{:.1f}, {:.1f}] deg",
                                        scene_path, j + 1, q0_deg[j], s.model->jnt_range[2 * j] / kDeg,
                                        s.model->jnt_range[2 * j + 1] / kDeg));
+  if (r.has("joint_speed_limit_deg_s"))
+    s.joint_speed_limit = require_positive(r, "joint_speed_limit_deg_s", r.number("joint_speed_limit_deg_s"), 3600.0) * kDeg;
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
   IkSettings ik;
@@ -199,26 +196,54 @@ Scene load_scene(const std::string& scene_path) {
     s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0), s.duration);
     m->reject_unknown_keys();
   }
-  for (const TableReader& e : r.array_of_tables("events")) s.events.push_back(read_event(e, n));
-  std::stable_sort(s.events.begin(), s.events.end(),
-                   [](const SceneEvent& a, const SceneEvent& b) { return a.time < b.time; });
+  // The simulated truth may differ from the nominal model every controller gets ([plant]), and
+  // change during the run ([events.plant], applied in time order over what is in force).
+  if (auto p = r.optional_table("plant")) {
+    s.plant_errors = read_parameter_errors(*p, n);
+    p->reject_unknown_keys();
+  }
+  s.plant_model = make_plant_model(s.model.get(), s.plant_errors);
+  const std::vector<TableReader> event_tables = r.array_of_tables("events");
+  std::vector<size_t> order(event_tables.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    order[i] = i;
+    s.events.push_back(read_event(event_tables[i], n));
+  }
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s.events[a].time < s.events[b].time; });
+  std::vector<SceneEvent> sorted;
+  ParameterErrors in_force = s.plant_errors;
+  for (size_t i : order) {
+    sorted.push_back(s.events[i]);
+    if (auto p = event_tables[i].optional_table("plant")) {
+      if (p->keys().empty()) event_tables[i].fail("plant", "needs at least one parameter factor (e.g. ra_scale)");
+      in_force = read_parameter_errors(*p, n, in_force);
+      p->reject_unknown_keys();
+      sorted.back().plant_errors = in_force;
+      sorted.back().plant_model = make_plant_model(s.model.get(), in_force);
+    }
+  }
+  s.events = std::move(sorted);
   for (size_t i = 0; i < s.events.size(); ++i)
     if (s.events[i].time > s.duration)
       s.warnings.push_back(fmt::format("{}: an event at t = {} s comes after the end of the run ({} s) and never happens",
                                        scene_path, s.events[i].time, s.duration));
-  s.plant_model = make_plant_model(s.model.get(), r.optional_table("plant"));
   r.ignore("training");  // read by `armsim train` (training_data.cc)
   // Each [controllers.X] must be a table; its name and keys are checked by the controllers
   // (check_scene_controllers, in the simulation layer that knows them).
   if (auto c = r.optional_table("controllers"))
     for (const std::string& k : c->keys()) c->table(k);
   r.reject_unknown_keys();
-  for (double payload : scene_payloads(s)) {
-    const FeasibilityReport f = path_feasibility(s, payload);
-    if (!f.feasible(s.voltage_limit))
-      s.warnings.push_back(fmt::format("{}: with a {} kg payload the path needs up to {:.2f} V (limit {} V): no controller "
+  for (const PlantPhase& phase : plant_phases(s)) {
+    const FeasibilityReport f = path_feasibility(s, phase);
+    if (!f.within_voltage(s.voltage_limit))
+      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs up to {:.2f} V (limit {} V): no controller "
                                        "can follow all of it (see `armsim check`)",
-                                       scene_path, payload, f.max_abs_voltage.maxCoeff(), s.voltage_limit));
+                                       scene_path, phase.start, phase.cause, f.max_abs_voltage.maxCoeff(), s.voltage_limit));
+    if (!f.within_speed(s.joint_speed_limit))
+      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs joint speeds up to {:.1f} deg/s (field "
+                                       "'joint_speed_limit_deg_s': {:.1f} deg/s)",
+                                       scene_path, phase.start, phase.cause, to_degrees(f.max_abs_joint_speed.maxCoeff()),
+                                       to_degrees(s.joint_speed_limit)));
   }
   return s;
 }

@@ -17,8 +17,9 @@
 
 namespace armsim {
 
-// Something that happens to the plant at a time: a payload mass change, or a joint disturbance
-// torque held for a duration. Controllers are never told.
+// Something that happens to the plant at a time: a payload mass change (0: removed), a joint
+// disturbance torque held for a duration, or a change of the plant's parameters (a motor warming
+// up). Controllers are never told.
 struct SceneEvent {
   double time = 0;
   bool sets_payload = false;
@@ -26,6 +27,11 @@ struct SceneEvent {
   bool sets_disturbance = false;
   Eigen::VectorXd disturbance_nm;  // N m, one per joint
   double disturbance_duration = 0;
+  // [events.plant]: the keys it sets replace those of [plant] (and of earlier events) from now
+  // on; `plant_errors` is the whole set then in force and `plant_model` the truth it makes
+  // (the payload aside). Null when the event leaves the parameters alone.
+  ParameterErrors plant_errors;
+  std::shared_ptr<const mjModel> plant_model;
 };
 
 struct Scene {
@@ -37,6 +43,10 @@ struct Scene {
   std::string model_file;  // resolved relative to the scene file
   std::shared_ptr<const mjModel> model;          // nominal arm, as in the file
   std::shared_ptr<const mjModel> plant_model;    // the simulated truth (nominal with [plant] errors)
+  ParameterErrors plant_errors;                  // [plant]'s factors (empty fields: 1)
+  // The arm's rated joint speed (rad/s), which `armsim check` holds the path's joint speeds to;
+  // 0: not stated. The NMPC's constraint is its own (qdot_max_deg_s).
+  double joint_speed_limit = 0;
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the arm
   std::shared_ptr<const Path> path;
   double duration = 0;

@@ -83,6 +83,7 @@ bool SceneStepper::prepare(bool allow_control) {
   const double dt = plant_.timestep(), t = time();
   while (next_event_ < scene_.events.size() && scene_.events[next_event_].time <= t + 0.5 * dt) {
     const SceneEvent& e = scene_.events[next_event_++];
+    if (e.plant_model) plant_.adopt_parameters(e.plant_model.get());
     if (e.sets_payload) plant_.set_payload_mass(e.payload_kg);
     if (e.sets_disturbance) {
       plant_.set_disturbance(e.disturbance_nm);
