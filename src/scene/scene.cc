@@ -188,6 +188,7 @@ Scene load_scene(const std::string& scene_path) {
   s.path = read_path(path_reader);
   check_reachable(s, path_reader);
 
+  if (auto t = r.optional_table("sensors")) s.sensors = read_sensor_settings(*t, s.model.get());
   if (auto m = r.optional_table("metrics")) {
     s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002), 1.0);
     s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0), s.duration);

@@ -13,6 +13,7 @@
 #include <armsim/config/config.h>
 #include <armsim/arm/arm_kinematics.h>
 #include <armsim/arm/model.h>
+#include <armsim/scene/sensors.h>
 #include <armsim/task/path.h>
 
 namespace armsim {
@@ -47,6 +48,7 @@ struct Scene {
   double reach_hold = 1.0;         // ... and must hold for this long (s)
   double voltage_limit = 12.0;
   std::vector<SceneEvent> events;  // sorted by time
+  SensorSettings sensors;          // [sensors]: what the controllers measure; ideal unless given
   // Legal but suspicious (an event after the end, an infeasible path, a start beyond the stops):
   // printed on stderr and recorded in summary.json; the run still goes ahead.
   std::vector<std::string> warnings;

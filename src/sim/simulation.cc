@@ -5,6 +5,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 #include <armsim/core/errors.h>
 #include <armsim/core/interrupt.h>
@@ -77,6 +78,17 @@ SceneStepper::SceneStepper(const Scene& scene, const std::string& controller)
                              fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, table));
   plant_.reset(scene.q0, scene.qdot0);
   volts_ = Eigen::VectorXd::Zero(plant_.dofs());
+  if (!scene.sensors.measurement_ideal()) sensors_.emplace(scene.sensors, plant_.timestep(), plant_.q(), plant_.qdot());
+  if (!scene.sensors.actuation_ideal()) actuation_.emplace(scene.sensors, scene.voltage_limit);
+}
+
+void SceneStepper::read_sensors(Eigen::VectorXd& q, Eigen::VectorXd& qdot) const {
+  if (!sensors_) {
+    plant_.read_state(q, qdot);
+  } else {
+    q = sensors_->q();
+    qdot = sensors_->qdot();
+  }
 }
 
 bool SceneStepper::prepare(bool allow_control) {
@@ -93,9 +105,15 @@ bool SceneStepper::prepare(bool allow_control) {
     plant_.set_disturbance(Eigen::VectorXd::Zero(plant_.dofs()));
     disturbance_until_ = -1;
   }
-  if (!allow_control || k_ % control_every_ != 0) return false;
+  const bool sample = allow_control && k_ % control_every_ == 0;
+  if (sample) control(t);
+  if (actuation_) actuation_->apply_due(k_, plant_);
+  return sample;
+}
+
+void SceneStepper::control(double t) {
   measured_.time = t;
-  plant_.read_state(measured_.q, measured_.qdot);
+  read_sensors(measured_.q, measured_.qdot);
   const auto c0 = std::chrono::steady_clock::now();
   volts_ = controller_->compute(measured_);
   compute_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
@@ -103,13 +121,18 @@ bool SceneStepper::prepare(bool allow_control) {
     throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
                                          name_, volts_.size(), t));
   volts_ = volts_.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit);
-  plant_.set_voltages(volts_);
-  return true;
+  if (!actuation_) {
+    plant_.set_voltages(volts_);
+  } else {
+    volts_ = actuation_->quantise(volts_);
+    actuation_->command(k_, volts_);
+  }
 }
 
 void SceneStepper::advance() {
   plant_.step();
   ++k_;
+  if (sensors_) sensors_->observe(plant_.q(), plant_.qdot());
 }
 
 RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {
@@ -139,6 +162,12 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.timing_columns = controller.timing_names();
   std::vector<double> timing_values;
   for (const std::string& d : diag_names) result.series.columns.push_back("diag_" + d);
+  // Only beside non-ideal sensors, so that an ideal scene's series keeps its columns.
+  const bool log_sensors = !scene.sensors.ideal();
+  if (log_sensors)
+    for (const char* prefix : {"qm", "qdm", "vc"})
+      for (int i = 1; i <= joints; ++i) result.series.columns.push_back(prefix + std::to_string(i));
+  Eigen::VectorXd qm, qdm;
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
 
   std::vector<TrackingSample> tracking;
@@ -194,6 +223,11 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
         out.insert(out.end(), {sample.position_error, sample.velocity_error, sample.path_distance,
                                plant.payload_mass()});
         out.insert(out.end(), diag.begin(), diag.end());
+        if (log_sensors) {
+          stepper.read_sensors(qm, qdm);
+          for (const Eigen::VectorXd* vec : std::initializer_list<const Eigen::VectorXd*>{&qm, &qdm, &stepper.applied_voltages()})
+            out.insert(out.end(), vec->data(), vec->data() + joints);
+        }
         if (options.observer) options.observer(plant, ref);
       }
       if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);

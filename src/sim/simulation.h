@@ -3,10 +3,12 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <armsim/controllers/controller.h>
+#include <armsim/sim/measurement.h>
 #include <armsim/sim/metrics.h>
 #include <armsim/arm/plant.h>
 #include <armsim/scene/scene.h>
@@ -66,8 +68,9 @@ ControllerSetup make_controller_setup(const Scene& scene, const std::string& con
                                       const mjModel* nominal_copy);
 
 // One controller driving the scene's plant one physics step at a time: scene events at their
-// times, the controller at its sample instants with zero-order hold, voltages clipped to the
-// scene's limit. run_scene logs and measures around it; the live viewer drives it by hand.
+// times, the controller at its sample instants with zero-order hold on what the scene's
+// [sensors] measure, voltages clipped to the scene's limit (then delayed and quantised as the
+// [sensors] say). run_scene logs and measures around it; the live viewer drives it by hand.
 class SceneStepper {
  public:
   SceneStepper(const Scene& scene, const std::string& controller);
@@ -84,10 +87,16 @@ class SceneStepper {
   Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
   const Controller& controller() const { return *controller_; }
+  // The controller's last voltages, clipped (and on the PWM grid): with an actuation delay the
+  // motors get them later (plant().voltages()).
   const Eigen::VectorXd& applied_voltages() const { return volts_; }
+  // What the controller got at its last sample; what the sensors read now.
+  const MeasuredState& measured() const { return measured_; }
+  void read_sensors(Eigen::VectorXd& q, Eigen::VectorXd& qdot) const;
   double last_compute_us() const { return compute_us_; }
 
  private:
+  void control(double t);  // one controller sample at time t
   const Scene& scene_;
   std::string name_;
   ModelPtr nominal_;  // the controller's own copy
@@ -98,6 +107,8 @@ class SceneStepper {
   double disturbance_until_ = -1, compute_us_ = 0;
   MeasuredState measured_;
   Eigen::VectorXd volts_;
+  std::optional<SensorModel> sensors_;     // none: the truth (ideal sensors)
+  std::optional<ActuatorModel> actuation_;  // none: voltages act at once (ideal drive)
 };
 
 // Runs to the end, or until the plant becomes unstable or a signal asks armsim to stop (the
