@@ -34,7 +34,9 @@ SensorModel::SensorModel(const SensorSettings& settings, double dt, const Eigen:
 
 void SensorModel::observe(const Eigen::VectorXd& q, const Eigen::VectorXd& qdot) {
   const size_t ring = past_.size();
-  past_[step_ % ring] = {q, qdot};
+  auto& [newest_q, newest_qdot] = past_[step_ % ring];
+  newest_q = q;  // into vectors of the right size: no allocation per step
+  newest_qdot = qdot;
   const auto& [true_q, true_qdot] = past_[(step_ + 1) % ring];  // the oldest: `delay` steps ago
   q_ = true_q;
   for (Eigen::Index j = 0; j < q_.size(); ++j) {

@@ -132,7 +132,10 @@ void SceneStepper::control(double t) {
 void SceneStepper::advance() {
   plant_.step();
   ++k_;
-  if (sensors_) sensors_->observe(plant_.q(), plant_.qdot());
+  if (sensors_) {
+    plant_.read_state(true_q_, true_qdot_);
+    sensors_->observe(true_q_, true_qdot_);
+  }
 }
 
 RunResult run_scene(const Scene& scene, const std::string& controller_name, const RunOptions& options) {

@@ -108,6 +108,7 @@ class SceneStepper {
   MeasuredState measured_;
   Eigen::VectorXd volts_;
   std::optional<SensorModel> sensors_;     // none: the truth (ideal sensors)
+  Eigen::VectorXd true_q_, true_qdot_;     // what sensors_ observes after each step
   std::optional<ActuatorModel> actuation_;  // none: voltages act at once (ideal drive)
 };
 
