@@ -74,7 +74,9 @@ std::vector<mjvGeom> path_geoms(const Path& path) {
   const int n = std::clamp(static_cast<int>(path.length() / 0.002), 64, 600);
   const std::vector<Eigen::Vector3d> pts = sample_geometry(path, n);
   std::vector<mjvGeom> out;
-  for (int i = 0; i < n; ++i) out.push_back(line_geom(pts[i], pts[(i + 1) % n], kPathRgba, kPathWidth));
+  // A closed path's last point joins its first; an open one ends at its last point.
+  const int segments = path.closed() ? n : n - 1;
+  for (int i = 0; i < segments; ++i) out.push_back(line_geom(pts[i], pts[(i + 1) % n], kPathRgba, kPathWidth));
   return out;
 }
 

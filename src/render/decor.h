@@ -25,7 +25,9 @@ const NamedColour& controller_colour(int i);  // i in [0, kControllerColours)
 
 // One line segment from a to b, `width` pixels wide.
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width);
-// One lap of the path as line segments about 2 mm long.
+// One lap of the path as line segments about 2 mm long (64 to 600 sampled points): a closed
+// path's last point joins its first (as many segments as points), an open path's does not (one
+// fewer).
 std::vector<mjvGeom> path_geoms(const Path& path);
 // A small sphere at the moving reference.
 mjvGeom reference_geom(const Eigen::Vector3d& position);

@@ -142,12 +142,6 @@ size_t first_corner(const RunData& r) {
   return 0;
 }
 
-double reference_speed(const RunData& r) {
-  const TimeSeries& s = r.series;
-  const int vx = s.column("ref_vx");
-  return Eigen::Vector3d(s.at(0, vx), s.at(0, vx + 1), s.at(0, vx + 2)).norm();
-}
-
 struct Figure {
   std::string name;  // file stem
   std::string body;  // gnuplot commands, independent of the terminal
@@ -451,6 +445,15 @@ void run_gnuplot(const std::string& exe, const std::string& dir) {
 
 }  // namespace
 
+double reference_speed(const TimeSeries& s) {
+  const int vx = s.column("ref_vx");
+  double speed = 0;
+  if (vx < 0) return speed;
+  for (size_t row = 0; row < s.rows(); ++row)
+    speed = std::max(speed, Eigen::Vector3d(s.at(row, vx), s.at(row, vx + 1), s.at(row, vx + 2)).norm());
+  return speed;
+}
+
 std::string find_plot_program(const PlotOptions& o) {
   const std::string gnuplot = find_executable(o.gnuplot);
   if (gnuplot.empty())
@@ -477,7 +480,7 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
 
   const size_t corner_row = first_corner(runs[0]);
   const double corner_t = corner_row > 0 ? runs[0].series.at(corner_row, runs[0].series.column("t")) : -1;
-  const double speed = reference_speed(runs[0]);
+  const double speed = reference_speed(runs[0].series);
   auto any = [&](const char* column) {
     return std::any_of(runs.begin(), runs.end(), [&](const RunData& r) { return r.has(column); });
   };

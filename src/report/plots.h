@@ -27,6 +27,14 @@ struct PlotResult {
 // The full path of options.gnuplot; InputError if it is not installed.
 std::string find_plot_program(const PlotOptions& options = {});
 
+struct TimeSeries;
+
+// The reference's cruise speed (m/s) in a run's time series: the largest |(ref_vx, ref_vy, ref_vz)|
+// over its rows, so that a trapezoid profile's start from rest (speed 0 at row 0) or an open
+// path's stop at its end does not shrink it; the corner windows of the figures are sized by it.
+// 0 for a series without rows or without ref_vx.
+double reference_speed(const TimeSeries& series);
+
 // Writes OUT through a Staged directory (staging.h): figures, data and plots.gp appear together
 // or not at all. The script names its files relative to OUT (run it there: cd OUT && gnuplot
 // plots.gp), so a run directory and its figures can be moved together.
