@@ -96,8 +96,9 @@ TEST(NeuralModel, PredictFormsAgree) {
 // The predict paths (all networks at once, on their own copy of the weights) give predict_state's
 // bits on other shapes too, and follow every change of the weights.
 TEST(NeuralModel, PredictFollowsEveryWeightChange) {
-  for (const auto& [joints, hidden] : {std::pair{6, 3}, std::pair{1, 1}, std::pair{16, 2}, std::pair{2, 7}}) {
-    NeuralModel m = make_model(joints, hidden, 5);
+  for (const auto& shape : {std::pair{6, 3}, std::pair{1, 1}, std::pair{16, 2}, std::pair{2, 7}}) {
+    const int joints = shape.first;  // a plain local: lambdas may not capture structured bindings (clang 14)
+    NeuralModel m = make_model(joints, shape.second, 5);
     const Eigen::VectorXd x = test_state(joints), u = test_voltage(joints);
     const auto agree = [&](const char* after) {
       Eigen::MatrixXd dx, du;
