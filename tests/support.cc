@@ -10,6 +10,7 @@
 #include <functional>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include <armsim/arm/motor.h>
 
@@ -36,6 +37,17 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
 
 std::string shipped_scene_text(const std::string& name) {
   return relocated_scene_text(read_file(source_path("models/scenes/" + name + ".toml")));
+}
+
+// Expects `make` to throw std::invalid_argument whose message names the offending argument.
+void expect_invalid(const std::function<void()>& make, const std::string& argument) {
+  try {
+    make();
+    ADD_FAILURE() << "no exception for invalid " << argument;
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find(argument), std::string::npos)
+        << "message \"" << error.what() << "\" does not name " << argument;
+  }
 }
 
 std::string paper_motors(const std::vector<std::pair<std::string, int>>& joint_gears) {

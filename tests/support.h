@@ -3,6 +3,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +41,9 @@ std::string temp_dir(const std::string& name);
 
 // An MJCF <actuator> block: one paper motor (gainprm = Ra KE KT Bm 1, +-12 V) per (joint, gear).
 std::string paper_motors(const std::vector<std::pair<std::string, int>>& joint_gears);
+
+// Expects `make` to throw std::invalid_argument whose message names the offending argument.
+void expect_invalid(const std::function<void()>& make, const std::string& argument);
 
 // Loads any MJCF given as text (through a temporary file), with the motor callbacks installed.
 ModelPtr load_model_text(const std::string& xml);

@@ -23,6 +23,7 @@
 
 #include <armsim/core/errors.h>
 #include <armsim/core/text.h>
+#include "support.h"
 
 namespace armsim {
 namespace {
@@ -108,16 +109,7 @@ double central_difference_error_bound(double h, double third_derivative, double 
   return h * h / 6.0 * third_derivative + kEps * (value_scale + rate_scale * t) / h;
 }
 
-// Expects `make` to throw std::invalid_argument whose message names the offending argument.
-void expect_invalid(const std::function<void()>& make, const std::string& argument) {
-  try {
-    make();
-    ADD_FAILURE() << "no exception for invalid " << argument;
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find(argument), std::string::npos)
-        << "message \"" << error.what() << "\" does not name " << argument;
-  }
-}
+using test::expect_invalid;
 
 TEST(PathRectangle, ReportsKindLengthAndSpeed) {
   const AxisRectangle rect;

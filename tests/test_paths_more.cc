@@ -39,15 +39,7 @@ Eigen::MatrixX3d rows(std::initializer_list<Eigen::Vector3d> points) {
   return m;
 }
 
-void expect_invalid(const std::function<void()>& make, const std::string& argument) {
-  try {
-    make();
-    ADD_FAILURE() << "no exception for invalid " << argument;
-  } catch (const std::invalid_argument& error) {
-    EXPECT_NE(std::string(error.what()).find(argument), std::string::npos)
-        << "message \"" << error.what() << "\" does not name " << argument;
-  }
-}
+using test::expect_invalid;
 
 // Largest errors of central differences of sample() over `times` (h = 1e-4 s): velocity against
 // the difference of positions, acceleration against that of velocities, and how far |velocity|
