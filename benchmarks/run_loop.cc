@@ -3,7 +3,9 @@
 // not the point). Targets:
 //   PUMA 560 (puma_rectangle), computed torque (`ctc`) at 1 kHz      <= 2.5x bare mj_step;
 //   paper arm (circle), constant-voltage controller                  <= 1.1x bare mj_step (issue 2);
-//   paper arm (circle), computed torque at 1 kHz                     <= 2.5x bare mj_step (issue 2).
+//   paper arm (circle), computed torque at 1 kHz                     <= 2.5x bare mj_step (issue 2);
+//   paper arm, ctc on the spline scene against the rectangle's      <= 1.05x (issue 10: a path
+//   kind costs nothing per step; paired runs, BM_PairedScenes).
 // The PUMA's bare mj_step replays, step by step, the voltages the ctc run applied (recorded once,
 // outside the timing): the same motion, so the same contact-free, limit-free physics is timed in
 // both. The paper arm's keeps its former baseline (2 V on every motor from the start posture).
@@ -163,6 +165,27 @@ void BM_Paired(benchmark::State& state, const char* name, const char* controller
 BENCHMARK_CAPTURE(BM_Paired, puma_rectangle_ctc, "puma_rectangle", "ctc", true)
     ->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(21)->ReportAggregatesOnly(true);
 
+// Paired scenes: each repetition runs the run loop on `name` and then on `reference` with the same
+// controller, so that both see the same load; the summary takes the median of the per-pair ratios.
+// A path kind must cost nothing per step: the spline scene's loop against the rectangle's.
+std::map<std::string, std::pair<std::vector<double>, std::vector<double>>>& scene_pairs() {
+  static std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> p;
+  return p;
+}
+void BM_PairedScenes(benchmark::State& state, const char* name, const char* reference, const char* controller) {
+  RunOptions o;
+  o.duration = kSimSeconds;
+  auto& [mine, theirs] = scene_pairs()[fmt::format("{}/{} vs {}/{}", name, controller, reference, controller)];
+  for (auto _ : state) {
+    const RunResult a = run_scene(scene(name), controller, o), b = run_scene(scene(reference), controller, o);
+    mine.push_back(a.wall_time / static_cast<double>(a.physics_steps));
+    theirs.push_back(b.wall_time / static_cast<double>(b.physics_steps));
+    state.SetIterationTime(a.wall_time);
+  }
+}
+BENCHMARK_CAPTURE(BM_PairedScenes, spline_vs_rectangle_ctc, "spline", "rectangle", "ctc")
+    ->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(21)->ReportAggregatesOnly(true);
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t m = v.size() / 2;
@@ -228,7 +251,7 @@ int main(int argc, char** argv) {
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
-  for (const char* name : {"puma_rectangle", "circle"}) scene(name);
+  for (const char* name : {"puma_rectangle", "circle", "spline", "rectangle"}) scene(name);
   ctc_voltages("puma_rectangle");  // recorded outside the timed regions
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
@@ -265,6 +288,13 @@ int main(int argc, char** argv) {
                ratio <= 2.5 ? "PASS" : "FAIL");
     fmt::print("{} paired, CPU time (information): {:.3f} vs bare {:.3f} us/step, median pair ratio {:.2f}x\n", key,
                per_step * median(p.loop_cpu), per_step * median(p.bare_cpu), median(cpu_ratios));
+  }
+  for (const auto& [key, p] : scene_pairs()) {
+    std::vector<double> ratios;
+    for (size_t i = 0; i < p.first.size(); ++i) ratios.push_back(p.first[i] / p.second[i]);
+    const double ratio = median(ratios);
+    fmt::print("{} paired ({} pairs): {:.3f} vs {:.3f} us/step (medians), median pair ratio {:.3f}x (target <= 1.05x)  {}\n",
+               key, ratios.size(), 1e6 * median(p.first), 1e6 * median(p.second), ratio, ratio <= 1.05 ? "PASS" : "FAIL");
   }
   const auto& c = reporter.seconds_per_call;
   if (c.count("BM_CtcJointReference/puma_rectangle") && c.count("BM_CtcNominalTorques/puma_rectangle"))

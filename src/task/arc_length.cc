@@ -59,99 +59,160 @@ CubicSpline::CubicSpline(std::vector<double> knots, Eigen::MatrixX3d values, boo
   // unknowns M (second derivatives) at the interior knots (natural: M = 0 at the ends) or at
   // knots 0 .. n-2 with the neighbours taken cyclically (periodic: M[n-1] = M[0]).
   const int first = periodic ? 0 : 1, last = n - 2, unknowns = last - first + 1;
-  if (unknowns <= 0) return;  // two knots, natural: a straight segment
-  const auto h = [&](int i) { return knots_[i + 1] - knots_[i]; };
-  const auto slope = [&](int i) -> Eigen::RowVector3d { return (values_.row(i + 1) - values_.row(i)) / h(i); };
-  std::vector<Eigen::Triplet<double>> entries;
-  Eigen::MatrixX3d rhs(unknowns, 3);
-  for (int i = first; i <= last; ++i) {
-    const int row = i - first;
-    const int before = i > 0 ? i - 1 : n - 2;  // the interval ending at knot i (cyclic for i = 0)
-    entries.emplace_back(row, row, 2.0 * (h(before) + h(i)));
-    if (periodic) {
-      entries.emplace_back(row, before, h(before));
-      entries.emplace_back(row, i + 1 < n - 1 ? i + 1 : 0, h(i));
-    } else {  // the end knots' M are 0: their terms drop out
-      if (i - 1 >= first) entries.emplace_back(row, i - 1 - first, h(before));
-      if (i + 1 <= last) entries.emplace_back(row, i + 1 - first, h(i));
+  if (unknowns > 0) {  // else two knots, natural: a straight segment
+    const auto h = [&](int i) { return knots_[i + 1] - knots_[i]; };
+    const auto slope = [&](int i) -> Eigen::RowVector3d { return (values_.row(i + 1) - values_.row(i)) / h(i); };
+    std::vector<Eigen::Triplet<double>> entries;
+    Eigen::MatrixX3d rhs(unknowns, 3);
+    for (int i = first; i <= last; ++i) {
+      const int row = i - first;
+      const int before = i > 0 ? i - 1 : n - 2;  // the interval ending at knot i (cyclic for i = 0)
+      entries.emplace_back(row, row, 2.0 * (h(before) + h(i)));
+      if (periodic) {
+        entries.emplace_back(row, before, h(before));
+        entries.emplace_back(row, i + 1 < n - 1 ? i + 1 : 0, h(i));
+      } else {  // the end knots' M are 0: their terms drop out
+        if (i - 1 >= first) entries.emplace_back(row, i - 1 - first, h(before));
+        if (i + 1 <= last) entries.emplace_back(row, i + 1 - first, h(i));
+      }
+      rhs.row(row) = 6.0 * (slope(i) - slope(before));
     }
-    rhs.row(row) = 6.0 * (slope(i) - slope(before));
+    Eigen::SparseMatrix<double> system(unknowns, unknowns);
+    system.setFromTriplets(entries.begin(), entries.end());  // sums the duplicates of a 2-unknown cycle
+    Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+    lu.compute(system);
+    require(lu.info() == Eigen::Success, "CubicSpline: singular system (knots too close)");
+    const Eigen::MatrixX3d solved = lu.solve(rhs);
+    second_.middleRows(first, unknowns) = solved;
+    if (periodic) second_.row(n - 1) = second_.row(0);
   }
-  Eigen::SparseMatrix<double> system(unknowns, unknowns);
-  system.setFromTriplets(entries.begin(), entries.end());  // sums the duplicates of a 2-unknown cycle
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(system);
-  require(lu.info() == Eigen::Success, "CubicSpline: singular system (knots too close)");
-  const Eigen::MatrixX3d solved = lu.solve(rhs);
-  second_.middleRows(first, unknowns) = solved;
-  if (periodic) second_.row(n - 1) = second_.row(0);
+  // Each piece's data side by side, divisions done: at() runs several times per sample.
+  for (int i = 0; i + 1 < n; ++i) {
+    const double h = knots_[i + 1] - knots_[i];
+    Piece piece{values_.row(i).transpose(), values_.row(i + 1).transpose(), second_.row(i).transpose(),
+                second_.row(i + 1).transpose(), 1.0 / h, h * h / 6.0, h / 6.0, {}, {}, {}};
+    // r' as a quadratic in b = (u - knot) / h (a = 1 - b in at()'s form).
+    piece.d0 = (piece.y1 - piece.y0) / h - (2.0 * piece.m0 + piece.m1) * (h / 6.0);
+    piece.d1 = piece.m0 * h;
+    piece.d2 = (piece.m1 - piece.m0) * (h / 2.0);
+    pieces_.push_back(piece);
+  }
 }
 
 CurvePoint CubicSpline::at(double u) const {
   const double start = knots_.front(), end = knots_.back();
-  if (periodic_) {
+  if (periodic_ && !(u >= start && u < end)) {
     u = start + std::fmod(u - start, end - start);
     if (u < start) u += end - start;
   }
   u = std::clamp(u, start, end);
   const size_t i = interval_of(knots_, u);
-  const double h = knots_[i + 1] - knots_[i], a = (knots_[i + 1] - u) / h, b = (u - knots_[i]) / h;
-  const Eigen::Vector3d y0 = values_.row(i).transpose(), y1 = values_.row(i + 1).transpose();
-  const Eigen::Vector3d m0 = second_.row(i).transpose(), m1 = second_.row(i + 1).transpose();
-  return {a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0),
-          (y1 - y0) / h + ((1.0 - 3.0 * a * a) * m0 + (3.0 * b * b - 1.0) * m1) * (h / 6.0), a * m0 + b * m1};
+  const Piece& piece = pieces_[i];
+  const double a = (knots_[i + 1] - u) * piece.inverse_h, b = (u - knots_[i]) * piece.inverse_h;
+  return {a * piece.y0 + b * piece.y1 + ((a * a * a - a) * piece.m0 + (b * b * b - b) * piece.m1) * piece.h2_6,
+          (piece.y1 - piece.y0) * piece.inverse_h + ((1.0 - 3.0 * a * a) * piece.m0 + (3.0 * b * b - 1.0) * piece.m1) * piece.h_6,
+          a * piece.m0 + b * piece.m1};
+}
+
+double CubicSpline::rate(double u) const {
+  const double start = knots_.front(), end = knots_.back();
+  if (periodic_ && !(u >= start && u < end)) {
+    u = start + std::fmod(u - start, end - start);
+    if (u < start) u += end - start;
+  }
+  u = std::clamp(u, start, end);
+  const size_t i = interval_of(knots_, u);
+  const Piece& piece = pieces_[i];
+  const double b = (u - knots_[i]) * piece.inverse_h;
+  return (piece.d0 + b * (piece.d1 + b * piece.d2)).norm();
 }
 
 // ---- arc length ------------------------------------------------------------------------------
 
-ArcLengthTable::ArcLengthTable(Curve curve, std::vector<double> nodes)
-    : curve_(std::move(curve)), nodes_(std::move(nodes)), min_rate_(std::numeric_limits<double>::infinity()) {
+ArcLengthTable::ArcLengthTable(Curve curve, std::vector<double> nodes, CurveRate rate)
+    : curve_(std::move(curve)),
+      rate_(rate ? std::move(rate) : CurveRate([curve = curve_](double u) { return curve(u).first.norm(); })),
+      nodes_(std::move(nodes)),
+      min_rate_(std::numeric_limits<double>::infinity()) {
   require(nodes_.size() >= 2, "ArcLengthTable: at least two nodes");
   cumulative_.assign(nodes_.size(), 0.0);
+  // Visits a point: the extremes of |r'| and |r''|, and u'(s) = 1/|r'|, u''(s) = -(r'.r'')/|r'|^4 there.
+  const auto visit = [&](double u) {
+    const CurvePoint c = curve_(u);
+    const double rate = c.first.norm();
+    min_rate_ = std::min(min_rate_, rate);
+    max_rate_ = std::max(max_rate_, rate);
+    max_curvature_term_ = std::max(max_curvature_term_, c.second.norm());
+    if (!(rate > 0.0)) return std::array<double, 2>{0.0, 0.0};  // a cusp: make_arc_length_path refuses the curve
+    return std::array<double, 2>{1.0 / rate, -c.first.dot(c.second) / (rate * rate * rate * rate)};
+  };
   for (size_t i = 0; i + 1 < nodes_.size(); ++i) {
     cumulative_[i + 1] = cumulative_[i] + integral(nodes_[i], nodes_[i + 1]);
     const double mid = 0.5 * (nodes_[i] + nodes_[i + 1]), half = 0.5 * (nodes_[i + 1] - nodes_[i]);
-    for (double x : kGaussNodes) min_rate_ = std::min(min_rate_, curve_(mid + half * x).first.norm());
-    min_rate_ = std::min(min_rate_, curve_(nodes_[i]).first.norm());
+    for (double x : kGaussNodes) visit(mid + half * x);
+    derivatives_.push_back(visit(nodes_[i]));
   }
-  min_rate_ = std::min(min_rate_, curve_(nodes_.back()).first.norm());
+  derivatives_.push_back(visit(nodes_.back()));
 }
 
 double ArcLengthTable::integral(double from, double to) const {
   const double mid = 0.5 * (from + to), half = 0.5 * (to - from);
   double sum = 0.0;
-  for (size_t k = 0; k < kGaussNodes.size(); ++k) sum += kGaussWeights[k] * curve_(mid + half * kGaussNodes[k]).first.norm();
+  for (size_t k = 0; k < kGaussNodes.size(); ++k) sum += kGaussWeights[k] * rate_(mid + half * kGaussNodes[k]);
   return half * sum;
 }
 
-double ArcLengthTable::parameter_at(double s) const {
+CurvePoint ArcLengthTable::point_at(double s) const {
   s = std::clamp(s, 0.0, length());
   const size_t i = interval_of(cumulative_, s);
   double lo = nodes_[i], hi = nodes_[i + 1];
-  const double s_lo = cumulative_[i], s_hi = cumulative_[i + 1];
-  if (!(s_hi > s_lo)) return lo;
-  double u = lo + (hi - lo) * (s - s_lo) / (s_hi - s_lo);  // the chord's guess
-  // Newton on S(u) = s, kept within a bracket that shrinks on each step (S increases with u).
+  const double s_lo = cumulative_[i], s_hi = cumulative_[i + 1], width = s_hi - s_lo;
+  if (!(width > 0.0)) return curve_(lo);
+  // Quintic Hermite guess of u(s) on the interval from u, u' and u'' at both ends (error ~ width^6).
+  const double x = (s - s_lo) / width, x2 = x * x, x3 = x2 * x, x4 = x3 * x, x5 = x4 * x;
+  const auto& [d0, dd0] = derivatives_[i];
+  const auto& [d1, dd1] = derivatives_[i + 1];
+  double u = (1 - 10 * x3 + 15 * x4 - 6 * x5) * lo + (10 * x3 - 15 * x4 + 6 * x5) * hi +
+             width * ((x - 6 * x3 + 8 * x4 - 3 * x5) * d0 + (-4 * x3 + 7 * x4 - 3 * x5) * d1) +
+             width * width * (0.5 * (x2 - 3 * x3 + 3 * x4 - x5) * dd0 + 0.5 * (x3 - 2 * x4 + x5) * dd1);
+  u = std::clamp(u, lo, hi);
+  const double tolerance = 1e-15 * std::max(1.0, length());
+  // Newton on S(u) = s: the error after a step is at most |S''|/(2|S'|) e^2 with |S''| <= |r''|
+  // and e <= |residual|/min|S'| (times 4 for the sampled extremes).
+  const double quadratic = 4.0 * max_rate_ * max_curvature_term_ / (2.0 * min_rate_ * min_rate_ * min_rate_);
+  // Kept within a bracket that shrinks on each step (S increases with u).
   for (int iteration = 0; iteration < 60; ++iteration) {
     const double residual = s_lo + integral(nodes_[i], u) - s;
     if (residual > 0.0) hi = u; else lo = u;
-    if (std::abs(residual) <= 1e-15 * std::max(1.0, length())) break;
-    const double rate = curve_(u).first.norm();
-    double next = rate > 0.0 ? u - residual / rate : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(residual) <= tolerance) break;
+    const CurvePoint c = curve_(u);
+    const double rate = c.first.norm();
+    const double step = rate > 0.0 ? -residual / rate : 0.0;
+    double next = u + step;
+    const bool inside = rate > 0.0 && next > lo && next < hi;
+    // A step that the bound puts within tolerance is taken without evaluating S or r again: r at
+    // u + step by Taylor from u, exact to |r'''| step^3 / 6 (position) and |r'''| step (r'').
+    if (inside && quadratic * residual * residual <= tolerance)
+      return {c.position + step * (c.first + 0.5 * step * c.second), c.first + step * c.second, c.second};
+    if (!inside) next = 0.5 * (lo + hi);
     if (next == u) break;
     u = next;
   }
-  return u;
+  return curve_(u);
 }
 
 // ---- distance ----------------------------------------------------------------------------------
+
+namespace {
+constexpr size_t kChordsPerBlock = 16;
+}
 
 CurveDistance::CurveDistance(Curve curve, std::vector<double> nodes) : curve_(std::move(curve)), nodes_(std::move(nodes)) {
   double max_second_derivative = 0.0, widest = 0.0;
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const CurvePoint c = curve_(nodes_[i]);
     points_.push_back(c.position);
+    tangents_.push_back(c.first);
     max_second_derivative = std::max(max_second_derivative, c.second.norm());
     if (i + 1 < nodes_.size()) {
       widest = std::max(widest, nodes_[i + 1] - nodes_[i]);
@@ -160,40 +221,86 @@ CurveDistance::CurveDistance(Curve curve, std::vector<double> nodes) : curve_(st
   }
   // A chord strays at most h^2/8 max|r''| from its arc; twice that for |r''| between the samples.
   sag_ = 2.0 * widest * widest / 8.0 * max_second_derivative;
-}
-
-double CurveDistance::operator()(const Eigen::Vector3d& p) const {
   const size_t chords = points_.size() - 1;
-  std::vector<std::pair<double, size_t>> near(chords);
-  double nearest = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < chords; ++i) {
     const Eigen::Vector3d chord = points_[i + 1] - points_[i];
     const double length = chord.norm();
-    const double d = length > 0.0 ? distance_to_segment(p, points_[i], chord / length, length) : (p - points_[i]).norm();
-    near[i] = {d, i};
-    nearest = std::min(nearest, d);
+    chord_lengths_.push_back(length);
+    chord_units_.push_back(length > 0.0 ? Eigen::Vector3d(chord / length) : Eigen::Vector3d::Zero());
   }
-  // The curve's nearest point lies on an arc whose chord is within 2 sags of the nearest chord.
-  const auto last = std::partition(near.begin(), near.end(), [&](const auto& c) { return c.first <= nearest + 2.0 * sag_; });
-  const size_t candidates = std::min<size_t>(static_cast<size_t>(last - near.begin()), kDistanceCandidates);
-  std::partial_sort(near.begin(), near.begin() + candidates, last);
-  const auto squared = [&](double u) { return (curve_(u).position - p).squaredNorm(); };
-  double best = std::numeric_limits<double>::infinity();
-  constexpr double kGolden = 0.6180339887498949;
-  for (size_t c = 0; c < candidates; ++c) {
-    double a = nodes_[near[c].second], b = nodes_[near[c].second + 1];
-    best = std::min({best, squared(a), squared(b)});
-    double x1 = b - kGolden * (b - a), x2 = a + kGolden * (b - a), f1 = squared(x1), f2 = squared(x2);
-    // Golden section on |r(u) - p|^2, unimodal on one short arc; 80 steps shrink it by 1e-17.
-    for (int step = 0; step < 80 && x1 < x2; ++step) {
-      if (f1 < f2) {
-        b = x2, x2 = x1, f2 = f1, x1 = b - kGolden * (b - a), f1 = squared(x1);
-      } else {
-        a = x1, x1 = x2, f1 = f2, x2 = a + kGolden * (b - a), f2 = squared(x2);
-      }
+  for (size_t first = 0; first < chords; first += kChordsPerBlock) {
+    const size_t count = std::min(kChordsPerBlock, chords - first);
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();
+    for (size_t k = first; k <= first + count; ++k) center += points_[k];
+    center /= static_cast<double>(count + 1);
+    double radius = 0.0;
+    for (size_t k = first; k <= first + count; ++k) radius = std::max(radius, (points_[k] - center).norm());
+    blocks_.push_back({center, radius, first, count});
+  }
+}
+
+double CurveDistance::nearest_on_arc(const Eigen::Vector3d& p, size_t i) const {
+  const double a = nodes_[i], b = nodes_[i + 1];
+  const Eigen::Vector3d da = points_[i] - p, db = points_[i + 1] - p;
+  double best = std::min(da.squaredNorm(), db.squaredNorm());
+  // g(u) = (r - p) . r' is half the derivative of |r - p|^2: an interior minimum of the (short,
+  // unimodal) arc needs g < 0 at its start and g > 0 at its end; otherwise an end is nearest.
+  const double ga = da.dot(tangents_[i]), gb = db.dot(tangents_[i + 1]);
+  if (!(ga < 0.0 && gb > 0.0)) return best;
+  double lo = a, hi = b, u = a + (b - a) * ga / (ga - gb), step = b - a;
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const CurvePoint c = curve_(u);
+    const Eigen::Vector3d d = c.position - p;
+    best = std::min(best, d.squaredNorm());
+    const double g = d.dot(c.first);
+    // Converged when the last step was tiny: |r(u) - p| is then within |r'| step of the minimum
+    // (~1e-13 m at the kinds' densities), or far closer where p is off the curve.
+    if (g == 0.0 || std::abs(step) <= 1e-10 * (b - a)) break;
+    if (g < 0.0) lo = u; else hi = u;
+    const double slope = c.first.squaredNorm() + d.dot(c.second);
+    double next = slope > 0.0 ? u - g / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (next == u) break;
+    step = next - u;
+    u = next;
+  }
+  return best;
+}
+
+double CurveDistance::operator()(const Eigen::Vector3d& p) const {
+  // The kDistanceCandidates nearest chords seen, ascending by (squared distance, index).
+  std::array<std::pair<double, size_t>, kDistanceCandidates> near;
+  size_t held = 0;
+  double nearest = std::numeric_limits<double>::infinity();  // squared
+  const auto scan = [&](const Block& block) {
+    for (size_t i = block.first; i < block.first + block.count; ++i) {
+      const Eigen::Vector3d offset = p - points_[i];
+      const double along = std::clamp(offset.dot(chord_units_[i]), 0.0, chord_lengths_[i]);
+      const double d = (offset - along * chord_units_[i]).squaredNorm();
+      nearest = std::min(nearest, d);
+      const std::pair<double, size_t> entry{d, i};
+      if (held == near.size() && !(entry < near.back())) continue;
+      size_t at = held < near.size() ? held++ : near.size() - 1;
+      for (; at > 0 && entry < near[at - 1]; --at) near[at] = near[at - 1];
+      near[at] = entry;
     }
-    best = std::min({best, f1, f2});
+  };
+  // The curve's nearest point lies on an arc whose chord is within 2 sags of the nearest chord,
+  // and a block's chords are no nearer than |p - center| - radius. The block whose center is
+  // nearest goes first, so that `nearest` then excludes most others.
+  size_t first = 0;
+  double first_squared = (p - blocks_[0].center).squaredNorm();
+  for (size_t b = 1; b < blocks_.size(); ++b)
+    if (const double d = (p - blocks_[b].center).squaredNorm(); d < first_squared) first = b, first_squared = d;
+  scan(blocks_[first]);
+  const double reach = std::sqrt(nearest) + 2.0 * sag_;
+  for (size_t b = 0; b < blocks_.size(); ++b) {
+    const double within = reach + blocks_[b].radius;
+    if (b != first && (p - blocks_[b].center).squaredNorm() <= within * within) scan(blocks_[b]);
   }
+  const double limit = std::sqrt(nearest) + 2.0 * sag_, limit_squared = limit * limit;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t c = 0; c < held && near[c].first <= limit_squared; ++c) best = std::min(best, nearest_on_arc(p, near[c].second));
   // (Chords are no bound: on the inside of a bend they are nearer than the curve.)
   return std::sqrt(best);
 }
@@ -205,10 +312,10 @@ namespace {
 class ArcLengthPath final : public Path {
  public:
   ArcLengthPath(std::string kind, Curve curve, std::vector<double> table_nodes, std::vector<double> distance_nodes,
-                bool closed, double speed, const char* cusp_message)
+                bool closed, double speed, const char* cusp_message, CurveRate rate)
       : kind_(std::move(kind)),
         curve_(curve),
-        table_(curve, table_nodes),
+        table_(curve, table_nodes, std::move(rate)),
         distance_(curve, std::move(distance_nodes)),
         closed_(closed),
         speed_(speed) {
@@ -225,7 +332,7 @@ class ArcLengthPath final : public Path {
     const double lap_time = table_.length() / speed_;
     if (!closed_ && t >= lap_time) return {end_, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     const double s = speed_ * (closed_ ? time_in_lap(t, lap_time) : t);
-    const CurvePoint c = curve_(table_.parameter_at(s));
+    const CurvePoint c = table_.point_at(s);
     // u(s): u' = 1/|r'|, u'' = -(r' . r'')/|r'|^4; then d/dt = speed d/ds.
     const double rate = c.first.norm();
     const double du = 1.0 / rate, ddu = -c.first.dot(c.second) * du * du * du * du;
@@ -252,9 +359,9 @@ class ArcLengthPath final : public Path {
 
 std::unique_ptr<Path> make_arc_length_path(std::string kind, Curve curve, std::vector<double> table_nodes,
                                            std::vector<double> distance_nodes, bool closed, double speed,
-                                           const char* cusp_message) {
+                                           const char* cusp_message, CurveRate rate) {
   return std::make_unique<ArcLengthPath>(std::move(kind), std::move(curve), std::move(table_nodes),
-                                         std::move(distance_nodes), closed, speed, cusp_message);
+                                         std::move(distance_nodes), closed, speed, cusp_message, std::move(rate));
 }
 
 }  // namespace armsim::path_detail

@@ -9,13 +9,21 @@
 //    s(u) = s by safeguarded Newton to 1e-15 m. Since u'(s) = 1/|r'(u)| at the computed u, the
 //    reference's speed equals speed_mps to rounding whatever the table's error; only where along
 //    the curve it is at a given time carries the arc-length error.
-//  - distance: the nearest chords of dense samples, each refined by golden-section search on the
-//    curve; exact to ~1e-12 m (at worst a few chord sags, ~1e-7 m at the kinds' densities, when
-//    more than kDistanceCandidates chords are equally near, e.g. a point on a helix's axis).
+//  - distance: the nearest chords of dense samples (found through bounding spheres of blocks of
+//    chords, so a call visits a few blocks, not every chord), each refined by safeguarded Newton
+//    on d/du |r(u) - p|^2 = 0; exact to ~1e-12 m (at worst a few chord sags, ~1e-7 m at the kinds'
+//    densities, when more than kDistanceCandidates chords are equally near, e.g. a point on a
+//    helix's axis). It runs at the log rate.
+//  - inverse: a quintic Hermite guess of u(s) from u' and u'' at the table's nodes, then Newton;
+//    a step that the quadratic-convergence bound already puts within tolerance is taken unchecked,
+//    and r there is Taylor's from the last evaluation (the reference's acceleration then carries
+//    |r'''| times that step, ~1e-10 relative). Both matter: the loop samples the path every step
+//    (the spline scene's ctc run loop within 5 % of the rectangle's, benchmarks/run_loop.cc).
 #pragma once
 
 #include <Eigen/Core>
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <string>
@@ -31,6 +39,8 @@ struct CurvePoint {
 };
 // A closed curve must accept any u (it is periodic); an open one is evaluated within its nodes.
 using Curve = std::function<CurvePoint(double u)>;
+// |r'(u)| alone, where a kind has it cheaper than Curve (the arc length integrates it).
+using CurveRate = std::function<double(double u)>;
 
 // 0, end / count, ..., end (count + 1 nodes).
 std::vector<double> uniform_nodes(double end, int count);
@@ -46,28 +56,38 @@ class CubicSpline {
   CubicSpline(std::vector<double> knots, Eigen::MatrixX3d values, bool periodic);
   // Natural: u clamped to the knots' range; periodic: u wrapped into it.
   CurvePoint at(double u) const;
+  double rate(double u) const;  // |at(u).first| to rounding, at a third of the cost
   const std::vector<double>& knots() const { return knots_; }
 
  private:
+  struct Piece {
+    Eigen::Vector3d y0, y1, m0, m1;  // values and second derivatives at the piece's two knots
+    double inverse_h, h2_6, h_6;     // 1/h, h^2/6 and h/6 for its width h
+    Eigen::Vector3d d0, d1, d2;      // r' = d0 + b d1 + b^2 d2, b = (u - knot) / h
+  };
   std::vector<double> knots_;
   Eigen::MatrixX3d values_, second_;
+  std::vector<Piece> pieces_;
   bool periodic_;
 };
 
 // s(u) = integral of |r'| from nodes.front(), tabulated at the nodes, and its inverse.
 class ArcLengthTable {
  public:
-  ArcLengthTable(Curve curve, std::vector<double> nodes);
+  // `rate` defaults to |curve(u).first|.
+  ArcLengthTable(Curve curve, std::vector<double> nodes, CurveRate rate = {});
   double length() const { return cumulative_.back(); }
-  double parameter_at(double s) const;   // s clamped to [0, length()]
+  CurvePoint point_at(double s) const;  // r at u(s), s clamped to [0, length()]
   // Smallest |r'| at the quadrature points: 0 (or nearly) means a cusp, where u(s) is singular.
   double min_rate() const { return min_rate_; }
 
  private:
   double integral(double from, double to) const;
   Curve curve_;
+  CurveRate rate_;
   std::vector<double> nodes_, cumulative_;
-  double min_rate_;
+  std::vector<std::array<double, 2>> derivatives_;  // u'(s) and u''(s) at the nodes
+  double min_rate_, max_rate_ = 0.0, max_curvature_term_ = 0.0;  // max_curvature_term_: max |r''|
 };
 
 // More chords than this within the sag of the nearest are not all refined (see above).
@@ -81,9 +101,21 @@ class CurveDistance {
   double operator()(const Eigen::Vector3d& p) const;
 
  private:
+  // Chords [first, first + count) lie within the ball (center, radius): their endpoints do.
+  struct Block {
+    Eigen::Vector3d center;
+    double radius;
+    size_t first, count;
+  };
+  // The smallest |r(u) - p|^2 on the chord's arc [nodes_[i], nodes_[i + 1]].
+  double nearest_on_arc(const Eigen::Vector3d& p, size_t i) const;
+
   Curve curve_;
   std::vector<double> nodes_;
-  std::vector<Eigen::Vector3d> points_;
+  std::vector<Eigen::Vector3d> points_, tangents_;  // r and r' at the nodes
+  std::vector<Eigen::Vector3d> chord_units_;       // unit direction of each chord (zero if it has no length)
+  std::vector<double> chord_lengths_;
+  std::vector<Block> blocks_;
   double sag_;  // bound on how far the curve strays from its chords (m)
 };
 
@@ -92,6 +124,6 @@ class CurveDistance {
 // std::invalid_argument(cusp_message) if the curve stops anywhere (|r'| below 1e-3 of its mean).
 std::unique_ptr<Path> make_arc_length_path(std::string kind, Curve curve, std::vector<double> table_nodes,
                                            std::vector<double> distance_nodes, bool closed, double speed,
-                                           const char* cusp_message);
+                                           const char* cusp_message, CurveRate rate = {});
 
 }  // namespace armsim::path_detail

@@ -41,7 +41,8 @@ std::unique_ptr<Path> make_spline(const Eigen::MatrixX3d& waypoints, bool closed
   const int distance_parts = std::clamp(kMaxDistanceChords / pieces, 1, kMaxDistancePartsPerPiece);
   return make_arc_length_path("spline", [spline](double u) { return spline->at(u); },
                               subdivided(knots, kTablePartsPerPiece), subdivided(knots, distance_parts), closed, speed,
-                              "make_spline: waypoints must not make the spline stop (a cusp where it turns back)");
+                              "make_spline: waypoints must not make the spline stop (a cusp where it turns back)",
+                              [spline](double u) { return spline->rate(u); });
 }
 
 // [path] keys: waypoints ([[x, y, z], ...], m), closed (default false).

@@ -29,7 +29,8 @@ class Trajectory final : public Path {
  public:
   Trajectory(const std::vector<double>& times, const Eigen::MatrixX3d& positions)
       : spline_(validated(times, positions), positions, false),
-        table_([this](double t) { return spline_.at(t); }, subdivided(times, kTablePartsPerStep)),
+        table_([this](double t) { return spline_.at(t); }, subdivided(times, kTablePartsPerStep),
+               [this](double t) { return spline_.rate(t); }),
         distance_([this](double t) { return spline_.at(t); },
                   subdivided(times, std::clamp(kMaxDistanceChords / static_cast<int>(times.size() - 1), 1,
                                                kMaxDistancePartsPerStep))),
