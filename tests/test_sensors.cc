@@ -2,6 +2,8 @@
 // controller sees only the measurement, and an ideal table leaves the paper's runs as they were.
 // Most runs use the open-loop `constant` controller, whose truth cannot depend on what it measures,
 // and log every physics step (1 ms), so that measured and true series line up step by step.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -88,36 +90,30 @@ TEST(Sensors, AnIdealTableLeavesThePaperScenesSeriesUnchanged) {
   }
 }
 
-TEST(Sensors, AngleNoiseHasItsSigmaAndTouchesNothingElse) {
-  const double sigma_deg[kJoints] = {0.1, 0.05, 0.2};
+// `key` = sigmas on the measured column `noisy` (truth `truth`): the noise has that sigma and no
+// bias, the other measured column `untouched` stays the truth `untouched_truth`.
+void expect_noise(const std::string& key, const double (&sigma_deg)[kJoints], const char* noisy, const char* truth,
+                  const char* untouched, const char* untouched_truth) {
   const RunResult ideal = run(scene_with(""), "constant", 10);
-  const RunResult noisy = run(scene_with("q_noise_deg = [0.1, 0.05, 0.2]"), "constant", 10);
-  expect_same_truth(ideal, noisy);
+  const RunResult run_noisy = run(scene_with(fmt::format("{} = [{}]", key, fmt::join(sigma_deg, ", "))), "constant", 10);
+  expect_same_truth(ideal, run_noisy);
   for (int j = 0; j < kJoints; ++j) {
-    const Moments m = moments(column(noisy, "qm", j), column(noisy, "q", j));
-    const double n = static_cast<double>(noisy.series.rows()), sigma = sigma_deg[j] * kDegree;
-    std::cout << "joint " << j + 1 << ": q noise sigma " << sigma_deg[j] << " deg, measured " << to_degrees(m.sd)
-              << " deg (mean " << to_degrees(m.mean) << " deg, " << n << " samples)\n";
-    EXPECT_NEAR(m.sd, sigma, 0.03 * sigma);  // standard error 1/sqrt(2n) = 0.7 %
-    EXPECT_NEAR(m.mean, 0, 4 * sigma / std::sqrt(n));
-    EXPECT_EQ(column(noisy, "qdm", j), column(noisy, "qd", j)) << "angle noise changed the measured speed";
+    const Moments m = moments(column(run_noisy, noisy, j), column(run_noisy, truth, j));
+    const double n = static_cast<double>(run_noisy.series.rows()), sigma = sigma_deg[j] * kDegree;
+    std::cout << key << ", joint " << j + 1 << ": sigma " << sigma_deg[j] << ", measured " << to_degrees(m.sd)
+              << " (mean " << to_degrees(m.mean) << ", " << n << " samples)\n";
+    EXPECT_NEAR(m.sd, sigma, 0.03 * sigma) << key;  // standard error 1/sqrt(2n) = 0.7 %
+    EXPECT_NEAR(m.mean, 0, 4 * sigma / std::sqrt(n) + 1e-300) << key;
+    EXPECT_EQ(column(run_noisy, untouched, j), column(run_noisy, untouched_truth, j)) << key << " changed " << untouched;
   }
 }
 
+TEST(Sensors, AngleNoiseHasItsSigmaAndTouchesNothingElse) {
+  expect_noise("q_noise_deg", {0.1, 0.05, 0.2}, "qm", "q", "qdm", "qd");
+}
+
 TEST(Sensors, SpeedNoiseHasItsSigmaAndTouchesNothingElse) {
-  const double sigma_deg_s[kJoints] = {0.5, 1.0, 0.0};
-  const RunResult ideal = run(scene_with(""), "constant", 10);
-  const RunResult noisy = run(scene_with("qdot_noise_deg_s = [0.5, 1.0, 0.0]"), "constant", 10);
-  expect_same_truth(ideal, noisy);
-  for (int j = 0; j < kJoints; ++j) {
-    const Moments m = moments(column(noisy, "qdm", j), column(noisy, "qd", j));
-    const double n = static_cast<double>(noisy.series.rows()), sigma = sigma_deg_s[j] * kDegree;
-    std::cout << "joint " << j + 1 << ": qdot noise sigma " << sigma_deg_s[j] << " deg/s, measured " << to_degrees(m.sd)
-              << " deg/s (mean " << to_degrees(m.mean) << " deg/s)\n";
-    EXPECT_NEAR(m.sd, sigma, 0.03 * sigma);
-    EXPECT_NEAR(m.mean, 0, 4 * sigma / std::sqrt(n) + 1e-300);
-    EXPECT_EQ(column(noisy, "qm", j), column(noisy, "q", j)) << "speed noise changed the measured angle";
-  }
+  expect_noise("qdot_noise_deg_s", {0.5, 1.0, 0.0}, "qdm", "qd", "qm", "q");
 }
 
 TEST(Sensors, TheSameSeedGivesTheSameBytesAnotherSeedOthers) {
