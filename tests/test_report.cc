@@ -74,5 +74,34 @@ TEST(MetricTable, ValuesAgreeWithWhatTheyComeFrom) {
             std::string::npos) << table;
 }
 
+// The speed constraint as the plant kept it, recomputed from the logged series: the fastest joint
+// after the first second, and the share of rows with any joint above the scene's limit. The
+// circle's payload at 25 s drives computed torque's elbow far past 35 deg/s, so both are > 0.
+TEST(MetricTable, SpeedLimitFiguresAreThoseOfTheLoggedSeries) {
+  const Scene s = load_validated_scene(test::source_path("models/scenes/circle.toml"));
+  ASSERT_GT(s.joint_speed_limit, 0);
+  RunOptions o;
+  o.duration = 28;
+  const RunResult r = run_scene(s, "ctc", o);
+  const int joints = s.kinematics->joints();
+  const auto col = [&](const std::string& name) { return static_cast<size_t>(r.series.column(name)); };
+  double fastest_after = 0;
+  long above = 0;
+  for (size_t row = 0; row < r.series.rows(); ++row) {
+    double fastest = 0;
+    for (int j = 1; j <= joints; ++j) fastest = std::max(fastest, std::abs(r.series.at(row, col("qd" + std::to_string(j)))));
+    if (r.series.at(row, col("t")) >= 1.0) fastest_after = std::max(fastest_after, fastest);
+    above += fastest > s.joint_speed_limit;
+  }
+  EXPECT_GT(above, 0);
+  EXPECT_DOUBLE_EQ(r.metrics.max_any_joint_speed_after_settle, fastest_after);
+  EXPECT_DOUBLE_EQ(r.metrics.fraction_above_speed_limit, static_cast<double>(above) / static_cast<double>(r.series.rows()));
+  // A scene without a limit has no share to report.
+  Scene unlimited = load_validated_scene(test::source_path("models/scenes/circle.toml"));
+  unlimited.joint_speed_limit = 0;
+  o.duration = 2;
+  EXPECT_TRUE(std::isnan(run_scene(unlimited, "ctc", o).metrics.fraction_above_speed_limit));
+}
+
 }  // namespace
 }  // namespace armsim

@@ -31,28 +31,6 @@ struct Options {
   bool quiet = false, no_figures = false;
 } opt;
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (item.empty()) continue;
-    find_controller(item);
-    // Each run gets a sub-directory named after its controller: twice would overwrite.
-    if (std::find(out.begin(), out.end(), item) != out.end())
-      throw InputError(fmt::format("--controllers: '{}' is named twice", item));
-    out.push_back(item);
-  }
-  if (out.empty()) throw InputError("--controllers: give at least one controller name");
-  return out;
-}
-
-// Exit status and message of a run that ended early (its outputs are kept, marked INCOMPLETE).
-int incomplete_exit(const RunResult& r, const std::string& where) {
-  fmt::print(stderr, "armsim: {}: {}; outputs so far in {} (marked INCOMPLETE)\n",
-             r.stop_signal ? "stopped" : "run-time failure", r.incomplete_reason, where);
-  return r.stop_signal ? 128 + r.stop_signal : 1;
-}
-
 int command_list() {
   // One broken scene must not hide the others: whatever loading it throws, it is listed as
   // INVALID and the exit status is 1 (0 when every scene loads).
@@ -122,7 +100,7 @@ int command_run() {
 
 int command_compare() {
   const Scene scene = load_checked_scene(opt.scene);
-  const std::vector<std::string> names = split_list(opt.controllers);
+  const std::vector<std::string> names = controller_list(opt.controllers);
   const double duration = checked_duration(opt.duration);
   std::vector<std::unique_ptr<SceneStepper>> steppers;
   for (const std::string& n : names) steppers.push_back(std::make_unique<SceneStepper>(scene, n));
@@ -161,6 +139,27 @@ int command_compare() {
 }
 
 }  // namespace
+
+std::vector<std::string> controller_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (item.empty()) continue;
+    find_controller(item);
+    // Each run gets a sub-directory named after its controller: twice would overwrite.
+    if (std::find(out.begin(), out.end(), item) != out.end())
+      throw InputError(fmt::format("--controllers: '{}' is named twice", item));
+    out.push_back(item);
+  }
+  if (out.empty()) throw InputError("--controllers: give at least one controller name");
+  return out;
+}
+
+int incomplete_exit(const RunResult& r, const std::string& where) {
+  fmt::print(stderr, "armsim: {}: {}; outputs so far in {} (marked INCOMPLETE)\n",
+             r.stop_signal ? "stopped" : "run-time failure", r.incomplete_reason, where);
+  return r.stop_signal ? 128 + r.stop_signal : 1;
+}
 
 // The scene, its warnings printed on stderr (they go into summary.json too).
 Scene load_checked_scene(const std::string& name, bool check_controllers) {
@@ -214,6 +213,7 @@ void register_commands(CLI::App& app) {
   add_run_commands(app, actions);
   add_render_commands(app, actions);
   add_train_commands(app, actions);
+  add_league_commands(app, actions);
 }
 
 int run_selected_command(CLI::App& app) {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include <armsim/scene/scene.h>
+#include <armsim/sim/simulation.h>
 
 namespace armsim {
 
@@ -17,6 +18,7 @@ using CommandActions = std::map<CLI::App*, std::function<int()>>;
 void add_run_commands(CLI::App& app, CommandActions& actions);  // list, check, run, compare
 void add_render_commands(CLI::App& app, CommandActions& actions);  // render, plot, view
 void add_train_commands(CLI::App& app, CommandActions& actions);  // train (train_commands.cc)
+void add_league_commands(CLI::App& app, CommandActions& actions);  // league (league_commands.cc)
 void register_commands(CLI::App& app);
 
 // Shared by the commands, so each checks its values the same way before writing anything:
@@ -30,5 +32,11 @@ double checked_duration(const std::optional<double>& seconds);
 // Adds --duration to `command`; an empty value is refused (CLI11 would take it as absent).
 CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds);
 int run_selected_command(CLI::App& app);
+// "a,b,c" as controller names, each registered and named once (InputError otherwise, naming
+// --controllers).
+std::vector<std::string> controller_list(const std::string& list);
+// Exit status and message of a run that ended early (its outputs are kept, marked INCOMPLETE):
+// 128 + the signal when stopped by one, else 1.
+int incomplete_exit(const RunResult& r, const std::string& where);
 
 }  // namespace armsim

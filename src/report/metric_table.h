@@ -12,6 +12,9 @@
 
 namespace armsim {
 
+// Which way a metric is better, for rankings (the league).
+enum class Better { kLower, kHigher };
+
 struct MetricColumn {
   std::string key;    // summary.json field; "a.b" nests b in object a
   std::string label;  // the comparison table's row, with its display unit
@@ -19,6 +22,7 @@ struct MetricColumn {
   std::string unit;   // appended to the value in the brief phrase (when it has one)
   std::string format; // fmt spec of the displayed value, e.g. "{:.4g}"
   double display_scale = 1;  // displayed = value * display_scale (fractions shown in %)
+  Better better = Better::kLower;
   // The value in the key's unit; NaN when the run has none (JSON null, "n/a" in tables).
   std::function<double(const RunResult&)> value;
 };

@@ -435,14 +435,6 @@ bool complete_figure(const std::string& path) {
   return tail.find(path.size() > 4 && path.substr(path.size() - 4) == ".png" ? "IEND" : "</svg>") != std::string::npos;
 }
 
-// Runs in `dir`, where the script and the files it names are.
-void run_gnuplot(const std::string& exe, const std::string& dir) {
-  const int status = run_child({exe, "plots.gp"}, dir);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error(fmt::format("gnuplot failed on {}/plots.gp ({}); its message is above", dir,
-                                         describe_status(status)));
-}
-
 }  // namespace
 
 double reference_speed(const TimeSeries& s) {
@@ -452,6 +444,26 @@ double reference_speed(const TimeSeries& s) {
   for (size_t row = 0; row < s.rows(); ++row)
     speed = std::max(speed, Eigen::Vector3d(s.at(row, vx), s.at(row, vx + 1), s.at(row, vx + 2)).norm());
   return speed;
+}
+
+std::string gnuplot_figure(const std::string& stem, int width, int height, const std::string& body) {
+  return fmt::format("\n# ---- {}\nset terminal pngcairo size {},{} noenhanced font 'DejaVu Sans,11'\nset output {}\n{}"
+                     "unset output\n"
+                     "set terminal svg size {},{} dynamic noenhanced font 'DejaVu Sans,11'\nset output {}\n{}unset output\n",
+                     stem, width, height, q(stem + ".png"), body, width, height, q(stem + ".svg"), body);
+}
+
+std::string gnuplot_string(const std::string& s) { return q(s); }
+
+void run_gnuplot_script(const std::string& gnuplot, const std::string& dir, const std::string& script,
+                        const std::vector<std::string>& figures) {
+  const int status = run_child({gnuplot, script}, dir);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error(fmt::format("gnuplot failed on {}/{} ({}); its message is above", dir, script,
+                                         describe_status(status)));
+  for (const std::string& f : figures)
+    if (!complete_figure((fs::path(dir) / f).string()))
+      throw std::runtime_error(fmt::format("gnuplot did not write {} completely (disk full?)", f));
 }
 
 std::string find_plot_program(const PlotOptions& o) {
@@ -506,27 +518,18 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
 
   // One script, each figure drawn twice: PNG (cairo) and SVG.
   PlotResult result;
-  const fs::path out(out_dir), final_out(staged.final_path());
+  const fs::path final_out(staged.final_path());
   std::string script = "# Written by `armsim plot`; redraw in this directory with: gnuplot plots.gp\n# Runs:";
   for (const RunData& r : runs) script += " " + r.dir;
   script += "\n";
   for (const Figure& f : figures) {
-    const int h = static_cast<int>(o.height * f.height_factor);
-    const std::string png = f.name + ".png", svg = f.name + ".svg";
-    script += fmt::format("\n# ---- {}\nset terminal pngcairo size {},{} noenhanced font 'DejaVu Sans,11'\nset output {}\n{}"
-                          "unset output\n", f.name, o.width, h, q(png), f.body);
-    script += fmt::format("set terminal svg size {},{} dynamic noenhanced font 'DejaVu Sans,11'\nset output {}\n{}unset output\n",
-                          o.width, h, q(svg), f.body);
-    result.figures.push_back(png);
-    result.figures.push_back(svg);
+    script += gnuplot_figure(f.name, o.width, static_cast<int>(o.height * f.height_factor), f.body);
+    result.figures.push_back(f.name + ".png");
+    result.figures.push_back(f.name + ".svg");
   }
   write_file(out_dir + "/plots.gp", script);
-  run_gnuplot(gnuplot, out_dir);
-  for (std::string& f : result.figures) {
-    if (!complete_figure((out / f).string()))
-      throw std::runtime_error(fmt::format("gnuplot did not write {} completely (disk full?)", f));
-    f = (final_out / f).string();
-  }
+  run_gnuplot_script(gnuplot, out_dir, "plots.gp", result.figures);
+  for (std::string& f : result.figures) f = (final_out / f).string();
   staged.commit("armsim plot");
   result.script = (final_out / "plots.gp").string();
   return result;

@@ -41,4 +41,13 @@ double reference_speed(const TimeSeries& series);
 PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir,
                      const PlotOptions& options = {});
 
+// The pieces other figure writers share (league.cc): one figure drawn twice, PNG (cairo) and SVG,
+// as gnuplot commands (files STEM.png and STEM.svg, `body` independent of the terminal); a gnuplot
+// string literal; and running SCRIPT in `dir`, then checking that each of `figures` (relative to
+// dir) was written completely (gnuplot may exit 0 after a failed write). Throws runtime_error.
+std::string gnuplot_figure(const std::string& stem, int width, int height, const std::string& body);
+std::string gnuplot_string(const std::string& s);
+void run_gnuplot_script(const std::string& gnuplot, const std::string& dir, const std::string& script,
+                        const std::vector<std::string>& figures);
+
 }  // namespace armsim

@@ -33,7 +33,16 @@ struct Metrics {
   double fraction_at_voltage_limit = 0;  // controller samples with any |v_i| at the limit
   Percentiles step_time_us;          // controller compute time per sample
   Eigen::VectorXd max_joint_speed;  // per joint, over the logged instants (rad/s)
+  // The plant's speed constraint as it held, at the logged instants: the fastest joint after the
+  // start-up (kSpeedSettleTime), and the share of instants with any joint above the scene's
+  // joint_speed_limit (NaN when the scene states none).
+  double max_any_joint_speed_after_settle = NAN;  // rad/s
+  double fraction_above_speed_limit = NAN;
 };
+
+// The start-up excluded from max_any_joint_speed_after_settle (s): the transient from a start off
+// the path, which no controller can shorten much.
+constexpr double kSpeedSettleTime = 1.0;
 
 // `voltages` holds one row per controller sample (held for `sample_time`).
 Metrics compute_metrics(const std::vector<TrackingSample>& samples,

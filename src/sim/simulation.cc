@@ -178,6 +178,8 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   tracking.reserve(steps / log_every + 2);
   std::vector<Eigen::VectorXd> applied;
   Eigen::VectorXd max_joint_speed = Eigen::VectorXd::Zero(joints);  // at the logged instants
+  double max_speed_after_settle = 0.0;
+  long logged = 0, above_speed_limit = 0;
   applied.reserve(steps / control_every + 1);
   std::vector<double> compute_us;
   std::vector<double> diag(diag_names.size(), NAN);
@@ -221,6 +223,10 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
         out.insert(out.end(), q.data(), q.data() + joints);
         out.insert(out.end(), qd.data(), qd.data() + joints);
         max_joint_speed = max_joint_speed.cwiseMax(qd.cwiseAbs());
+        const double fastest = qd.cwiseAbs().maxCoeff();
+        if (t >= kSpeedSettleTime) max_speed_after_settle = std::max(max_speed_after_settle, fastest);
+        ++logged;
+        if (scene.joint_speed_limit > 0 && fastest > scene.joint_speed_limit) ++above_speed_limit;
         out.insert(out.end(), v.data(), v.data() + joints);
         for (const Eigen::Vector3d* vec : {&ref.position, &ref.velocity, &ee, &ee_vel, &err})
           out.insert(out.end(), vec->data(), vec->data() + 3);
@@ -253,6 +259,9 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   controller.summarise(result.sample_times, result.sample_diagnostics, result.metrics.transition_time.value_or(INFINITY),
                        result.controller_metrics);
   result.metrics.max_joint_speed = max_joint_speed;
+  if (result.sim_time >= kSpeedSettleTime) result.metrics.max_any_joint_speed_after_settle = max_speed_after_settle;
+  if (scene.joint_speed_limit > 0 && logged > 0)
+    result.metrics.fraction_above_speed_limit = static_cast<double>(above_speed_limit) / static_cast<double>(logged);
   return result;
 }
 
