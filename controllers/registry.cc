@@ -7,6 +7,7 @@
 #include <armsim/core/errors.h>
 #include <armsim/controllers/nmpc/model_nmpc.h>
 #include <armsim/controllers/nmpc/neuro_nmpc.h>
+#include <armsim/controllers/nmpc/nmpc_plus.h>
 #include <armsim/core/text.h>
 
 namespace armsim {
@@ -20,6 +21,7 @@ const std::vector<ControllerEntry>& controller_registry() {
   static const std::vector<ControllerEntry> registry = {
       {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, ""},
       {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, ""},
+      {"nmpc-plus", "neuro-NMPC beyond the paper: nmpc's networks and solver, position kept in the cost near the path (weights_near [300, 30])", make_neuro_nmpc_plus, "nmpc"},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
   };

@@ -476,6 +476,56 @@ TEST(Nmpc2Joint, NeuralPredictionGradientsMatchFiniteDifferences) {
   }
 }
 
+// x_next = x + [0.2 qdot; 0.05 u] - bias: a linear toy, the truth with bias 0.
+class BiasedLinear final : public PredictionModel {
+ public:
+  explicit BiasedLinear(Eigen::VectorXd bias) : bias_(std::move(bias)) {}
+  int joints() const override { return 2; }
+  void step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) override {
+    x_next = x - bias_;
+    x_next.head(2) += 0.2 * x.tail(2);
+    x_next.tail(2) += 0.05 * u;
+    if (A) {
+      A->setIdentity();
+      A->topRightCorner(2, 2) = 0.2 * Eigen::Matrix2d::Identity();
+    }
+    if (B) {
+      B->setZero();
+      B->bottomRows(2) = 0.05 * Eigen::Matrix2d::Identity();
+    }
+  }
+
+ private:
+  Eigen::VectorXd bias_;
+};
+
+// Offset-free prediction: a model off by a constant, corrected by its measured one-step error,
+// predicts what the true model predicts, for any plan; without the correction it does not.
+TEST(Nmpc2Joint, OffsetFreePredictionRemovesAConstantModelError) {
+  PlanarArm arm = planar2();
+  Eigen::VectorXd bias(4);
+  bias << 0.01, -0.02, 0.03, 0.005;
+  NmpcSettings corrected = read_nmpc_settings(arm.setup.params, 2), plain = corrected;
+  corrected.offset_free = true;
+  NmpcController with(arm.setup, corrected, std::make_unique<BiasedLinear>(bias));
+  NmpcController without(arm.setup, plain, std::make_unique<BiasedLinear>(bias));
+  NmpcController truth(arm.setup, plain, std::make_unique<BiasedLinear>(Eigen::VectorXd::Zero(4)));
+  // Two samples of the true plant: the second measures the first move's outcome.
+  MeasuredState x0{0.0, arm.rest, Eigen::Vector2d(0.01, -0.02)};
+  const Eigen::VectorXd u0 = with.compute(x0);
+  without.compute(x0);
+  Eigen::VectorXd state(4), next(4);
+  state << x0.q, x0.qdot;
+  BiasedLinear(Eigen::VectorXd::Zero(4)).step(state, u0, next, nullptr, nullptr);
+  const MeasuredState x1{0.2, next.head(2), next.tail(2)};
+  with.compute(x1);
+  without.compute(x1);
+  const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(with.decision_variables(), -4, 6);
+  const Eigen::VectorXd expected = truth.predicted_speeds(next, U, nullptr);
+  EXPECT_LT((with.predicted_speeds(next, U, nullptr) - expected).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((without.predicted_speeds(next, U, nullptr) - expected).cwiseAbs().maxCoeff(), 1e-3);
+}
+
 TEST(Nmpc2Joint, RunsSamplesWithinTheBounds) {
   PlanarArm arm = planar2();
   const std::unique_ptr<Controller> c = make_model_nmpc(arm.setup);

@@ -44,10 +44,12 @@ void NeuralPrediction::diagnostics(std::vector<double>& v) const {
   v.insert(v.end(), {one_step_error_, static_cast<double>(rejected_), w[0], w[1], w[2]});
 }
 
-std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) {
+std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) { return make_neuro_nmpc_with(setup, {}); }
+
+std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
   const TableReader& p = setup.params;
   const int joints = setup.kinematics ? setup.kinematics->joints() : static_cast<int>(setup.motors.size());
-  const NmpcSettings settings = read_nmpc_settings(p, joints);
+  const NmpcSettings settings = read_nmpc_settings(p, joints, defaults);
   const std::string weights =
       settings.weights.empty()
           ? default_weights_file(setup.model_file)

@@ -30,5 +30,7 @@ class NeuralPrediction : public PredictionModel {
 };
 
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup);
+// The same with other defaults for the keys the scene's table leaves out (nmpc-plus).
+std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults);
 
 }  // namespace armsim

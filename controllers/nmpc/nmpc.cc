@@ -135,8 +135,8 @@ nlopt::algorithm algorithm_named(const TableReader& r, const std::string& name) 
 
 }  // namespace
 
-NmpcSettings read_nmpc_settings(const TableReader& r, int joints) {
-  NmpcSettings s;
+NmpcSettings read_nmpc_settings(const TableReader& r, int joints, const NmpcSettings& defaults) {
+  NmpcSettings s = defaults;
   s.posture_weight = joints > 3 ? kRedundantPostureWeight : 0.0;
   s.prediction_horizon = static_cast<int>(r.integer("prediction_horizon", s.prediction_horizon, 1, 50));
   s.control_horizon = static_cast<int>(r.integer("control_horizon", s.control_horizon, 1, 50));
@@ -170,6 +170,8 @@ NmpcSettings read_nmpc_settings(const TableReader& r, int joints) {
   s.prediction_timestep =
       require_positive(r, "prediction_timestep_s", r.number("prediction_timestep_s", s.prediction_timestep), s.sample_time);
   s.posture_weight = require_nonnegative(r, "posture_weight", r.number("posture_weight", s.posture_weight), 1e6);
+  s.offset_free = r.boolean("offset_free", s.offset_free);
+  s.offset_filter = require_positive(r, "offset_filter", r.number("offset_filter", s.offset_filter), 1.0);
   r.reject_unknown_keys();
   return s;
 }
@@ -234,7 +236,9 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       tolerances_(n_ * settings.prediction_horizon, settings.constraint_tolerance),
       initial_step_(n_ * settings.control_horizon, 1.0),
       x_prev_(Eigen::VectorXd::Zero(2 * n_)),
-      u_prev_(Eigen::VectorXd::Zero(n_)) {
+      u_prev_(Eigen::VectorXd::Zero(n_)),
+      offset_(Eigen::VectorXd::Zero(2 * n_)),
+      predicted_now_(Eigen::VectorXd::Zero(2 * n_)) {
   if (!(settings_.posture_weight >= 0))
     throw std::invalid_argument("NMPC: posture_weight must be >= 0");
 }
@@ -291,6 +295,7 @@ void NmpcController::rollout(ConstVectorRef x0, const Eigen::VectorXd& U, bool w
     const int block = std::min(j, nc - 1);  // moves after Nc repeat the last one
     model_->step(states_[j], U.segment(n * block, n), states_[j + 1], with_sensitivities ? &A_ : nullptr,
                  with_sensitivities ? &B_ : nullptr);
+    if (settings_.offset_free) states_[j + 1] += offset_;  // a constant: A and B are unchanged
     if (with_sensitivities) {
       // S_j depends on the first min(j, Nc) moves only: its other columns are zero (as allocated)
       // and A S_j needs only the first ones (none for S_0 = 0).
@@ -391,7 +396,13 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
 
   // Adapt the prediction model to what the last move really did.
   const auto t_update = std::chrono::steady_clock::now();
-  if (has_previous_) model_->observe(x_prev_, u_prev_, x);
+  if (has_previous_) {
+    model_->observe(x_prev_, u_prev_, x);
+    if (settings_.offset_free) {
+      model_->step(x_prev_, u_prev_, predicted_now_, nullptr, nullptr);
+      offset_ += settings_.offset_filter * ((x - predicted_now_) - offset_);
+    }
+  }
   update_us_ = elapsed_us(t_update);
 
   // Eq. (41): far from the path, position only; near it, velocity only.

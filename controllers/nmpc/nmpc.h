@@ -92,12 +92,20 @@ struct NmpcSettings {
   bool online_training = true;
   // ... and the oracle's integration step.
   double prediction_timestep = 0.01;  // s
+  // Beyond the paper (off by default, so that the reproduction is unchanged): offset-free
+  // prediction, every predicted step corrected by the model's last one-step error (the measured
+  // state minus the updated model's prediction of it), filtered with factor offset_filter in
+  // (0, 1] (1: the last error as it is). Measured for nmpc-plus and left off (nmpc_plus.h).
+  bool offset_free = false;
+  double offset_filter = 1.0;
 };
 
 // Reads every key of [controllers.nmpc] (see models/scenes/README.md) and rejects unknown ones:
 // `nmpc` and `nmpc-model` share the table and each uses its part. `joints` (the arm's n) chooses
 // the default of posture_weight.
-NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3);
+// `defaults` are the values of absent keys (nmpc-plus passes its own; posture_weight's default is
+// the joint count's, as above).
+NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3, const NmpcSettings& defaults = {});
 
 class NmpcController : public Controller {
  public:
@@ -180,6 +188,7 @@ class NmpcController : public Controller {
   bool has_previous_ = false;
   Eigen::VectorXd x_prev_;
   Eigen::VectorXd u_prev_;
+  Eigen::VectorXd offset_, predicted_now_;  // offset-free: the filtered one-step error (2n), scratch
   double cost_ = NAN, previous_cost_ = NAN, bound_ = NAN, violation_ = 0;
   int status_ = 0, evaluations_ = 0;
   bool fell_back_ = false;

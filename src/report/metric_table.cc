@@ -24,7 +24,7 @@ const std::vector<MetricColumn>& metric_columns() {
        [](const RunResult& r) { return r.metrics.rms_velocity_error_after_reach_mm_s; }},
       {"control_effort_v2s", "Control effort, integral of sum v^2 (V^2 s)", "", "", "{:.4g}", 1, Better::kLower,
        [](const RunResult& r) { return r.metrics.control_effort_v2s; }},
-      {"fraction_at_voltage_limit", "Samples at the voltage limit (%)", "{}% at voltage limit", "", "{:.1f}", 100, Better::kLower,
+      {"fraction_at_voltage_limit", "Samples at the voltage limit (%)", "{} at voltage limit", "%", "{:.1f}", 100, Better::kLower,
        [](const RunResult& r) { return r.metrics.fraction_at_voltage_limit; }},
       {"max_any_joint_speed_deg_s", "Max joint speed, fastest joint (deg/s)", "", "", "{:.1f}", 1, Better::kLower,
        [](const RunResult& r) {
@@ -32,7 +32,7 @@ const std::vector<MetricColumn>& metric_columns() {
        }},
       {"max_any_joint_speed_after_settle_deg_s", "Max joint speed after the first second (deg/s)", "", "", "{:.1f}", 1, Better::kLower,
        [](const RunResult& r) { return to_degrees(r.metrics.max_any_joint_speed_after_settle); }},
-      {"fraction_above_speed_limit", "Logged instants above the joint speed limit (%)", "{}% above speed limit", "", "{:.1f}", 100, Better::kLower,
+      {"fraction_above_speed_limit", "Logged instants above the joint speed limit (%)", "{} above speed limit", "%", "{:.1f}", 100, Better::kLower,
        [](const RunResult& r) { return r.metrics.fraction_above_speed_limit; }},
       {"step_time_us.median", "Compute per sample, median (us)", "step {} median", "us", "{:.1f}", 1, Better::kLower,
        [](const RunResult& r) { return r.metrics.step_time_us.median; }},

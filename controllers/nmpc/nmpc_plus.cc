@@ -1,0 +1,17 @@
+#include <armsim/controllers/nmpc/nmpc_plus.h>
+
+#include <armsim/controllers/nmpc/neuro_nmpc.h>
+
+namespace armsim {
+
+NmpcSettings nmpc_plus_defaults() {
+  NmpcSettings s;
+  s.q_near = 300;  // with r_near = 30: position stays in the cost near the path
+  return s;
+}
+
+std::unique_ptr<Controller> make_neuro_nmpc_plus(const ControllerSetup& setup) {
+  return make_neuro_nmpc_with(setup, nmpc_plus_defaults());
+}
+
+}  // namespace armsim

@@ -1,0 +1,40 @@
+// `nmpc-plus`: the neuro-NMPC beyond the paper. The same networks, on-line learning, cost, solver
+// and constraints as `nmpc` (neuro_nmpc.h, nmpc.h), reading the same [controllers.nmpc] table
+// (so it runs with each scene's horizons and sample time), with other defaults for the keys the
+// table leaves out. Each change was kept only if it measured better on the shipped scenes; its
+// defaults were then frozen. The rows below are `armsim run SCENE -c nmpc` with the key set in the
+// scene's [controllers.nmpc] table (README, "A fair contest", has the league of all controllers).
+//
+// Kept: a position term that never vanishes. Eq. (41) weights position only far from the path
+// and velocity only near it (weights_near = [0, 30]), so once within 1.4 mm nothing pulls the
+// hand back onto the reference: the lag along the path and the drift across it stay, and even the
+// oracle nmpc-model sits at 0.85 mm RMS on the circle. weights_near = [300, 30] keeps position in
+// the cost near the path: phi_p normalises D_p over 0.1 m, so 300 phi_p(1 mm) = 3.0 against
+// 30 phi_v(1 mm/s) = 0.59, position counting 5 times as much as velocity at those sizes.
+// MSE after reaching (mm^2), nmpc -> nmpc-plus: rectangle 0.354 -> 0.158, circle before its
+// payload (24 s) 0.69 -> 0.032, with it 2.87 -> 1.91, helix 2.12 -> 1.36, pick_place 1.64 -> 0.38,
+// figure8 1.02 -> 0.12, trajectory 0.72 -> 0.024, spline 0.58 -> 0.035, PUMA circle 1.25 -> 1.11,
+// PUMA rectangle 0.87 -> 0.36. Q = 100 / 1000 / 3000 / 10000 on the circle's first 24 s: 0.050 /
+// 0.035 / 0.044 / 0.069 (300: 0.032).
+//
+// Measured and not kept: a smooth blend of the two weight sets in D_p instead of the switch
+// (circle 1.91 -> 2.23, PUMA circle 1.11 -> 1.61; the code was removed); a terminal weight of 3
+// on the last stage (rectangle 0.158 -> 0.243; removed); tighter solver tolerances (xtol_rel
+// 1e-5, ftol_rel 1e-7: rectangle 0.158 -> 0.140, but the median sample 59 -> 187 us, past the
+// 100 us budget; the keys exist); offset-free prediction (the `offset_free` key: changes of -7 %
+// to +20 % across the scenes, within the 5-12 % by which a single NMPC run moves under a 1e-16 m
+// change of its reference; kept as a key, off).
+#pragma once
+
+#include <memory>
+
+#include <armsim/controllers/controller.h>
+#include <armsim/controllers/nmpc/nmpc.h>
+
+namespace armsim {
+
+// nmpc-plus's defaults: NmpcSettings{} with the changes above.
+NmpcSettings nmpc_plus_defaults();
+std::unique_ptr<Controller> make_neuro_nmpc_plus(const ControllerSetup& setup);
+
+}  // namespace armsim
