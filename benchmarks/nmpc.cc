@@ -7,6 +7,7 @@
 //  2. The paper's arm (scene rectangle, controller `nmpc`, Np = 5, Nc = 2): the per-sample median
 //     was 48 us on this machine; target: not slower than 1.1 x 48 us. Also the older targets of
 //     issue 4 (median <= 100 us, p99 <= 1 ms, whole scene >= 100x faster than real time).
+//  3. nmpc-plus on the rectangle (Np 5, Nc 2): median <= 100 us, p99 <= 1 ms (issue 11).
 //
 // The targets are on the wall clock (as `armsim run` reports it). Each sample's CPU time (this
 // thread's) is printed beside it for information: on a shared machine the wall clock also counts
@@ -131,11 +132,11 @@ Collected& collected(const std::string& key) {
 
 // One whole scene per iteration; reports the controller's per-sample compute (median, p99) and
 // the real-time factor of the whole run as counters.
-void BM_NmpcScene(benchmark::State& state, const char* name) {
+void BM_NmpcScene(benchmark::State& state, const char* name, const char* controller) {
   for (auto _ : state) {
-    const RunResult r = run_scene(scene(name), "nmpc");
+    const RunResult r = run_scene(scene(name), controller);
     state.SetIterationTime(r.wall_time);
-    Collected& c = collected(name);
+    Collected& c = collected(std::string(name) + "/" + controller);
     c.medians.push_back(r.metrics.step_time_us.median);
     c.p99s.push_back(r.metrics.step_time_us.p99);
     c.real_time_factors.push_back(r.sim_time / r.wall_time);
@@ -144,8 +145,10 @@ void BM_NmpcScene(benchmark::State& state, const char* name) {
     state.counters["x_real_time"] = r.sim_time / r.wall_time;
   }
 }
-BENCHMARK_CAPTURE(BM_NmpcScene, rectangle, "rectangle")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
-BENCHMARK_CAPTURE(BM_NmpcScene, circle, "circle")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_NmpcScene, rectangle, "rectangle", "nmpc")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_NmpcScene, circle, "circle", "nmpc")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+// nmpc-plus (issue 11) at the same horizons: median <= 100 us, p99 <= 1 ms per sample.
+BENCHMARK_CAPTURE(BM_NmpcScene, rectangle_plus, "rectangle", "nmpc-plus")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 
 // The same scenes stepped by hand, for this thread's CPU time of each controller sample (the
 // stepper's prepare() on a sampling step: the controller's compute plus a few copies).
@@ -219,8 +222,16 @@ int main(int argc, char** argv) {
                  p.evaluations[order[i]]);
     fmt::print("\n");
   }
+  {
+    const Collected& c = collected("rectangle/nmpc-plus");
+    if (!c.medians.empty()) {
+      fmt::print("Paper arm, scene rectangle, `nmpc-plus` (Np 5, Nc 2); medians over {} whole runs:\n", c.medians.size());
+      report("nmpc-plus, rectangle: sample median (us)", median(c.medians), "us", 100, true);
+      report("nmpc-plus, rectangle: sample p99 (us)", median(c.p99s), "us", 1000, true);
+    }
+  }
   for (const char* name : {"rectangle", "circle"}) {
-    const Collected& c = collected(name);
+    const Collected& c = collected(std::string(name) + "/nmpc");
     if (c.medians.empty()) continue;
     fmt::print("Paper arm, scene {}, `nmpc`; medians over {} whole runs:\n", name, c.medians.size());
     // The per-sample targets are stated at Np = 5, Nc = 2: the rectangle's. The circle (Np = 4,
