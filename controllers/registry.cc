@@ -2,11 +2,13 @@
 #include <fmt/format.h>
 
 #include <armsim/controllers/computed_torque.h>
+#include <armsim/controllers/computed_torque_integral.h>
 #include <armsim/controllers/constant_voltage.h>
 #include <armsim/controllers/controller.h>
 #include <armsim/core/errors.h>
 #include <armsim/controllers/nmpc/model_nmpc.h>
 #include <armsim/controllers/nmpc/neuro_nmpc.h>
+#include <armsim/controllers/pid.h>
 #include <armsim/core/text.h>
 
 namespace armsim {
@@ -20,6 +22,8 @@ const std::vector<ControllerEntry>& controller_registry() {
   static const std::vector<ControllerEntry> registry = {
       {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, ""},
       {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, ""},
+      {"ctc-i", "computed torque with integral action: joint PID (Kp 1600, Kv 80, Ki 8000) on exact nominal dynamics, conditional-integration anti-windup, 1 kHz", make<ComputedTorqueIntegralController>, ""},
+      {"pid", "independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp 2000 V/rad, Ki 4000 V/(rad s), Kd 20 V s/rad, conditional-integration anti-windup, 1 kHz", make<JointPidController>, ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
   };

@@ -187,7 +187,7 @@ TEST(Scene, ATableNoControllerReadsIsRejected) {
   // nmpc-model reads [controllers.nmpc]: its own name is not a table anyone reads.
   expect_input_error(write_scene(scene_text() + "\n[controllers.nmpc-model]\nbogus = 1\n", "orphan"),
                      "controllers.nmpc-model");
-  expect_input_error(write_scene(scene_text() + "\n[controllers.pid]\nkp = 1\n", "unknown_table"), "controllers.pid");
+  expect_input_error(write_scene(scene_text() + "\n[controllers.bogus]\nkp = 1\n", "unknown_table"), "controllers.bogus");
 }
 
 TEST(Scene, MotorsMustShareOneSymmetricVoltageLimit) {
