@@ -1,6 +1,7 @@
 // The list of controllers. Adding one: write its file pair in controllers/, add one line here.
 #include <fmt/format.h>
 
+#include <armsim/controllers/adaptive.h>
 #include <armsim/controllers/computed_torque.h>
 #include <armsim/controllers/constant_voltage.h>
 #include <armsim/controllers/controller.h>
@@ -20,6 +21,7 @@ const std::vector<ControllerEntry>& controller_registry() {
   static const std::vector<ControllerEntry> registry = {
       {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, ""},
       {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, ""},
+      {"adaptive", "adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint torque offsets; lambda 6, kd 8 (x M), gamma 40 / 0.1, 1 kHz", make<AdaptiveController>, ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
   };

@@ -62,4 +62,30 @@ Eigen::VectorXd nominal_joint_torques(const mjModel* m, mjData* d, const Eigen::
   return tau;
 }
 
+Eigen::MatrixXd joint_space_inertia(const mjModel* m, mjData* d, const Eigen::VectorXd& q) {
+  Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = q;
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(m->nv, m->nv);
+  mj_fullM(m, M.data(), d->qM);
+  return M;
+}
+
+Eigen::VectorXd coriolis_product(const mjModel* m, mjData* d, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const int nv = m->nv;
+  Eigen::Map<Eigen::VectorXd>(d->qpos, m->nq) = q;
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  Eigen::VectorXd plus(nv), minus(nv);
+  Eigen::Map<Eigen::VectorXd>(d->qvel, nv) = a + b;
+  mj_comVel(m, d);
+  mj_rne(m, d, 0, plus.data());  // c(q, a + b) + g(q)
+  Eigen::Map<Eigen::VectorXd>(d->qvel, nv) = a - b;
+  mj_comVel(m, d);
+  mj_rne(m, d, 0, minus.data());  // c(q, a - b) + g(q)
+  return (plus - minus) / 4;
+}
+
 }  // namespace armsim

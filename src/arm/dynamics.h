@@ -31,4 +31,15 @@ Eigen::VectorXd nominal_joint_torques(const mjModel* m, mjData* data, const Eige
                                       const Eigen::VectorXd& qdot, const Eigen::VectorXd& qddot,
                                       const Eigen::VectorXd* friction_velocity = nullptr);
 
+// The joint-space inertia M(q) (joint armature included), dense.
+Eigen::MatrixXd joint_space_inertia(const mjModel* m, mjData* data, const Eigen::VectorXd& q);
+
+// C(q, a) b for the Christoffel factorisation of the Coriolis and centrifugal torques: the
+// symmetric bilinear form whose diagonal C(q, v) v is the velocity product of RNE, obtained by
+// polarisation of two RNE passes, [c(q, a + b) - c(q, a - b)] / 4 (gravity cancels). With this C,
+// dM/dt - 2 C(q, qd) is skew-symmetric, which passivity-based (Slotine-Li) control relies on.
+// Rigid bodies only (no friction); `data` is scratch owned by the caller.
+Eigen::VectorXd coriolis_product(const mjModel* m, mjData* data, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& a, const Eigen::VectorXd& b);
+
 }  // namespace armsim
