@@ -153,10 +153,15 @@ TEST(AdaptiveController, CircleLearnsThe8KgPayloadAndIsBackWithin5MmIn5S) {
     if (time > 10 && time < 25) worst_before = std::max(worst_before, e), estimate_before = r.series.at(i, mass);
     if (time > 30) worst_after = std::max(worst_after, e);
   }
+  // Measured: 0.01 mm at worst before; the last sample over 5 mm 0.24 s after the payload; 0.0 kg
+  // before, 7.90 kg 1 s after and 7.96 kg at the end.
   EXPECT_LT(worst_before, 0.001);
   EXPECT_LT(worst_after, 0.005) << "back under 5 mm within 5 s of the payload, and staying there";
-  EXPECT_NEAR(estimate_before, 0.0, 0.5);
-  EXPECT_NEAR(r.series.at(r.series.rows() - 1, mass), 8.0, 0.5);
+  EXPECT_NEAR(estimate_before, 0.0, 0.1);
+  EXPECT_NEAR(r.series.at(r.series.rows() - 1, mass), 8.0, 0.25);
+  ASSERT_FALSE(r.controller_metrics.empty());
+  EXPECT_EQ(r.controller_metrics[0].first, "payload_estimate_end_kg");
+  EXPECT_EQ(r.controller_metrics[0].second, r.series.at(r.series.rows() - 1, mass));
 }
 
 TEST(AdaptiveController, RunsThePumaWithSixJoints) {
@@ -166,7 +171,9 @@ TEST(AdaptiveController, RunsThePumaWithSixJoints) {
   ASSERT_TRUE(r.complete) << r.incomplete_reason;
   EXPECT_GE(r.series.column("diag_offset6_nm"), 0);
   ASSERT_TRUE(r.metrics.transition_time);
-  EXPECT_LT(r.metrics.rmse_after_reach_mm, 2.0);
+  EXPECT_LT(r.metrics.rmse_after_reach_mm, 1.0);  // measured 0.24 mm
+  const int mass = r.series.column("diag_payload_kg_est");
+  EXPECT_NEAR(r.series.at(r.series.rows() - 1, mass), 2.0, 0.1) << "the scene's 2 kg at 13 s";
 }
 
 }  // namespace
