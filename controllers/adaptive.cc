@@ -49,8 +49,9 @@ AdaptiveController::AdaptiveController(const ControllerSetup& s)
       kinematics_(s.kinematics),
       motors_(s.motors),
       voltage_limit_(s.voltage_limit),
-      lambda_(require_nonnegative(s.params, "lambda", s.params.number("lambda", 6.0), 1e4)),
-      kd_(require_nonnegative(s.params, "kd", s.params.number("kd", 8.0), 1e4)),
+      // Both positive: the law needs positive definite Lambda and K_D (and D^-1 below exists).
+      lambda_(require_positive(s.params, "lambda", s.params.number("lambda", 6.0), 1e4)),
+      kd_(require_positive(s.params, "kd", s.params.number("kd", 8.0), 1e4)),
       gamma_payload_(require_nonnegative(s.params, "gamma_payload", s.params.number("gamma_payload", 40.0), 1e6)),
       gamma_offset_(require_nonnegative(s.params, "gamma_offset", s.params.number("gamma_offset", 0.1), 1e6)),
       max_payload_(require_nonnegative(s.params, "max_payload_kg", s.params.number("max_payload_kg", 20.0), 1000.0)),

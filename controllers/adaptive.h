@@ -48,9 +48,9 @@
 // then acts on s, a passive term, instead of being cancelled while a payload drags the arm down),
 // saturated at the limit.
 //
-// Scene keys ([controllers.adaptive]): lambda (1/s, default 6), kd (1/s, default 8),
-// gamma_payload (1/s, default 40), gamma_offset (1/s, default 0.1), max_payload_kg (kg, default
-// 20), sample_time_s (s, default 0.001).
+// Scene keys ([controllers.adaptive]): lambda (1/s, > 0, default 6), kd (1/s, > 0, default 8),
+// gamma_payload (1/s, >= 0, default 40), gamma_offset (1/s, >= 0, default 0.1; 0 holds an estimate
+// at its start value 0), max_payload_kg (kg, default 20), sample_time_s (s, default 0.001).
 //
 // Tried and left out: compensating the back-EMF along the measured qd as ctc does (the 8 kg payload
 // then drives the shoulder into saturation for about 5 s and the hand falls 155 mm off the path;
