@@ -1,6 +1,7 @@
 // The list of controllers. Adding one: write its file pair in controllers/, add one line here.
 #include <fmt/format.h>
 
+#include <armsim/controllers/adaptive.h>
 #include <armsim/controllers/computed_torque.h>
 #include <armsim/controllers/computed_torque_integral.h>
 #include <armsim/controllers/constant_voltage.h>
@@ -26,6 +27,7 @@ const std::vector<ControllerEntry>& controller_registry() {
       {"nmpc-plus", "neuro-NMPC beyond the paper: nmpc's networks and solver, position kept in the cost near the path (weights_near [300, 30])", make_neuro_nmpc_plus, "nmpc"},
       {"ctc-i", "computed torque with integral action: joint PID (Kp 1600, Kv 80, Ki 8000) on exact nominal dynamics, conditional-integration anti-windup, 1 kHz", make<ComputedTorqueIntegralController>, ""},
       {"pid", "independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp 2000 V/rad, Ki 4000 V/(rad s), Kd 20 V s/rad, conditional-integration anti-windup, 1 kHz", make<JointPidController>, ""},
+      {"adaptive", "adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint torque offsets; lambda 6, kd 8 (x M), gamma 40 / 0.1, 1 kHz", make<AdaptiveController>, ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
   };
