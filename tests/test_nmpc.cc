@@ -526,6 +526,31 @@ TEST(Nmpc2Joint, OffsetFreePredictionRemovesAConstantModelError) {
   EXPECT_GT((without.predicted_speeds(next, U, nullptr) - expected).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+// The speed margin: after one measured transition the limit in the predictions is qdot_max less
+// the model's one-step speed error on each joint, never below half of qdot_max; off, it stays.
+TEST(Nmpc2Joint, SpeedMarginTightensTheLimitByTheOneStepSpeedError) {
+  PlanarArm arm = planar2();
+  Eigen::VectorXd bias(4);
+  bias << 0.0, 0.0, 0.1, 0.5;  // the model's speeds are off by 0.1 and 0.5 rad/s
+  NmpcSettings on = read_nmpc_settings(arm.setup.params, 2), off = on;
+  on.speed_margin = true;
+  NmpcController tightened(arm.setup, on, std::make_unique<BiasedLinear>(bias));
+  NmpcController plain(arm.setup, off, std::make_unique<BiasedLinear>(bias));
+  const double limit = on.qdot_max;  // 35 deg/s = 0.611 rad/s
+  MeasuredState x0{0.0, arm.rest, Eigen::Vector2d(0.01, -0.02)};
+  const Eigen::VectorXd u0 = tightened.compute(x0);
+  EXPECT_EQ(tightened.speed_limits(), Eigen::Vector2d::Constant(limit)) << "no transition measured yet";
+  Eigen::VectorXd state(4), next(4);
+  state << x0.q, x0.qdot;
+  BiasedLinear(Eigen::VectorXd::Zero(4)).step(state, u0, next, nullptr, nullptr);
+  tightened.compute(MeasuredState{0.2, next.head(2), next.tail(2)});
+  EXPECT_NEAR(tightened.speed_limits()[0], limit - 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(tightened.speed_limits()[1], 0.5 * limit) << "floored at half the limit";
+  plain.compute(x0);
+  plain.compute(MeasuredState{0.2, next.head(2), next.tail(2)});
+  EXPECT_EQ(plain.speed_limits(), Eigen::Vector2d::Constant(limit));
+}
+
 TEST(Nmpc2Joint, RunsSamplesWithinTheBounds) {
   PlanarArm arm = planar2();
   const std::unique_ptr<Controller> c = make_model_nmpc(arm.setup);

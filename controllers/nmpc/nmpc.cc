@@ -172,6 +172,8 @@ NmpcSettings read_nmpc_settings(const TableReader& r, int joints, const NmpcSett
   s.posture_weight = require_nonnegative(r, "posture_weight", r.number("posture_weight", s.posture_weight), 1e6);
   s.offset_free = r.boolean("offset_free", s.offset_free);
   s.offset_filter = require_positive(r, "offset_filter", r.number("offset_filter", s.offset_filter), 1.0);
+  s.speed_margin = r.boolean("speed_margin", s.speed_margin);
+  s.speed_margin_samples = static_cast<int>(r.integer("speed_margin_samples", s.speed_margin_samples, 1, 1000));
   r.reject_unknown_keys();
   return s;
 }
@@ -238,7 +240,8 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       x_prev_(Eigen::VectorXd::Zero(2 * n_)),
       u_prev_(Eigen::VectorXd::Zero(n_)),
       offset_(Eigen::VectorXd::Zero(2 * n_)),
-      predicted_now_(Eigen::VectorXd::Zero(2 * n_)) {
+      predicted_now_(Eigen::VectorXd::Zero(2 * n_)),
+      speed_limits_(Eigen::VectorXd::Constant(n_, settings.qdot_max)) {
   if (!(settings_.posture_weight >= 0))
     throw std::invalid_argument("NMPC: posture_weight must be >= 0");
 }
@@ -375,14 +378,15 @@ void NmpcController::nlopt_speed_constraint(unsigned m, double* result, unsigned
                                             void* self) {
   auto* c = static_cast<NmpcController*>(self);
   c->evaluate_cached(u, n, grad != nullptr);
-  const double max = c->settings_.qdot_max;
+  const Eigen::Index joints = c->n_;
   for (unsigned i = 0; i < m; ++i) {
-    const double w = c->cached_speeds_[i];
+    const double w = c->cached_speeds_[i], max = c->speed_limits_[i % joints];  // rows: joints of stage 1, 2, ...
     result[i] = (w * w - max * max) / (2 * max);
   }
   if (grad) {  // row-major m x n
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> G(grad, m, n);
-    G = (c->cached_speeds_ / max).asDiagonal() * c->cached_speed_jacobian_;
+    for (unsigned i = 0; i < m; ++i)
+      G.row(i) = (c->cached_speeds_[i] / c->speed_limits_[i % joints]) * c->cached_speed_jacobian_.row(i);
   }
 }
 
@@ -397,6 +401,18 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   // Adapt the prediction model to what the last move really did.
   const auto t_update = std::chrono::steady_clock::now();
   if (has_previous_) {
+    if (settings_.speed_margin) {
+      // The model's one-step speed error before it learns from this transition.
+      model_->step(x_prev_, u_prev_, predicted_now_, nullptr, nullptr);
+      const Eigen::VectorXd error = (x.tail(n_) - predicted_now_.tail(n_)).cwiseAbs();
+      if (speed_errors_.size() < static_cast<size_t>(settings_.speed_margin_samples))
+        speed_errors_.push_back(error);
+      else
+        speed_errors_[speed_error_next_++ % speed_errors_.size()] = error;
+      Eigen::VectorXd margin = Eigen::VectorXd::Zero(n_);
+      for (const Eigen::VectorXd& e : speed_errors_) margin = margin.cwiseMax(e);
+      speed_limits_ = (Eigen::VectorXd::Constant(n_, settings_.qdot_max) - margin).cwiseMax(0.5 * settings_.qdot_max);
+    }
     model_->observe(x_prev_, u_prev_, x);
     if (settings_.offset_free) {
       model_->step(x_prev_, u_prev_, predicted_now_, nullptr, nullptr);

@@ -98,6 +98,12 @@ struct NmpcSettings {
   // (0, 1] (1: the last error as it is). Measured for nmpc-plus and left off (nmpc_plus.h).
   bool offset_free = false;
   double offset_filter = 1.0;
+  // The speed limit in the predictions tightened, joint by joint, by the largest one-step error of
+  // the model's predicted joint speed over the last speed_margin_samples samples (measured before
+  // each on-line update), down to half of qdot_max at most: the limit then holds on the plant
+  // as far as the recent errors say. Off by default; nmpc-plus turns it on.
+  bool speed_margin = false;
+  int speed_margin_samples = 10;
 };
 
 // Reads every key of [controllers.nmpc] (see models/scenes/README.md) and rejects unknown ones:
@@ -137,6 +143,7 @@ class NmpcController : public Controller {
   int decision_variables() const { return n_ * settings_.control_horizon; }
   int speed_constraints() const { return n_ * settings_.prediction_horizon; }
   long fallbacks() const { return fallbacks_; }
+  const Eigen::VectorXd& speed_limits() const { return speed_limits_; }  // in the predictions (rad/s, n)
 
  private:
   // Stage cost L(x) of state x (2n) against `ref`; d L / d x goes to `gradient` (2n, overwritten)
@@ -189,6 +196,9 @@ class NmpcController : public Controller {
   Eigen::VectorXd x_prev_;
   Eigen::VectorXd u_prev_;
   Eigen::VectorXd offset_, predicted_now_;  // offset-free: the filtered one-step error (2n), scratch
+  Eigen::VectorXd speed_limits_;             // per joint (n): qdot_max, less the margin if any
+  std::vector<Eigen::VectorXd> speed_errors_;  // |one-step speed error| (n) of the last samples, a ring
+  size_t speed_error_next_ = 0;
   double cost_ = NAN, previous_cost_ = NAN, bound_ = NAN, violation_ = 0;
   int status_ = 0, evaluations_ = 0;
   bool fell_back_ = false;

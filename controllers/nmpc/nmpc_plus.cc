@@ -7,6 +7,7 @@ namespace armsim {
 NmpcSettings nmpc_plus_defaults() {
   NmpcSettings s;
   s.q_near = 300;  // with r_near = 30: position stays in the cost near the path
+  s.speed_margin = true;
   return s;
 }
 

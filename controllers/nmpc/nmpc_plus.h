@@ -17,6 +17,17 @@
 // PUMA rectangle 0.87 -> 0.36. Q = 100 / 1000 / 3000 / 10000 on the circle's first 24 s: 0.050 /
 // 0.035 / 0.044 / 0.069 (300: 0.032).
 //
+// Kept: the speed limit in the predictions tightened by the model's recent one-step speed error
+// (`speed_margin`, nmpc.h). eq. (12)'s constraint holds at the predicted instants of the model;
+// the plant's own speeds run above it by the model's error. On the PUMA (50 ms samples, six
+// networks) the fastest joint after the first second went 43.6 -> 38.2 deg/s (puma_circle) and
+// 39.1 -> 36.2 (puma_rectangle), MSE 1.109 -> 1.106 and 0.363 -> 0.411 mm^2 (within the run-to-run
+// sensitivity); the paper arm's scenes, far from the limit after the first second (at most 29.8
+// deg/s, on the circle's payload), did not move beyond that sensitivity. It does not reach 36 deg/s
+// on the PUMA: a fixed back-off on top (qdot_max_deg_s 32) gave 34.4 / 33.8 deg/s, but 30 gave
+// 41.1 on the PUMA rectangle, so a back-off does not bound the plant's speed reliably and none
+// is kept.
+//
 // Measured and not kept: a smooth blend of the two weight sets in D_p instead of the switch
 // (circle 1.91 -> 2.23, PUMA circle 1.11 -> 1.61; the code was removed); a terminal weight of 3
 // on the last stage (rectangle 0.158 -> 0.243; removed); tighter solver tolerances (xtol_rel
