@@ -45,10 +45,6 @@ Eigen::MatrixXd AdaptiveRegressor::payload_inertia(const Eigen::VectorXd& q) {
 AdaptiveController::AdaptiveController(const ControllerSetup& s)
     : model_(s.nominal_model),
       data_(make_data(s.nominal_model)),
-      path_(s.path),
-      kinematics_(s.kinematics),
-      motors_(s.motors),
-      voltage_limit_(s.voltage_limit),
       // Both positive: the law needs positive definite Lambda and K_D (and D^-1 below exists).
       lambda_(require_positive(s.params, "lambda", s.params.number("lambda", 6.0), 1e4)),
       kd_(require_positive(s.params, "kd", s.params.number("kd", 8.0), 1e4)),
@@ -56,15 +52,16 @@ AdaptiveController::AdaptiveController(const ControllerSetup& s)
       gamma_offset_(require_nonnegative(s.params, "gamma_offset", s.params.number("gamma_offset", 0.1), 1e6)),
       max_payload_(require_nonnegative(s.params, "max_payload_kg", s.params.number("max_payload_kg", 20.0), 1000.0)),
       sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)),
+      task_(s),
       regressor_(s.nominal_model) {
   s.params.reject_unknown_keys();
-  reference_ = joint_reference(*kinematics_, path_->sample(0.0), JointReference{});
 
   // Gains normalised at the path's start posture (see the header).
   const int n = regressor_.joints();
-  const Eigen::VectorXd& q0 = reference_.q;
+  const Eigen::VectorXd& q0 = task_.reference().q;
+  const std::vector<MotorParams>& motors = task_.motors();
   Eigen::MatrixXd damping = kd_ * joint_space_inertia(model_, data_.get(), q0);
-  for (int i = 0; i < n; ++i) damping(i, i) += motors_[i].joint_damping();
+  for (int i = 0; i < n; ++i) damping(i, i) += motors[i].joint_damping();
   const Eigen::MatrixXd mobility = damping.ldlt().solve(Eigen::MatrixXd::Identity(n, n));  // D^-1
   const double payload_weight = kStandardGravity * kStandardGravity * (mobility * regressor_.payload_inertia(q0)).trace() / 3;
   if (!(payload_weight > 0)) throw std::invalid_argument("adaptive: the payload does not move with the joints");
@@ -77,16 +74,16 @@ AdaptiveController::AdaptiveController(const ControllerSetup& s)
   lower_[0] = 0;
   upper_[0] = max_payload_;
   for (int i = 0; i < n; ++i) {
-    upper_[1 + i] = motors_[i].joint_stall_torque(voltage_limit_);
+    upper_[1 + i] = motors[i].joint_stall_torque(task_.voltage_limit());
     lower_[1 + i] = -upper_[1 + i];
   }
   estimate_ = Eigen::VectorXd::Zero(regressor_.parameters());
 }
 
 Eigen::VectorXd AdaptiveController::compute(const MeasuredState& x) {
-  reference_ = joint_reference(*kinematics_, path_->sample(x.time), reference_);
-  const Eigen::VectorXd qdot_r = reference_.qdot - lambda_ * (x.q - reference_.q);
-  const Eigen::VectorXd qddot_r = reference_.qddot - lambda_ * (x.qdot - reference_.qdot);
+  const JointReference& reference = task_.reference_at(x.time);
+  const Eigen::VectorXd qdot_r = reference.qdot - lambda_ * (x.q - reference.q);
+  const Eigen::VectorXd qddot_r = reference.qddot - lambda_ * (x.qdot - reference.qdot);
   const Eigen::VectorXd s = x.qdot - qdot_r;
   regressor_.compute(x.q, x.qdot, qdot_r, qddot_r, Y_);
   // One forward-Euler step of the adaptation, then back into the box. Held while the last voltages
@@ -99,9 +96,7 @@ Eigen::VectorXd AdaptiveController::compute(const MeasuredState& x) {
                               coriolis_product(model_, data_.get(), x.q, x.qdot, s) + Y_ * estimate_;
   // The motor's back-EMF and viscous torque compensated along qd_r, not qd (Slotine-Li's viscous
   // friction): the motors' own damping then acts on s, as further passive damping.
-  Eigen::VectorXd volts = voltages_for_joint_torques(motors_, tau, qdot_r);
-  saturated_ = volts.cwiseAbs().maxCoeff() > voltage_limit_;
-  return volts.cwiseMax(-voltage_limit_).cwiseMin(voltage_limit_);
+  return task_.clipped(voltages_for_joint_torques(task_.motors(), tau, qdot_r), saturated_);
 }
 
 std::vector<std::string> AdaptiveController::diagnostic_names() const {

@@ -64,6 +64,7 @@
 #include <vector>
 
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/joint_space_task.h>
 #include <armsim/arm/dynamics.h>
 #include <armsim/arm/model.h>
 
@@ -104,16 +105,13 @@ class AdaptiveController : public Controller {
  private:
   const mjModel* model_;
   DataPtr data_;
-  const Path* path_;
-  std::shared_ptr<const ArmKinematics> kinematics_;
-  std::vector<MotorParams> motors_;
-  double voltage_limit_, lambda_, kd_, gamma_payload_, gamma_offset_, max_payload_, sample_time_;
+  double lambda_, kd_, gamma_payload_, gamma_offset_, max_payload_, sample_time_;
+  JointSpaceTask task_;
   AdaptiveRegressor regressor_;
   Eigen::VectorXd gamma_;                          // diagonal of Gamma
   Eigen::VectorXd lower_, upper_;                  // the projection's box
   Eigen::VectorXd estimate_;                       // theta^
   Eigen::MatrixXd Y_;                              // scratch
-  JointReference reference_{};
   bool saturated_ = false;
 };
 

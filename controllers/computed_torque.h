@@ -7,6 +7,7 @@
 #include <mujoco/mujoco.h>
 
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/joint_space_task.h>
 #include <armsim/arm/dynamics.h>
 #include <armsim/arm/model.h>
 
@@ -23,11 +24,8 @@ class ComputedTorqueController : public Controller {
  private:
   const mjModel* model_;
   DataPtr data_;
-  const Path* path_;
-  std::shared_ptr<const ArmKinematics> kinematics_;
-  std::vector<MotorParams> motors_;
-  double voltage_limit_, kp_, kv_, sample_time_;
-  JointReference reference_{};
+  double kp_, kv_, sample_time_;
+  JointSpaceTask task_;
   bool saturated_ = false;
 };
 

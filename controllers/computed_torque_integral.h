@@ -23,6 +23,7 @@
 #include <armsim/arm/model.h>
 #include <armsim/controllers/anti_windup_integral.h>
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/joint_space_task.h>
 
 namespace armsim {
 
@@ -37,12 +38,9 @@ class ComputedTorqueIntegralController : public Controller {
  private:
   const mjModel* model_;
   DataPtr data_;
-  const Path* path_;
-  std::shared_ptr<const ArmKinematics> kinematics_;
-  std::vector<MotorParams> motors_;
-  double voltage_limit_, kp_, kv_, ki_, sample_time_;
+  double kp_, kv_, ki_, sample_time_;
+  JointSpaceTask task_;
   AntiWindupIntegral integral_;
-  JointReference reference_{};
   bool saturated_ = false;
 };
 

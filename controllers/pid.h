@@ -22,6 +22,7 @@
 #include <armsim/arm/dynamics.h>
 #include <armsim/controllers/anti_windup_integral.h>
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/joint_space_task.h>
 
 namespace armsim {
 
@@ -34,13 +35,10 @@ class JointPidController : public Controller {
   void diagnostics(std::vector<double>& values) const override;
 
  private:
-  const Path* path_;
-  std::shared_ptr<const ArmKinematics> kinematics_;
-  std::vector<MotorParams> motors_;
   Eigen::VectorXd viscous_friction_;  // the nominal joints' Fv (N m s/rad)
-  double voltage_limit_, kp_, ki_, kd_, sample_time_;
+  double kp_, ki_, kd_, sample_time_;
+  JointSpaceTask task_;
   AntiWindupIntegral integral_;
-  JointReference reference_{};
   bool saturated_ = false;
 };
 

@@ -99,14 +99,18 @@ CubicSpline::CubicSpline(std::vector<double> knots, Eigen::MatrixX3d values, boo
   }
 }
 
-CurvePoint CubicSpline::at(double u) const {
+size_t CubicSpline::locate(double& u) const {
   const double start = knots_.front(), end = knots_.back();
   if (periodic_ && !(u >= start && u < end)) {
     u = start + std::fmod(u - start, end - start);
     if (u < start) u += end - start;
   }
   u = std::clamp(u, start, end);
-  const size_t i = interval_of(knots_, u);
+  return interval_of(knots_, u);
+}
+
+CurvePoint CubicSpline::at(double u) const {
+  const size_t i = locate(u);
   const Piece& piece = pieces_[i];
   const double a = (knots_[i + 1] - u) * piece.inverse_h, b = (u - knots_[i]) * piece.inverse_h;
   return {a * piece.y0 + b * piece.y1 + ((a * a * a - a) * piece.m0 + (b * b * b - b) * piece.m1) * piece.h2_6,
@@ -115,13 +119,7 @@ CurvePoint CubicSpline::at(double u) const {
 }
 
 double CubicSpline::rate(double u) const {
-  const double start = knots_.front(), end = knots_.back();
-  if (periodic_ && !(u >= start && u < end)) {
-    u = start + std::fmod(u - start, end - start);
-    if (u < start) u += end - start;
-  }
-  u = std::clamp(u, start, end);
-  const size_t i = interval_of(knots_, u);
+  const size_t i = locate(u);
   const Piece& piece = pieces_[i];
   const double b = (u - knots_[i]) * piece.inverse_h;
   return (piece.d0 + b * (piece.d1 + b * piece.d2)).norm();

@@ -65,6 +65,8 @@ class CubicSpline {
     double inverse_h, h2_6, h_6;     // 1/h, h^2/6 and h/6 for its width h
     Eigen::Vector3d d0, d1, d2;      // r' = d0 + b d1 + b^2 d2, b = (u - knot) / h
   };
+  // u wrapped (periodic) or clamped into the knots' range; returns the index of its piece.
+  size_t locate(double& u) const;
   std::vector<double> knots_;
   Eigen::MatrixX3d values_, second_;
   std::vector<Piece> pieces_;
