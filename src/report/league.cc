@@ -78,7 +78,9 @@ std::string league_markdown(const League& league) {
     for (size_t i = 0; i < league.controllers.size(); ++i) fmt::format_to(out, "---:|");
     fmt::format_to(out, "\n");
   };
-  fmt::format_to(out, "## League: {} scenes x {} controllers\n\n", league.scenes.size(), league.controllers.size());
+  const size_t scenes = league.scenes.size(), controllers = league.controllers.size();
+  fmt::format_to(out, "## League: {} scene{} x {} controller{}\n\n", scenes, scenes == 1 ? "" : "s", controllers,
+                 controllers == 1 ? "" : "s");
   fmt::format_to(out,
                  "Mean rank over the scenes (1 = best; a run without a value, e.g. one that never reaches the path, "
                  "ranks last) and, in brackets, the scenes won.\n\n");
@@ -143,20 +145,27 @@ std::vector<std::string> plot_league(const League& league, const std::string& gn
   const MetricColumn& mse = column_of("mse_after_reach_mm2");
   // One cell per run: x = controller, y = scene (first scene at the top).
   std::string reached, never;
+  double lowest = INFINITY, highest = 0;
   const size_t rows = league.scenes.size(), cols = league.controllers.size();
   for (size_t s = 0; s < rows; ++s)
     for (size_t c = 0; c < cols; ++c) {
       const RunResult& r = league.run(s, c);
       const double v = mse.value(r);
       const double y = static_cast<double>(rows - 1 - s);
-      if (r.complete && std::isfinite(v))
+      if (r.complete && std::isfinite(v)) {
         reached += fmt::format("{} {} {:.17g} {}\n", c, y, v, display_value(mse, r));
+        lowest = std::min(lowest, v), highest = std::max(highest, v);
+      }
       else
         never += fmt::format("{} {} 1 {}\n", c, y, r.complete ? "never" : "failed");
     }
   // gnuplot reads an empty file as an error: a placeholder row outside the plot.
   write_file(out_dir + "/league_reached.dat", reached.empty() ? "-10 -10 1 none\n" : reached);
   write_file(out_dir + "/league_never.dat", never.empty() ? "-10 -10 1 none\n" : never);
+  // The colour scale spans the values (a decade around a single one; gnuplot refuses an empty range).
+  const bool spread = std::isfinite(lowest) && highest > lowest;
+  const double colour_low = spread ? lowest : std::isfinite(lowest) ? lowest / 3 : 0.1;
+  const double colour_high = spread ? highest : std::isfinite(lowest) ? lowest * 3 : 1.0;
   std::string xtics, ytics;
   for (size_t c = 0; c < cols; ++c) xtics += fmt::format("{}{} {}", c ? ", " : "", gnuplot_string(league.controllers[c]), c);
   for (size_t s = 0; s < rows; ++s)
@@ -167,7 +176,7 @@ std::vector<std::string> plot_league(const League& league, const std::string& gn
       "set label 'grey: never reaches the path (or the run failed)' at screen 0.01, screen 0.03\n"
       "set xrange [-0.5:{}]\nset yrange [-0.5:{}]\n"
       "set xtics ({}) nomirror rotate by -30 left\nset ytics ({}) nomirror\n"
-      "set logscale cb\nset cblabel 'MSE after reaching (mm^2), log scale'\n"
+      "set logscale cb\nset cbrange [{:.6g}:{:.6g}]\nset cblabel 'MSE after reaching (mm^2), log scale'\n"
       // viridis-like: ordered in lightness, readable with the common colour-vision deficiencies.
       "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n"
       "set style textbox opaque noborder\nunset key\nset tmargin 3\nset bmargin 6\n"
@@ -175,7 +184,7 @@ std::vector<std::string> plot_league(const League& league, const std::string& gn
       "     'league_never.dat' using 1:2:(0.5):(0.5) with boxxyerror fs solid 1.0 noborder lc rgb '#bdbdbd', \\\n"
       "     'league_reached.dat' using 1:2:4 with labels boxed, \\\n"
       "     'league_never.dat' using 1:2:4 with labels boxed\n",
-      static_cast<double>(cols) - 0.5, static_cast<double>(rows) - 0.5, xtics, ytics);
+      static_cast<double>(cols) - 0.5, static_cast<double>(rows) - 0.5, xtics, ytics, colour_low, colour_high);
   const int width = std::max(700, 150 * static_cast<int>(cols) + 350), height = std::max(400, 45 * static_cast<int>(rows) + 200);
   write_file(out_dir + "/league.gp",
              "# Written by `armsim league`; redraw in this directory with: gnuplot league.gp\n" +
