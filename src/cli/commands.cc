@@ -27,6 +27,7 @@ namespace {
 
 struct Options {
   std::string scene, controller = "ctc", controllers = "ctc", out;
+  std::vector<std::string> overrides;
   std::optional<double> duration;
   bool quiet = false, no_figures = false;
 } opt;
@@ -51,7 +52,7 @@ int command_list() {
 }
 
 int command_check() {
-  const Scene scene = load_checked_scene(opt.scene);
+  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
   fmt::print("{}: {} (model {})\n", scene.file, scene.description, scene.model_file);
   if (const toml::table* tables = scene.document->get_as<toml::table>("controllers"))
     for (const auto& [table, value] : *tables)
@@ -84,7 +85,7 @@ int command_check() {
 }
 
 int command_run() {
-  const Scene scene = load_checked_scene(opt.scene);
+  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
   RunOptions ro;
   ro.duration = checked_duration(opt.duration);
   SceneStepper stepper(scene, opt.controller);  // reads its table and weights before any output exists
@@ -99,7 +100,7 @@ int command_run() {
 }
 
 int command_compare() {
-  const Scene scene = load_checked_scene(opt.scene);
+  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
   const std::vector<std::string> names = controller_list(opt.controllers);
   const double duration = checked_duration(opt.duration);
   std::vector<std::unique_ptr<SceneStepper>> steppers;
@@ -162,12 +163,23 @@ int incomplete_exit(const RunResult& r, const std::string& where) {
 }
 
 // The scene, its warnings printed on stderr (they go into summary.json too).
-Scene load_checked_scene(const std::string& name, bool check_controllers) {
+Scene load_checked_scene(const std::string& name, bool check_controllers, const std::vector<std::string>& overrides) {
   check_path_option(name, "scene");
   const std::string path = resolve_scene_path(name);
-  Scene scene = check_controllers ? load_validated_scene(path) : load_scene(path);
+  Scene scene = check_controllers ? load_validated_scene(path, overrides) : load_scene(path, overrides);
   for (const std::string& w : scene.warnings) fmt::print(stderr, "armsim: warning: {}\n", w);
   return scene;
+}
+
+CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& overrides) {
+  return command->add_option("--set", overrides,
+                             "KEY=VALUE: change a scene key before the scene is read (dotted TOML keys, e.g. "
+                             "--set controllers.ctc.kp=20 --set 'plant.ra_scale=[1.2, 1.0, 1.0]'); repeatable, "
+                             "checked as strictly as the file")
+      ->type_name("KEY=VALUE")
+      ->expected(1)  // one assignment per --set, so that positionals after it stay positionals
+      ->allow_extra_args(false)
+      ->take_all();
 }
 
 // --duration if given (finite, in range), else -1: the scene's.
@@ -187,6 +199,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
 
   CLI::App* check = app.add_subcommand("check", "Validate a scene and check that the motors can follow its path (payload included)");
   check->add_option("scene", opt.scene, "Scene file or name")->required();
+  add_set_option(check, opt.overrides);
   actions[check] = command_check;
 
   CLI::App* run = app.add_subcommand("run", "Run one controller on one scene; writes timeseries.csv, timing.csv, summary.json");
@@ -194,6 +207,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   run->add_option("--controller,-c", opt.controller, "Controller name (see `armsim list`)")->capture_default_str();
   run->add_option("--out,-o", opt.out, "Output directory")->required();
   add_duration_option(run, opt.duration);
+  add_set_option(run, opt.overrides);
   run->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   actions[run] = command_run;
 
@@ -202,6 +216,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("--controllers", opt.controllers, "Comma-separated controller names")->capture_default_str();
   compare->add_option("--out,-o", opt.out, "Output directory (one sub-directory per controller)")->required();
   add_duration_option(compare, opt.duration);
+  add_set_option(compare, opt.overrides);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
   actions[compare] = command_compare;

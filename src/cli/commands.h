@@ -27,7 +27,11 @@ void register_commands(CLI::App& app);
 // when absent: the scene's). Each command then builds the controllers it runs before any output.
 // `armsim train` skips the controller tables: it runs none, and an nmpc table may name the very
 // weights file it is about to write.
-Scene load_checked_scene(const std::string& name, bool check_controllers = true);
+// `overrides` are the command's --set assignments (add_set_option), applied before any check.
+Scene load_checked_scene(const std::string& name, bool check_controllers = true,
+                         const std::vector<std::string>& overrides = {});
+// Adds --set KEY=VALUE (repeatable) to `command`.
+CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& overrides);
 double checked_duration(const std::optional<double>& seconds);
 // Adds --duration to `command`; an empty value is refused (CLI11 would take it as absent).
 CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds);

@@ -27,7 +27,7 @@ namespace armsim {
 namespace {
 
 struct LeagueOptions {
-  std::vector<std::string> scenes;
+  std::vector<std::string> scenes, overrides;
   std::string controllers, out;
   std::optional<double> duration;
   int jobs = 0;
@@ -54,7 +54,7 @@ std::vector<std::unique_ptr<Scene>> league_scenes() {
   for (const std::string& n : names) {
     const std::string file = std::filesystem::weakly_canonical(resolve_scene_path(n)).string();
     if (!files.insert(file).second) continue;  // a shipped scene also given by name
-    scenes.push_back(std::make_unique<Scene>(load_checked_scene(n)));
+    scenes.push_back(std::make_unique<Scene>(load_checked_scene(n, true, lo.overrides)));
     // Each scene's runs go to OUT/<scene name>/: two scenes of one name would overwrite.
     if (!stems.insert(scenes.back()->name).second)
       throw InputError(fmt::format("{}: another scene of the league is also named '{}' (field 'name')", n,
@@ -176,6 +176,7 @@ void add_league_commands(CLI::App& app, CommandActions& actions) {
   league->add_option("--out,-o", lo.out, "Output directory")->required();
   league->add_option("--jobs,-j", lo.jobs, "Runs at once (default: one per core)")->check(CLI::Range(1, 1024));
   add_duration_option(league, lo.duration);
+  add_set_option(league, lo.overrides);
   league->add_flag("--quiet,-q", lo.quiet, "No progress on stderr");
   league->add_flag("--no-figures", lo.no_figures, "Do not draw the figure (needs gnuplot)");
   actions[league] = command_league;

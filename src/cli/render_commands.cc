@@ -28,11 +28,12 @@ struct RenderCli {
   std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
   int width = 1280, height = 720, fps = 25;
   std::optional<double> duration;
+  std::vector<std::string> overrides;
   bool overlay = true, high_quality = false, quiet = false;
 };
 
 int command_render(const RenderCli& c) {
-  const Scene scene = load_checked_scene(c.scene);
+  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
   VideoOptions o;
   o.controllers = split_names(c.controllers);
   o.out = c.out;
@@ -67,11 +68,12 @@ int command_plot(const PlotCli& c) {
 
 struct ViewCli {
   std::string scene, controller = "ctc", keys;
+  std::vector<std::string> overrides;
   ViewerOptions options;
 };
 
 int command_view(ViewCli& c) {
-  const Scene scene = load_checked_scene(c.scene);
+  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
   c.options.controller = c.controller;
   c.options.keys = split_names(c.keys);
   run_viewer(scene, c.options);
@@ -94,6 +96,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
   render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
   add_duration_option(render, rc->duration);
+  add_set_option(render, rc->overrides);
   std::string colours;
   for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,
@@ -123,6 +126,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
               "+/- speed, tab next controller, p payload on/off, h help, esc close; mouse rotates, moves, zooms");
   view->add_option("scene", vc->scene, "Scene file or name")->required();
   view->add_option("--controller,-c", vc->controller, "Controller to start with (tab cycles through all)")->capture_default_str();
+  add_set_option(view, vc->overrides);
   view->add_option("--width", vc->options.width, "Window width")->capture_default_str();
   view->add_option("--height", vc->options.height, "Window height")->capture_default_str();
   view->add_option("--speed", vc->options.speed, "Simulated seconds per second")->capture_default_str();

@@ -199,6 +199,42 @@ double require_between(const TableReader& r, const std::string& key, double valu
   return value;
 }
 
+namespace {
+
+// Merges `from` into `into`: a table into a table key by key, anything else in place of what was.
+void merge_into(toml::table& into, const toml::table& from) {
+  for (const auto& entry : from) {
+    toml::node* existing = into.get(entry.first);
+    if (existing && existing->is_table() && entry.second.is_table())
+      merge_into(*existing->as_table(), *entry.second.as_table());
+    else
+      into.insert_or_assign(entry.first, entry.second);
+  }
+}
+
+}  // namespace
+
+void apply_override(toml::table& document, const std::string& assignment, const std::string& option) {
+  const size_t equals = assignment.find('=');
+  if (equals == std::string::npos || equals == 0)
+    throw InputError(fmt::format("{} '{}': give KEY=VALUE (e.g. {} controllers.ctc.kp=20)", option, assignment, option));
+  const std::string key = assignment.substr(0, equals), value = assignment.substr(equals + 1);
+  toml::table parsed;
+  try {
+    parsed = toml::parse(key + " = " + value);
+  } catch (const toml::parse_error&) {
+    // Not a TOML value: a bare word, as a string (path.kind=circle). The key must still parse.
+    std::string quoted = "\"";
+    for (char c : value) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+    try {
+      parsed = toml::parse(key + " = " + quoted + "\"");
+    } catch (const toml::parse_error& e) {
+      throw InputError(fmt::format("{} '{}': not a TOML key and value ({})", option, assignment, e.description()));
+    }
+  }
+  merge_into(document, parsed);
+}
+
 toml::table parse_toml_file(const std::string& path) {
   check_path_text(path, path);
   std::error_code ec;

@@ -72,4 +72,11 @@ constexpr std::uintmax_t kMaxTomlFileBytes = 4u << 20;
 // InputError naming the file (and the line for syntax errors).
 toml::table parse_toml_file(const std::string& path);
 
+// Applies `KEY=VALUE` to `document`: KEY a TOML key (dotted for nested tables, e.g.
+// controllers.nmpc.weights_near; quoted parts allowed), VALUE a TOML value ("[300.0, 30.0]",
+// "true", "\"circle\""; a bare word that is no TOML value is taken as a string). Tables on the way
+// are created; tables merge, anything else replaces what was there. The result is read as
+// strictly as the file itself. InputError naming `option` (e.g. "--set") for a malformed one.
+void apply_override(toml::table& document, const std::string& assignment, const std::string& option);
+
 }  // namespace armsim

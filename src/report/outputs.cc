@@ -25,6 +25,8 @@ nlohmann::json summary_json(const RunResult& r) {
   j["complete"] = r.complete;
   j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);
   j["warnings"] = r.warnings;
+  // What --set changed from the scene file (absent when nothing did).
+  if (!r.overrides.empty()) j["overrides"] = r.overrides;
   for (const MetricColumn& c : metric_columns())
     j[nlohmann::json::json_pointer("/" + replace_all(c.key, ".", "/"))] = number_or_null(c.value(r));
   j["max_joint_speed_deg_s"] = nlohmann::json::array();

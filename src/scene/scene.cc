@@ -119,12 +119,14 @@ TableReader Scene::controller_params(const std::string& controller) const {
   return TableReader(mine, file, "controllers." + controller);
 }
 
-Scene load_scene(const std::string& scene_path) {
+Scene load_scene(const std::string& scene_path, const std::vector<std::string>& overrides) {
   auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path));
+  for (const std::string& o : overrides) apply_override(*doc, o, "--set");
   TableReader r(doc.get(), scene_path, "");
   Scene s;
   s.file = scene_path;
   s.document = doc;
+  s.overrides = overrides;
   s.name = r.string("name");
   s.description = r.string("description", "");
   s.paper_table = r.string("paper_table", "");

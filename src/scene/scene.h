@@ -64,6 +64,7 @@ struct Scene {
   std::vector<std::string> warnings;
   // Raw [controllers.NAME] tables; each controller reads and checks its own.
   std::shared_ptr<const toml::table> document;
+  std::vector<std::string> overrides;  // --set assignments applied to the file, in order
   TableReader controller_params(const std::string& controller) const;
 };
 
@@ -82,7 +83,9 @@ ParameterErrors read_parameter_errors(const TableReader& r, int joints, const Pa
 std::string resolve_model_path(const std::string& scene_path, const std::string& model);
 
 // Loads and validates a scene file; every problem is an InputError naming the file and field.
-Scene load_scene(const std::string& path);
+// `overrides`: KEY=VALUE assignments applied to the file's document before it is read (the
+// commands' --set; see apply_override), recorded in Scene::overrides.
+Scene load_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // The scene file for a name ("rectangle") or a path; searches models/scenes/ beside the binary's
 // source tree and the install prefix. Returns the argument when it names an existing file.

@@ -49,8 +49,8 @@ void check_scene_controllers(const Scene& s) {
   }
 }
 
-Scene load_validated_scene(const std::string& path) {
-  Scene s = load_scene(path);
+Scene load_validated_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  Scene s = load_scene(path, overrides);
   check_scene_controllers(s);
   return s;
 }
@@ -159,6 +159,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.scene = scene.name;
   result.controller = controller_name;
   result.warnings = scene.warnings;
+  result.overrides = scene.overrides;
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   result.series.columns = base_columns(joints);

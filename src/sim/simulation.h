@@ -52,6 +52,7 @@ struct RunResult {
   std::string incomplete_reason;
   int stop_signal = 0;
   std::vector<std::string> warnings;  // the scene's (Scene::warnings)
+  std::vector<std::string> overrides;  // the scene's --set assignments (Scene::overrides)
 };
 
 // The scene's [controllers.X] tables, checked by the controllers that read them: each must be a
@@ -61,7 +62,7 @@ struct RunResult {
 void check_scene_controllers(const Scene& scene);
 // load_scene, then check_scene_controllers: a scene refused whole, whichever controller a command
 // runs, before anything is written.
-Scene load_validated_scene(const std::string& path);
+Scene load_validated_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
 // Builds the controller's setup (its own copy of the nominal model; never the plant's data).
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
