@@ -9,7 +9,7 @@
 // and velocity only near it (weights_near = [0, 30]), so once within 1.4 mm nothing pulls the
 // hand back onto the reference: the lag along the path and the drift across it stay, and even the
 // oracle nmpc-model sits at 0.85 mm RMS on the circle. weights_near = [300, 30] keeps position in
-// the cost near the path: phi_p normalises D_p over 0.1 m, so 300 phi_p(1 mm) = 3.0 against
+// the cost near the path: phi_p normalises D_p over 0.1 m, so 300 phi_p(1 mm) = 2.9 against
 // 30 phi_v(1 mm/s) = 0.59, position counting 5 times as much as velocity at those sizes.
 // MSE after reaching (mm^2), nmpc -> nmpc-plus: rectangle 0.354 -> 0.158, circle before its
 // payload (24 s) 0.69 -> 0.032, with it 2.87 -> 1.91, helix 2.12 -> 1.36, pick_place 1.64 -> 0.38,
