@@ -403,15 +403,17 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   if (has_previous_) {
     if (settings_.speed_margin) {
       // The model's one-step speed error before it learns from this transition.
+      // (No allocation once the ring is full: the slots are reused.)
       model_->step(x_prev_, u_prev_, predicted_now_, nullptr, nullptr);
-      const Eigen::VectorXd error = (x.tail(n_) - predicted_now_.tail(n_)).cwiseAbs();
-      if (speed_errors_.size() < static_cast<size_t>(settings_.speed_margin_samples))
-        speed_errors_.push_back(error);
-      else
-        speed_errors_[speed_error_next_++ % speed_errors_.size()] = error;
-      Eigen::VectorXd margin = Eigen::VectorXd::Zero(n_);
-      for (const Eigen::VectorXd& e : speed_errors_) margin = margin.cwiseMax(e);
-      speed_limits_ = (Eigen::VectorXd::Constant(n_, settings_.qdot_max) - margin).cwiseMax(0.5 * settings_.qdot_max);
+      Eigen::VectorXd& slot = speed_errors_.size() < static_cast<size_t>(settings_.speed_margin_samples)
+                                  ? speed_errors_.emplace_back(n_)
+                                  : speed_errors_[speed_error_next_++ % speed_errors_.size()];
+      slot = (x.tail(n_) - predicted_now_.tail(n_)).cwiseAbs();
+      for (int i = 0; i < n_; ++i) {
+        double margin = 0;
+        for (const Eigen::VectorXd& e : speed_errors_) margin = std::max(margin, e[i]);
+        speed_limits_[i] = std::max(settings_.qdot_max - margin, 0.5 * settings_.qdot_max);
+      }
     }
     model_->observe(x_prev_, u_prev_, x);
     if (settings_.offset_free) {
