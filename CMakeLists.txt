@@ -76,7 +76,7 @@ function(armsim_layer layer)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armsim/${layer} FILES_MATCHING PATTERN "*.h")
 endfunction()
 
-armsim_layer(core PRIVATE fmt::fmt)
+armsim_layer(core PUBLIC Threads::Threads PRIVATE fmt::fmt)
 armsim_layer(config PUBLIC armsim_core Eigen3::Eigen tomlplusplus::tomlplusplus PRIVATE fmt::fmt)
 armsim_layer(task PUBLIC armsim_config PRIVATE fmt::fmt)
 armsim_layer(arm PUBLIC armsim_task mujoco::mujoco PRIVATE fmt::fmt)

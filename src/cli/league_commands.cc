@@ -5,19 +5,15 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
-#include <atomic>
-#include <chrono>
-#include <exception>
 #include <filesystem>
 #include <memory>
-#include <mutex>
 #include <set>
-#include <thread>
 
 #include "commands.h"
 #include <armsim/controllers/controller.h>
 #include <armsim/core/errors.h>
 #include <armsim/core/interrupt.h>
+#include <armsim/core/parallel.h>
 #include <armsim/core/staging.h>
 #include <armsim/report/league.h>
 #include <armsim/report/outputs.h>
@@ -63,34 +59,12 @@ std::vector<std::unique_ptr<Scene>> league_scenes() {
   return scenes;
 }
 
-// "[k/N] scene / controller: summary (elapsed, left)" after each run, on stderr.
-class LeagueProgress {
- public:
-  LeagueProgress(size_t total, bool quiet) : total_(total), quiet_(quiet), start_(std::chrono::steady_clock::now()) {}
-  void done(const RunResult& r) {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    ++done_;
-    if (quiet_) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    const double left = elapsed / static_cast<double>(done_) * static_cast<double>(total_ - done_);
-    fmt::print(stderr, "[{}/{}] {}{} ({:.0f} s elapsed, about {:.0f} s left)\n", done_, total_, one_line_summary(r),
-               r.complete ? "" : " INCOMPLETE: " + r.incomplete_reason, elapsed, left);
-  }
-
- private:
-  std::mutex mutex_;
-  size_t total_, done_ = 0;
-  bool quiet_;
-  std::chrono::steady_clock::time_point start_;
-};
-
 int command_league() {
   const std::vector<std::unique_ptr<Scene>> scenes = league_scenes();
   League league;
   league.controllers = controller_list(lo.controllers.empty() ? all_controllers() : lo.controllers);
   const double duration = checked_duration(lo.duration);
-  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
-  const size_t jobs = lo.jobs > 0 ? static_cast<size_t>(lo.jobs) : hardware;
+  const size_t jobs = pool_size(lo.jobs);
   // Every controller built on every scene (its table, its files, its sample time) before any output.
   std::vector<std::unique_ptr<SceneStepper>> steppers;
   for (const std::unique_ptr<Scene>& s : scenes) {
@@ -102,42 +76,24 @@ int command_league() {
 
   const size_t total = steppers.size(), per_scene = league.controllers.size();
   league.runs.resize(total);
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};  // a run threw (e.g. a failed write): the others stop
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  LeagueProgress progress(total, lo.quiet);
-  const auto worker = [&]() {
-    while (!interrupt_signal() && !failed) {
-      const size_t i = next++;
-      if (i >= total) return;
-      try {
-        const Scene& scene = *scenes[i / per_scene];
-        RunOptions ro;
-        ro.duration = duration;
-        RunResult r = run_scene(*steppers[i], scene, ro);
-        steppers[i].reset();
-        write_run(r, fmt::format("{}/{}/{}", out.path(), scene.name, league.controllers[i % per_scene]));
-        // The league keeps the figures, not the series (they are on disk).
-        r.series = TimeSeries{};
-        r.sample_diagnostics = {};
-        r.sample_times = r.compute_us = r.timing_values = {};
-        progress.done(r);
-        league.runs[i] = std::move(r);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (size_t t = 0; t < std::min(jobs, total); ++t) pool.emplace_back(worker);
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  BatchProgress progress(total, "league", lo.quiet);
+  const size_t claimed = parallel_for(total, jobs, [&](size_t i) {
+    const Scene& scene = *scenes[i / per_scene];
+    RunOptions ro;
+    ro.duration = duration;
+    RunResult r = run_scene(*steppers[i], scene, ro);
+    steppers[i].reset();
+    write_run(r, fmt::format("{}/{}/{}", out.path(), scene.name, league.controllers[i % per_scene]));
+    // The league keeps the figures, not the series (they are on disk).
+    r.series = TimeSeries{};
+    r.sample_diagnostics = {};
+    r.sample_times = r.compute_us = r.timing_values = {};
+    progress.done(one_line_summary(r) + (r.complete ? "" : " INCOMPLETE: " + r.incomplete_reason));
+    league.runs[i] = std::move(r);
+  });
   if (const int sig = interrupt_signal()) {
     // Interrupted: the runs finished so far stay, no league table from a partial league.
-    std::string why = fmt::format("stopped by {} after {} of {} runs\n", signal_name(sig), next.load(), total);
+    std::string why = fmt::format("stopped by {} after {} of {} runs\n", signal_name(sig), claimed, total);
     write_file(out.path() + "/" + kIncompleteName, why);
     out.commit("armsim league", true);
     fmt::print(stderr, "armsim: stopped: {}; runs so far in {} (marked INCOMPLETE)\n", why, lo.out);
