@@ -116,6 +116,7 @@ if(ARMSIM_BUILD_TESTS)
   add_dependencies(armsim_tests armsim)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+  add_subdirectory(tests/slurm)
 endif()
 
 if(ARMSIM_BUILD_BENCHMARKS)

@@ -1,0 +1,4 @@
+# Tests that need a real Slurm scheduler: each starts its own one-node cluster (cluster.sh) and
+# skips (77) where the Slurm packages are not installed.
+add_test(NAME slurm_cluster COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cluster.sh)
+set_tests_properties(slurm_cluster PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 LABELS slurm)
