@@ -68,7 +68,16 @@ struct ControllerEntry {
 
 // Every controller armsim knows (controllers/registry.cc).
 const std::vector<ControllerEntry>& controller_registry();
-// Throws InputError listing the known names if `name` is not one of them.
+// The entry of `name`, or of C for a variant "C@V" (V: letters, digits, '_' and '-'). Throws
+// InputError listing the known names if there is none, or if the variant's name is malformed.
 const ControllerEntry& find_controller(const std::string& name);
+
+// A named variant of a controller, "C@V": controller C with the parameters of the scene's
+// [controllers."C@V"] table merged key by key over those of C's own table, so that two parameter
+// sets of one controller run side by side. `base` is C, `variant` V (empty for a plain name).
+struct ControllerName {
+  std::string base, variant;
+};
+ControllerName split_controller_name(const std::string& name);
 
 }  // namespace armsim

@@ -1,6 +1,9 @@
 // The list of controllers. Adding one: write its file pair in controllers/, add one line here.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
+
 #include <armsim/controllers/adaptive.h>
 #include <armsim/controllers/computed_torque.h>
 #include <armsim/controllers/computed_torque_integral.h>
@@ -34,13 +37,27 @@ const std::vector<ControllerEntry>& controller_registry() {
   return registry;
 }
 
+ControllerName split_controller_name(const std::string& name) {
+  const size_t at = name.find('@');
+  if (at == std::string::npos) return {name, ""};
+  ControllerName n{name.substr(0, at), name.substr(at + 1)};
+  const bool valid = !n.variant.empty() && std::all_of(n.variant.begin(), n.variant.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+  if (!valid)
+    throw InputError(fmt::format("controller '{}': a variant is named CONTROLLER@NAME, NAME of letters, digits, "
+                                 "'_' and '-' (e.g. nmpc@fast)", name));
+  return n;
+}
+
 const ControllerEntry& find_controller(const std::string& name) {
+  const std::string base = split_controller_name(name).base;
   std::vector<std::string> names;
   for (const ControllerEntry& e : controller_registry()) {
-    if (e.name == name) return e;
+    if (e.name == base) return e;
     names.push_back(e.name);
   }
-  throw InputError(fmt::format("unknown controller '{}' (known: {})", name, join_names(names)));
+  throw InputError(fmt::format("unknown controller '{}' (known: {}; a variant: NAME@VARIANT)", name, join_names(names)));
 }
 
 }  // namespace armsim

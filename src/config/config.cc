@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -155,6 +157,21 @@ std::optional<TableReader> TableReader::optional_table(const std::string& key) c
   return table(key);
 }
 
+std::vector<std::string> TableReader::strings(const std::string& key, const std::vector<std::string>& fallback) const {
+  const toml::node* n = node(key);
+  if (!n) return fallback;
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "must be an array of strings");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < a->size(); ++i) {
+    const std::optional<std::string> v = (*a)[i].value<std::string>();
+    if (!(*a)[i].is_string() || !v) fail(key, fmt::format("element {} must be a string", i));
+    if (v->find('\0') != std::string::npos) fail(key, fmt::format("element {} holds a NUL character", i));
+    out.push_back(*v);
+  }
+  return out;
+}
+
 std::vector<TableReader> TableReader::array_of_tables(const std::string& key) const {
   std::vector<TableReader> out;
   const toml::node* n = node(key);
@@ -199,20 +216,107 @@ double require_between(const TableReader& r, const std::string& key, double valu
   return value;
 }
 
-namespace {
-
-// Merges `from` into `into`: a table into a table key by key, anything else in place of what was.
-void merge_into(toml::table& into, const toml::table& from) {
+void merge_tables(toml::table& into, const toml::table& from) {
   for (const auto& entry : from) {
     toml::node* existing = into.get(entry.first);
     if (existing && existing->is_table() && entry.second.is_table())
-      merge_into(*existing->as_table(), *entry.second.as_table());
+      merge_tables(*existing->as_table(), *entry.second.as_table());
     else
       into.insert_or_assign(entry.first, entry.second);
   }
 }
 
+namespace {
+
+// One part of a dotted key: a bare or quoted name, then any [N] array indices.
+struct KeyPart {
+  std::string name;
+  std::vector<size_t> indices;
+};
+
+// Parses a.b."c d"[0].e; throws std::invalid_argument saying what is wrong.
+std::vector<KeyPart> parse_key(const std::string& key) {
+  std::vector<KeyPart> parts;
+  size_t i = 0;
+  const auto bare = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  while (true) {
+    KeyPart part;
+    if (i < key.size() && key[i] == '"') {
+      for (++i; i < key.size() && key[i] != '"'; ++i) {
+        if (key[i] == '\\' && i + 1 < key.size()) ++i;
+        part.name += key[i];
+      }
+      if (i == key.size()) throw std::invalid_argument("an unterminated quoted part");
+      ++i;
+    } else {
+      while (i < key.size() && bare(key[i])) part.name += key[i++];
+      if (part.name.empty())
+        throw std::invalid_argument(i < key.size() ? fmt::format("'{}' where a name should be", key[i]) : "an empty part");
+    }
+    while (i < key.size() && key[i] == '[') {
+      const size_t close = key.find(']', i);
+      const std::string digits = close == std::string::npos ? "" : key.substr(i + 1, close - i - 1);
+      if (digits.empty() || digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), ::isdigit))
+        throw std::invalid_argument("an index must be [N], N a whole number from 0");
+      part.indices.push_back(std::stoul(digits));
+      i = close + 1;
+    }
+    parts.push_back(std::move(part));
+    if (i == key.size()) return parts;
+    if (key[i] != '.') throw std::invalid_argument(fmt::format("'{}' after a part (parts are joined by '.')", key[i]));
+    ++i;
+  }
+}
+
 }  // namespace
+
+void check_key(const std::string& key) {
+  try {
+    parse_key(key);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("not a key ({})", e.what()));
+  }
+}
+
+void assign_key(toml::table& document, const std::string& key, const toml::node& value) {
+  check_key(key);
+  const std::vector<KeyPart> parts = parse_key(key);
+  toml::table* table = &document;
+  std::string where;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const KeyPart& part = parts[p];
+    where += (where.empty() ? "" : ".") + part.name;
+    const bool last = p + 1 == parts.size();
+    if (last && part.indices.empty()) {
+      toml::node* existing = table->get(part.name);
+      if (existing && existing->is_table() && value.is_table())
+        merge_tables(*existing->as_table(), *value.as_table());
+      else
+        table->insert_or_assign(part.name, value);
+      return;
+    }
+    toml::node* node = table->get(part.name);
+    if (!node && part.indices.empty()) node = &table->insert_or_assign(part.name, toml::table{}).first->second;
+    if (!node) throw InputError(fmt::format("'{}' is not in the scene (an index needs an existing array)", where));
+    for (size_t k = 0; k < part.indices.size(); ++k) {
+      toml::array* array = node->as_array();
+      if (!array) throw InputError(fmt::format("'{}' is not an array", where));
+      if (part.indices[k] >= array->size())
+        throw InputError(fmt::format("'{}' has {} entries, no [{}]", where, array->size(), part.indices[k]));
+      where += fmt::format("[{}]", part.indices[k]);
+      node = array->get(part.indices[k]);
+      if (last && k + 1 == part.indices.size()) {
+        if (node->is_table() && value.is_table())
+          merge_tables(*node->as_table(), *value.as_table());
+        else
+          array->replace(array->cbegin() + static_cast<std::ptrdiff_t>(part.indices[k]), value);
+        return;
+      }
+    }
+    table = node->as_table();
+    if (!table) throw InputError(fmt::format("'{}' is not a table", where));
+  }
+}
 
 void apply_override(toml::table& document, const std::string& assignment, const std::string& option) {
   const size_t equals = assignment.find('=');
@@ -221,18 +325,16 @@ void apply_override(toml::table& document, const std::string& assignment, const 
   const std::string key = assignment.substr(0, equals), value = assignment.substr(equals + 1);
   toml::table parsed;
   try {
-    parsed = toml::parse(key + " = " + value);
+    parsed = toml::parse("v = " + value);
   } catch (const toml::parse_error&) {
-    // Not a TOML value: a bare word, as a string (path.kind=circle). The key must still parse.
-    std::string quoted = "\"";
-    for (char c : value) quoted += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
-    try {
-      parsed = toml::parse(key + " = " + quoted + "\"");
-    } catch (const toml::parse_error& e) {
-      throw InputError(fmt::format("{} '{}': not a TOML key and value ({})", option, assignment, e.description()));
-    }
+    // Not a TOML value: a bare word, as a string (path.kind=circle).
+    parsed.insert_or_assign("v", value);
   }
-  merge_into(document, parsed);
+  try {
+    assign_key(document, key, *parsed.get("v"));
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{} '{}': {}", option, assignment, e.what()));
+  }
 }
 
 toml::table parse_toml_file(const std::string& path) {

@@ -39,6 +39,10 @@ class TableReader {
   TableReader table(const std::string& key) const;  // required sub-table
   std::optional<TableReader> optional_table(const std::string& key) const;
   std::vector<TableReader> array_of_tables(const std::string& key) const;  // [[key]] entries, may be empty
+  // Optional array of strings (each without NUL); `fallback` when absent.
+  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback) const;
+  // The key's TOML node as it is (nullptr when absent), marked as read: for values of any type.
+  const toml::node* raw(const std::string& key) const { return node(key); }
   std::vector<std::string> keys() const;
   // Marks a key as known without reading it (a table shared by several readers).
   void ignore(const std::string& key) const { read_.insert(key); }
@@ -77,6 +81,15 @@ toml::table parse_toml_file(const std::string& path);
 // "true", "\"circle\""; a bare word that is no TOML value is taken as a string). Tables on the way
 // are created; tables merge, anything else replaces what was there. The result is read as
 // strictly as the file itself. InputError naming `option` (e.g. "--set") for a malformed one.
+// An array's entry is named by its index after the part: events[0].payload_kg.
 void apply_override(toml::table& document, const std::string& assignment, const std::string& option);
+// Sets KEY (as apply_override reads it) to `value` in `document`; InputError saying what is wrong
+// with the key (without naming it: callers do).
+void assign_key(toml::table& document, const std::string& key, const toml::node& value);
+// InputError unless KEY is well formed (whatever the document holds).
+void check_key(const std::string& key);
+// Merges `from` into `into`: a table into a table key by key, anything else in place of what was
+// (--set, and a controller variant's table over its controller's).
+void merge_tables(toml::table& into, const toml::table& from);
 
 }  // namespace armsim

@@ -35,13 +35,13 @@ const std::vector<MetricColumn>& metric_columns() {
       {"fraction_above_speed_limit", "Logged instants above the joint speed limit (%)", "{} above speed limit", "%", "{:.1f}", 100, Better::kLower,
        [](const RunResult& r) { return r.metrics.fraction_above_speed_limit; }},
       {"step_time_us.median", "Compute per sample, median (us)", "step {} median", "us", "{:.1f}", 1, Better::kLower,
-       [](const RunResult& r) { return r.metrics.step_time_us.median; }},
+       [](const RunResult& r) { return r.metrics.step_time_us.median; }, true},
       {"step_time_us.p99", "Compute per sample, p99 (us)", "", "", "{:.1f}", 1, Better::kLower,
-       [](const RunResult& r) { return r.metrics.step_time_us.p99; }},
+       [](const RunResult& r) { return r.metrics.step_time_us.p99; }, true},
       {"step_time_us.max", "Compute per sample, max (us)", "", "", "{:.1f}", 1, Better::kLower,
-       [](const RunResult& r) { return r.metrics.step_time_us.max; }},
+       [](const RunResult& r) { return r.metrics.step_time_us.max; }, true},
       {"real_time_factor", "Real-time factor (simulated / wall-clock time)", "{}x real time", "", "{:.0f}", 1, Better::kHigher,
-       [](const RunResult& r) { return r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0; }},
+       [](const RunResult& r) { return r.wall_time > 0 ? r.sim_time / r.wall_time : 0.0; }, true},
   };
   return columns;
 }

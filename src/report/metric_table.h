@@ -25,6 +25,9 @@ struct MetricColumn {
   Better better = Better::kLower;
   // The value in the key's unit; NaN when the run has none (JSON null, "n/a" in tables).
   std::function<double(const RunResult&)> value;
+  // Wall-clock figures (compute time, real-time factor): they vary run to run and machine to
+  // machine, so sweeps keep them apart from the results that must be bit-identical.
+  bool machine_dependent = false;
 };
 
 // In the comparison table's order.

@@ -26,6 +26,32 @@ ControllerSetup make_controller_setup(const Scene& scene, const std::string& con
                          scene.voltage_limit, scene.controller_params(controller)};
 }
 
+BuiltController build_controller(const Scene& scene, const std::string& name, const mjModel* nominal_copy) {
+  const ControllerEntry& entry = find_controller(name);
+  const std::string base_table = entry.params_table.empty() ? entry.name : entry.params_table;
+  const std::string variant = split_controller_name(name).variant;
+  BuiltController b;
+  b.table = variant.empty() ? base_table : name;
+  ControllerSetup setup = make_controller_setup(scene, base_table, nominal_copy);
+  if (!variant.empty()) {
+    const toml::table* all = scene.document->get_as<toml::table>("controllers");
+    const toml::table* mine = all ? all->get_as<toml::table>(name) : nullptr;
+    if (!mine)
+      throw InputError(fmt::format("{}: controller '{}' is a variant of '{}' but the scene has no table "
+                                   "[controllers.\"{}\"] (its parameters over [controllers.{}]; or --set "
+                                   "'controllers.\"{}\".KEY=VALUE')",
+                                   scene.file, name, entry.name, name, base_table, name));
+    const toml::table* base = all->get_as<toml::table>(base_table);
+    b.merged = std::make_unique<toml::table>(base ? *base : toml::table{});
+    merge_tables(*b.merged, *mine);
+    setup.params = TableReader(b.merged.get(), scene.file, "controllers.\"" + name + "\"");
+  }
+  b.controller = entry.make(setup);
+  steps_per(b.controller->sample_time(), scene.model->opt.timestep,
+            fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table));
+  return b;
+}
+
 void check_scene_controllers(const Scene& s) {
   const TableReader root(s.document.get(), s.file, "");
   const std::optional<TableReader> tables = root.optional_table("controllers");
@@ -35,17 +61,29 @@ void check_scene_controllers(const Scene& s) {
   for (const ControllerEntry& e : controller_registry())
     if (e.params_table.empty()) names.push_back(e.name);
   const std::string known = join_names(names);
+  std::vector<std::string> variants;
   for (const std::string& k : tables->keys()) {
     bool read = false;
     for (const ControllerEntry& e : controller_registry()) read = read || k == table_of(e);
-    if (!read) tables->fail(k, "no controller reads this table (tables: " + known + ")");
+    if (read) continue;
+    if (k.find('@') == std::string::npos)
+      tables->fail(k, "no controller reads this table (tables: " + known + ", or a variant's: CONTROLLER@NAME)");
+    try {
+      find_controller(k);
+    } catch (const InputError& e) {
+      tables->fail(k, e.what());
+    }
+    variants.push_back(k);
   }
   for (const ControllerEntry& e : controller_registry()) {
     const std::string table = table_of(e);
     if (!tables->has(table)) continue;
     const ModelPtr nominal = copy_model(s.model.get());
-    const std::unique_ptr<Controller> c = e.make(make_controller_setup(s, table, nominal.get()));
-    steps_per(c->sample_time(), s.model->opt.timestep, fmt::format("{}: field 'controllers.{}.sample_time_s'", s.file, table));
+    build_controller(s, table, nominal.get());
+  }
+  for (const std::string& v : variants) {
+    const ModelPtr nominal = copy_model(s.model.get());
+    build_controller(s, v, nominal.get());
   }
 }
 
@@ -71,11 +109,11 @@ std::vector<std::string> base_columns(int joints) {
 
 SceneStepper::SceneStepper(const Scene& scene, const std::string& controller)
     : scene_(scene), name_(controller), nominal_(copy_model(scene.model.get())), plant_(scene.plant_model.get()) {
-  const ControllerEntry& entry = find_controller(controller);
-  const std::string table = entry.params_table.empty() ? controller : entry.params_table;
-  controller_ = entry.make(make_controller_setup(scene, table, nominal_.get()));
+  BuiltController built = build_controller(scene, controller, nominal_.get());
+  params_ = std::move(built.merged);
+  controller_ = std::move(built.controller);
   control_every_ = steps_per(controller_->sample_time(), plant_.timestep(),
-                             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, table));
+                             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, built.table));
   plant_.reset(scene.q0, scene.qdot0);
   volts_ = Eigen::VectorXd::Zero(plant_.dofs());
   if (!scene.sensors.measurement_ideal()) sensors_.emplace(scene.sensors, plant_.timestep(), plant_.q(), plant_.qdot());

@@ -64,9 +64,20 @@ void check_scene_controllers(const Scene& scene);
 // runs, before anything is written.
 Scene load_validated_scene(const std::string& path, const std::vector<std::string>& overrides = {});
 
-// Builds the controller's setup (its own copy of the nominal model; never the plant's data).
-ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
-                                      const mjModel* nominal_copy);
+// Builds the controller's setup (its own copy of the nominal model; never the plant's data), with
+// the parameters of [controllers.TABLE].
+ControllerSetup make_controller_setup(const Scene& scene, const std::string& table, const mjModel* nominal_copy);
+
+// Controller `name` (a registered name or a variant "C@V", controller.h) built on the scene: its
+// table (a variant's merged over its controller's, kept in `merged`, which must outlive the
+// building), its files and its sample time (a multiple of the physics timestep) checked.
+// InputError naming the file and field otherwise, or if a variant has no table.
+struct BuiltController {
+  std::unique_ptr<toml::table> merged;
+  std::unique_ptr<Controller> controller;
+  std::string table;  // the one it reads, for messages
+};
+BuiltController build_controller(const Scene& scene, const std::string& name, const mjModel* nominal_copy);
 
 // One controller driving the scene's plant one physics step at a time: scene events at their
 // times, the controller at its sample instants with zero-order hold on what the scene's
@@ -101,6 +112,7 @@ class SceneStepper {
   const Scene& scene_;
   std::string name_;
   ModelPtr nominal_;  // the controller's own copy
+  std::unique_ptr<toml::table> params_;  // a variant's merged parameters (build_controller)
   std::unique_ptr<Controller> controller_;
   Plant plant_;
   long k_ = 0, control_every_ = 1;
