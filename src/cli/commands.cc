@@ -229,6 +229,7 @@ void register_commands(CLI::App& app) {
   add_render_commands(app, actions);
   add_train_commands(app, actions);
   add_league_commands(app, actions);
+  add_bench_commands(app, actions);
 }
 
 int run_selected_command(CLI::App& app) {

@@ -19,6 +19,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions);  // list, check, 
 void add_render_commands(CLI::App& app, CommandActions& actions);  // render, plot, view
 void add_train_commands(CLI::App& app, CommandActions& actions);  // train (train_commands.cc)
 void add_league_commands(CLI::App& app, CommandActions& actions);  // league (league_commands.cc)
+void add_bench_commands(CLI::App& app, CommandActions& actions);  // bench (bench_commands.cc)
 void register_commands(CLI::App& app);
 
 // Shared by the commands, so each checks its values the same way before writing anything:

@@ -60,19 +60,26 @@ pid_t spawn_child(const std::vector<std::string>& args, int stdin_fd, int stdout
   return pid;
 }
 
-int wait_child(pid_t pid) {
+int wait_child(pid_t pid, struct rusage* usage, bool forward_signal) {
   int status = 0;
+  const timespec pause{0, 10'000'000};  // 10 ms: a prompt stop, no busy waiting
   while (true) {
-    const pid_t r = waitpid(pid, &status, WNOHANG);
+    const pid_t r = wait4(pid, &status, WNOHANG, usage);
     if (r == pid) return status;
-    if (r < 0 && errno != EINTR) throw std::runtime_error(fmt::format("waitpid: {}", std::strerror(errno)));
+    if (r < 0 && errno != EINTR) throw std::runtime_error(fmt::format("wait4: {}", std::strerror(errno)));
     if (const int s = interrupt_signal()) {
+      if (forward_signal) {
+        kill(pid, s);
+        for (int i = 0; i < 500; ++i) {  // 5 s to clean up
+          if (wait4(pid, &status, WNOHANG, usage) == pid) throw Interrupted(s);
+          nanosleep(&pause, nullptr);
+        }
+      }
       kill(pid, SIGKILL);
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      while (wait4(pid, &status, 0, usage) < 0 && errno == EINTR) {
       }
       throw Interrupted(s);
     }
-    const timespec pause{0, 10'000'000};  // 10 ms: a prompt stop, no busy waiting
     nanosleep(&pause, nullptr);
   }
 }

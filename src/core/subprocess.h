@@ -3,6 +3,7 @@
 #pragma once
 
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 
 #include <string>
@@ -21,8 +22,11 @@ pid_t spawn_child(const std::vector<std::string>& argv, int stdin_fd = -1, int s
                   const std::string& cwd = "");
 
 // Waits for `pid`, polling the interrupt flag: on SIGINT / SIGTERM the child is killed and
-// waited, then Interrupted is thrown. Returns the wait status.
-int wait_child(pid_t pid);
+// waited, then Interrupted is thrown. Returns the wait status. With `usage`, also the child's
+// resource use (wait4; ru_maxrss: its peak resident memory in KiB). With `forward_signal`, the
+// signal is passed on to the child instead, which gets a few seconds to stop by itself (an armsim
+// child then marks its output INCOMPLETE) before it is killed.
+int wait_child(pid_t pid, struct rusage* usage = nullptr, bool forward_signal = false);
 
 // Runs `argv` (argv[0] a full path) in `cwd` (empty: armsim's) and waits as above. With
 // `output`, the child's stdout is captured there. Returns the wait status; std::runtime_error if
