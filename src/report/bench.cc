@@ -259,7 +259,10 @@ std::string bench_markdown(const Bench& b) {
     for (const MetricColumn& c : metric_columns()) line(c.label, [&](const BenchRun& r) { return shown(c, metric(r, c.key)); });
     for (const char* stat : {"median", "max"})
       line(fmt::format("Compute per sample / sample time, {} (%)", stat),
-           [&](const BenchRun& r) { return shown(100 * fraction_of_sample_time(r, stat), "{:.3g}"); });
+           [&](const BenchRun& r) {
+             const double pct = 100 * fraction_of_sample_time(r, stat);
+             return shown(pct, pct >= 100 ? "{:.0f}" : "{:.3g}");  // no exponent for an overrun
+           });
     for (const ExtraRow& e : extra_rows())
       line(e.label, [&](const BenchRun& r) { return shown(extra_value(r, e.key), e.format.c_str()); });
     fmt::format_to(out, "\n");
