@@ -20,12 +20,6 @@ const std::vector<std::string> kSceneTables = {
     "fraction_at_voltage_limit",  "max_any_joint_speed_after_settle_deg_s",
     "fraction_above_speed_limit", "step_time_us.median"};
 
-const MetricColumn& column_of(const std::string& key) {
-  for (const MetricColumn& c : metric_columns())
-    if (c.key == key) return c;
-  throw std::logic_error("league: no metric column " + key);
-}
-
 // Orders values so that smaller is better.
 double cost(const MetricColumn& column, double value) { return column.better == Better::kHigher ? -value : value; }
 
@@ -94,7 +88,7 @@ std::string league_markdown(const League& league) {
     fmt::format_to(out, "\n");
   }
   for (const std::string& key : kSceneTables) {
-    const MetricColumn& column = column_of(key);
+    const MetricColumn& column = metric_column(key);
     fmt::format_to(out, "\n### {}\n\n", column.label);
     header("scene");
     for (size_t s = 0; s < league.scenes.size(); ++s) {
@@ -142,7 +136,7 @@ nlohmann::json league_json(const League& league) {
 }
 
 std::vector<std::string> plot_league(const League& league, const std::string& gnuplot, const std::string& out_dir) {
-  const MetricColumn& mse = column_of("mse_after_reach_mm2");
+  const MetricColumn& mse = metric_column("mse_after_reach_mm2");
   // One cell per run: x = controller, y = scene (first scene at the top).
   std::string reached, never;
   double lowest = INFINITY, highest = 0;

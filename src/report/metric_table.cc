@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 
+#include <armsim/core/text.h>
 #include <armsim/core/units.h>
 
 namespace armsim {
@@ -45,6 +47,14 @@ const std::vector<MetricColumn>& metric_columns() {
   };
   return columns;
 }
+
+const MetricColumn& metric_column(const std::string& key) {
+  for (const MetricColumn& c : metric_columns())
+    if (c.key == key) return c;
+  throw std::logic_error("no metric column " + key);
+}
+
+std::string metric_json_pointer(const MetricColumn& column) { return "/" + replace_all(column.key, ".", "/"); }
 
 std::string brief_value(const MetricColumn& column, const RunResult& r) {
   const std::string v = display_value(column, r);

@@ -29,6 +29,10 @@ struct MetricColumn {
 
 // In the comparison table's order.
 const std::vector<MetricColumn>& metric_columns();
+// The column with this key; std::logic_error if there is none (a key written in the code).
+const MetricColumn& metric_column(const std::string& key);
+// Where the column sits in summary.json, as a JSON pointer: "a.b" -> "/a/b".
+std::string metric_json_pointer(const MetricColumn& column);
 
 // The column's value as displayed (scaled and formatted), or "n/a".
 std::string display_value(const MetricColumn& column, const RunResult& r);

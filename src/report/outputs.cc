@@ -4,17 +4,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <armsim/core/text.h>
 #include <armsim/core/units.h>
 #include <armsim/report/metric_table.h>
 
 namespace armsim {
 namespace fs = std::filesystem;
 
-namespace {
-// JSON has no NaN: absent values (e.g. no transition) are null.
 nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-}  // namespace
 
 nlohmann::json summary_json(const RunResult& r) {
   const Metrics& m = r.metrics;
@@ -28,7 +24,7 @@ nlohmann::json summary_json(const RunResult& r) {
   // What --set changed from the scene file (absent when nothing did).
   if (!r.overrides.empty()) j["overrides"] = r.overrides;
   for (const MetricColumn& c : metric_columns())
-    j[nlohmann::json::json_pointer("/" + replace_all(c.key, ".", "/"))] = number_or_null(c.value(r));
+    j[nlohmann::json::json_pointer(metric_json_pointer(c))] = number_or_null(c.value(r));
   j["max_joint_speed_deg_s"] = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m.max_joint_speed.size(); ++i) j["max_joint_speed_deg_s"].push_back(to_degrees(m.max_joint_speed[i]));
   j["sample_time_s"] = r.sample_time;

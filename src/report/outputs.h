@@ -11,6 +11,8 @@
 namespace armsim {
 
 nlohmann::json summary_json(const RunResult& r);
+// JSON has no NaN: a value that is absent (e.g. no transition) is written as null.
+nlohmann::json number_or_null(double v);
 // Writes DIR/timeseries.csv, DIR/timing.csv, DIR/summary.json and, for a run that ended early,
 // DIR/INCOMPLETE (creating DIR; commands pass a Staged directory). Throws as write_file does.
 void write_run(const RunResult& r, const std::string& dir);

@@ -35,7 +35,23 @@ struct SweepTable {
   }
 };
 
-// The statistics above, as one JSON document (what report.json holds).
+// The statistics above, as one JSON document (what report.json holds). Every metric of
+// metric_columns() except the machine-dependent ones (compute time per sample, real-time factor:
+// listed in "excluded_metrics"); values in the metric's own unit (summary.json's, not the display
+// scale); no value is null. Shape (keys stable):
+//   {"cases": N, "controllers": [...], "variables": [...], "confidence": 0.95,
+//    "metrics": [{"key", "label", "better": "lower"|"higher", "display_scale"}], "excluded_metrics": [key],
+//    "overall": {controller: {metric: STATS}},
+//    "paired": [{"a": controller, "b": controller (a before b in the controllers' order),
+//                "metrics": {metric: {"n" (cases where both have a value), "a_only", "b_only",
+//                                     "mean_difference" (a - b), "ci_low", "ci_high",
+//                                     "a_wins_share", "b_wins_share", "ties_share" (of n, by `better`)}}}],
+//    "by_variable": [{"variable", "grouping": "values"|"quantile_bins"|"skipped", "numeric", "distinct_values",
+//                     "groups": [{"label" (the value's TOML text, or "[lo, hi]"), "value" (the number, or
+//                                 the bin's centre; null for text), "low", "high" (bins), "cases",
+//                                 "statistics": {controller: {metric: STATS}}}]}]}
+//   STATS = {"n" (runs with a value), "n_missing" (complete, no value), "n_failed" (complete false),
+//            "mean", "sd" (sample), "ci_low", "ci_high" (Student t; null for n < 2), "min", "median", "max"}
 nlohmann::json sweep_statistics(const SweepTable& table);
 
 // Markdown: per controller the main metrics over all cases (mean ± sd, interval, failed runs),
@@ -43,10 +59,16 @@ nlohmann::json sweep_statistics(const SweepTable& table);
 std::string sweep_markdown(const SweepTable& table);
 
 // Writes OUT/report.md, OUT/report.json, OUT/report.csv (long format: one row per controller,
-// metric, variable and group: n, mean, sd, ci_low, ci_high) and, when `gnuplot` is not empty,
+// metric, variable and group, columns controller,metric,variable,group,n,n_missing,n_failed,mean,
+// sd,ci_low,ci_high,min,median,max; the rows over all cases have empty variable and group; an
+// empty number is no value) and, when `gnuplot` is not empty,
 // OUT/figures/<metric>_vs_<variable>.{png,svg} (mean and interval per controller against the
 // variable, log scale when the values span decades) with their script OUT/figures/sweep.gp.
-// Files go through write_file (staging.h). Returns the figures' paths.
+// Figures: for each numeric variable (bins drawn at their centre) and each of MSE, max error
+// after reaching and transition time; characters of the variable other than letters, digits,
+// '.', '-' and '_' become '_' in the file name; the script and its .dat files name each other
+// relative to OUT/figures. Files go through write_file (staging.h). Returns the figures' paths;
+// runtime_error if gnuplot fails or leaves a figure incomplete.
 std::vector<std::string> write_sweep_report(const SweepTable& table, const std::string& out_dir,
                                             const std::string& gnuplot);
 
