@@ -30,10 +30,6 @@ const std::vector<std::string> kMainMetrics = {"mse_after_reach_mm2", "max_error
 const std::vector<std::string> kFigureMetrics = {"mse_after_reach_mm2", "max_error_after_reach_mm", "transition_time_s"};
 const std::string kGroupMetric = "mse_after_reach_mm2";
 
-// Compute time per sample and the real-time factor measure the machine the sweep ran on (its
-// load, other jobs), not the controller on the case: averaging them over cases means nothing.
-bool machine_dependent(const MetricColumn& c) { return c.key.rfind("step_time_us.", 0) == 0 || c.key == "real_time_factor"; }
-
 struct Stats {
   std::size_t n = 0, missing = 0, failed = 0;
   double mean = NAN, sd = NAN, ci_low = NAN, ci_high = NAN, min = NAN, median = NAN, max = NAN;
@@ -230,7 +226,9 @@ void check_table(const SweepTable& t) {
 Analysis analyse(const SweepTable& t) {
   check_table(t);
   Analysis a;
-  for (const MetricColumn& c : metric_columns()) (machine_dependent(c) ? a.excluded : a.metrics).push_back(&c);
+  // Compute time and the real-time factor measure the machine the sweep ran on (its load, other
+  // jobs), not the controller on the case: averaging them over cases means nothing.
+  for (const MetricColumn& c : metric_columns()) (c.machine_dependent ? a.excluded : a.metrics).push_back(&c);
   const std::size_t nm = a.metrics.size(), nc = t.controllers.size();
   const auto stats_of = [&](const std::vector<std::size_t>& cases) {
     std::vector<Stats> s;
