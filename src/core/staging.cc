@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -100,7 +101,9 @@ void check_output_file(const std::string& path_in, const std::string& option) {
         throw InputError(fmt::format("{} {}: cannot write in {} ({})", option, path_in, p.string(), std::strerror(errno)));
       // access() says yes to root everywhere; creating a file is the real test (e.g. /sys, a
       // read-only mount). The probe is removed at once, so nothing stays.
-      const fs::path probe = p / fmt::format(".armsim-probe-{}", getpid());
+      // Per process and per call: the threads of a sweep write beside each other.
+      static std::atomic<unsigned long> probes{0};
+      const fs::path probe = p / fmt::format(".armsim-probe-{}-{}", getpid(), probes++);
       const int fd = open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
       if (fd < 0)
         throw InputError(fmt::format("{} {}: cannot write in {} ({})", option, path_in, p.string(), std::strerror(errno)));
