@@ -384,14 +384,10 @@ int command_sweep() {
     fmt::print(stderr, "{}: {} of {} runs done already; running the other {}\n", so.out, done_before, total, tasks.size());
   BatchProgress progress(total, fmt::format("sweep {}{}", spec.name, shards > 1 ? fmt::format(" {}/{}", shard, shards) : ""),
                          so.quiet, done_before);
-  RunOptions ro;
-  ro.duration = spec.duration.value_or(-1);
   parallel_for(tasks.size(), pool_size(so.jobs), [&](std::size_t i) {
     const PreparedCase& p = cases[tasks[i].case_slot];
     const std::string& controller = spec.controllers[tasks[i].controller];
-    const Scene scene = load_sweep_case(spec, p.index);
-    SceneStepper stepper(scene, controller);
-    const RunResult r = run_scene(stepper, scene, ro);
+    const RunResult r = run_sweep_case(spec, p.index, controller);
     const std::string dir = case_dir(so.out, p.index);
     if (so.series) {
       Staged run(dir + "/" + controller, Staged::Kind::kDirectory);

@@ -196,6 +196,14 @@ Scene load_sweep_case(const SweepSpec& spec, std::size_t index) {
   }
 }
 
+RunResult run_sweep_case(const SweepSpec& spec, std::size_t index, const std::string& controller) {
+  const Scene scene = load_sweep_case(spec, index);
+  SceneStepper stepper(scene, controller);
+  RunOptions options;
+  options.duration = spec.duration.value_or(-1);
+  return run_scene(stepper, scene, options);
+}
+
 std::string standalone_scene_text(const Scene& scene) {
   toml::table doc = *scene.document;
   const fs::path dir = fs::absolute(fs::path(scene.file)).parent_path();

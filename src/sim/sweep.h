@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <armsim/scene/scene.h>
+#include <armsim/sim/simulation.h>
 
 namespace armsim {
 
@@ -54,6 +55,10 @@ std::vector<std::string> sweep_case_overrides(const SweepSpec& spec, std::size_t
 // The case's scene, loaded and checked (controllers included); InputError naming the spec, the
 // case and the scene's message.
 Scene load_sweep_case(const SweepSpec& spec, std::size_t index);
+
+// One run of a sweep: `controller` on case `index`, for the spec's duration (the scene's when the
+// spec gives none). What `armsim sweep` runs and its benchmark measures.
+RunResult run_sweep_case(const SweepSpec& spec, std::size_t index, const std::string& controller);
 
 // The text of a scene file that loads as `scene` does from anywhere: its document (overrides
 // applied) with the file names it holds (model, path.file, controllers.*.weights) made absolute.
