@@ -8,6 +8,9 @@
 //     was 48 us on this machine; target: not slower than 1.1 x 48 us. Also the older targets of
 //     issue 4 (median <= 100 us, p99 <= 1 ms, whole scene >= 100x faster than real time).
 //  3. nmpc-plus on the rectangle (Np 5, Nc 2): median <= 100 us, p99 <= 1 ms (issue 11).
+//  4. nmpc-model (the NMPC on the nominal MuJoCo model) on the circle, per sample: for information
+//     (a sweep runs it 200+ times); it was ~130 ms per sample with finite differences of whole
+//     roll-outs for A and B.
 //
 // The targets are on the wall clock (as `armsim run` reports it). Each sample's CPU time (this
 // thread's) is printed beside it for information: on a shared machine the wall clock also counts
@@ -149,6 +152,8 @@ BENCHMARK_CAPTURE(BM_NmpcScene, rectangle, "rectangle", "nmpc")->Unit(benchmark:
 BENCHMARK_CAPTURE(BM_NmpcScene, circle, "circle", "nmpc")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 // nmpc-plus (issue 11) at the same horizons: median <= 100 us, p99 <= 1 ms per sample.
 BENCHMARK_CAPTURE(BM_NmpcScene, rectangle_plus, "rectangle", "nmpc-plus")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+// nmpc-model on the circle (Np 4, Nc 2): per-sample cost, for information.
+BENCHMARK_CAPTURE(BM_NmpcScene, circle_model, "circle", "nmpc-model")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 
 // The same scenes stepped by hand, for this thread's CPU time of each controller sample (the
 // stepper's prepare() on a sampling step: the controller's compute plus a few copies).
@@ -229,6 +234,12 @@ int main(int argc, char** argv) {
       report("nmpc-plus, rectangle: sample median (us)", median(c.medians), "us", 100, true);
       report("nmpc-plus, rectangle: sample p99 (us)", median(c.p99s), "us", 1000, true);
     }
+  }
+  {
+    const Collected& c = collected("circle/nmpc-model");
+    if (!c.medians.empty())
+      fmt::print("{:<48} {:>9.1f} us / {:.1f} us (median / p99 over {} whole runs; information)\n",
+                 "circle, nmpc-model: per-sample compute", median(c.medians), median(c.p99s), c.medians.size());
   }
   for (const char* name : {"rectangle", "circle"}) {
     const Collected& c = collected(std::string(name) + "/nmpc");

@@ -2,10 +2,21 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace armsim {
+namespace {
+
+bool same_bits(const Eigen::VectorXd& a, ConstVectorRef b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0;
+}
+
+using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+}  // namespace
 
 MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, double timestep)
     : model_(copy_model(nominal)), n_(nominal->nu) {
@@ -13,6 +24,9 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
   if (m->nq != n_ || m->nv != n_)
     throw std::invalid_argument(fmt::format("MujocoPrediction: the model has {} actuators but nq = {} and nv = {} "
                                             "(expected one hinge joint per motor)", n_, m->nq, m->nv));
+  if (m->neq > 0 || m->ntendon > 0)
+    throw std::invalid_argument(fmt::format("MujocoPrediction: the model has {} equality constraints and {} tendons "
+                                            "(its derivatives cover joint friction and joint limits only)", m->neq, m->ntendon));
   for (int i = 0; i < m->nu; ++i) {
     const MotorParams p = motor_params(m, i);
     m->actuator_gaintype[i] = mjGAIN_FIXED;
@@ -29,21 +43,192 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
   substeps_ = std::max(1L, std::lround(sample_time / timestep));
   m->opt.timestep = sample_time / substeps_;
   data_ = make_data(m);
-  x_perturbed_.resize(2 * n_);
-  u_perturbed_.resize(n_);
-  x_out_.resize(2 * n_);
+  const int n = n_, nx = 2 * n_;
+  cache_.resize(kCacheSize);
+  for (Entry& e : cache_) {
+    e.x.resize(nx), e.u.resize(n), e.x_next.resize(nx);
+    e.A.resize(nx, nx), e.B.resize(nx, n);
+  }
+  for (Eigen::VectorXd* v : {&q_, &v_, &q_next_, &v_next_, &a_, &w_, &t1_, &t2_, &f_, &e2_, &fp_, &e2p_}) v->resize(n);
+  for (Eigen::MatrixXd* M : {&M_, &D_, &H_, &K_, &P_, &Cw_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
+  for (Eigen::MatrixXd* M : {&G_, &dFu_, &dwu_}) M->resize(n, m->nu);
+  Ak_.resize(nx, nx), tmpA_.resize(nx, nx), Bk_.resize(nx, n), tmpB_.resize(nx, n);
 }
 
-void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, VectorRef out) {
+void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, Entry& e, bool jacobians) {
   mjData* d = data_.get();
   const int n = n_;
   mj_resetData(model_.get(), d);  // no warm start: the prediction depends on (x, u) alone
   Eigen::Map<Eigen::VectorXd>(d->qpos, n) = x.head(n);
   Eigen::Map<Eigen::VectorXd>(d->qvel, n) = x.tail(n);
   Eigen::Map<Eigen::VectorXd>(d->ctrl, n) = u;
-  for (int k = 0; k < substeps_; ++k) mj_step(model_.get(), d);
-  out.head(n) = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
-  out.tail(n) = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  if (jacobians) {
+    e.A.setIdentity();
+    e.B.setZero();
+  }
+  for (int k = 0; k < substeps_; ++k) {
+    if (jacobians) {
+      q_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
+      v_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+    }
+    mj_step(model_.get(), d);
+    if (jacobians) linearise_substep(q_, v_, e);
+  }
+  e.x_next.head(n) = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
+  e.x_next.tail(n) = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  e.has_jacobians = jacobians;
+}
+
+void MujocoPrediction::rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out) {
+  mjData* d = data_.get();
+  Eigen::Map<Eigen::VectorXd>(d->qvel, n_) = qvel;
+  if (qacc) Eigen::Map<Eigen::VectorXd>(d->qacc, n_) = *qacc;
+  mj_comVel(model_.get(), d);
+  mj_rne(model_.get(), d, qacc ? 1 : 0, out.data());
+}
+
+// With Gamma(q)(x, y) the symmetric bilinear form of the velocity product (c(q, v) = Gamma(v, v)),
+// rne(x, y) = M y + Gamma(x, x) + g. Two passes give F = M w + Gamma(v, v) + 2 dt Gamma(v, w) + g
+// exactly: 4/3 rne(v + dt/2 w, w) - 1/3 rne(v - dt w, w) (the Gamma(w, w) terms cancel). With
+// constraint rows, E2 = rne(v, a) as well (one more pass).
+void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2) {
+  const double dt = model_->opt.timestep;
+  vel_ = v + (0.5 * dt) * w_;
+  rne(vel_, &w_, t1_);
+  vel_ = v - dt * w_;
+  rne(vel_, &w_, t2_);
+  f = (4.0 / 3.0) * t1_ - (1.0 / 3.0) * t2_;
+  if (with_e2) rne(v, &a_, e2);
+}
+
+// One implicit substep (MuJoCo 2.2.2's mj_implicit): with D = qDeriv = d(passive + actuator -
+// bias)/d qvel and H = M - dt D,  w = H^-1 M a,  v' = v + dt w,  q' = q + dt v', where a is the
+// constrained forward acceleration (M a = qfrc_smooth + qfrc_constraint). Then
+//   dw = H^-1 [d(M a) - dH w].
+// The constraint rows in their quadratic zone (Q: force -D_i (J_i a - aref_i)) give
+//   K a = qfrc_smooth + J_Q' D_Q aref_Q + (forces of the saturated rows, constant),
+// K = M + J_Q' D_Q J_Q, so M da = P d(...) with P = M K^-1 (P = I without such rows). Hence
+//   d/du: P G (G = actuator moment x gain: the force is affine in ctrl)
+//   d/dv: P (qDeriv + J_Q' D_Q daref_Q/dv) - dt dqDeriv/dv w, the last = -dt (dc/dv at w)
+//   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms: with a, v, w
+//         held, F = E2 - [M (a - w) - 2 dt Gamma(v, w)], the last being M da - dH w's position part)
+// d/dq and dc/dv at w by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the
+// rest is exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their
+// impedance from dof_invweight0); joint-limit rows add aref's dependence on the distance to
+// the stop (its impedance's small dependence on that distance is left out).
+void MujocoPrediction::linearise_substep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Entry& e) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const int n = n_, nu = m->nu;
+  const double dt = m->opt.timestep;
+  q_next_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
+  v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  a_ = Eigen::Map<const Eigen::VectorXd>(d->qacc, n);
+  w_ = (v_next_ - v) / dt;
+
+  mj_fullM(m, M_.data(), d->qM);  // symmetric: row- or column-major alike
+  D_.setZero();
+  for (int r = 0; r < n; ++r)
+    for (int k = d->D_rowadr[r]; k < d->D_rowadr[r] + d->D_rownnz[r]; ++k) D_(r, d->D_colind[k]) = d->qDeriv[k];
+  H_ = M_ - dt * D_;
+  lu_h_.compute(H_);
+  for (int i = 0; i < nu; ++i)
+    G_.col(i) = Eigen::Map<const Eigen::VectorXd>(d->actuator_moment + i * n, n) * m->actuator_gainprm[i * mjNGAIN];
+
+  rows_.clear();
+  for (int i = 0; i < d->nefc; ++i) {
+    if (d->efc_state[i] != mjCNSTRSTATE_QUADRATIC) continue;
+    if (d->efc_type[i] != mjCNSTR_FRICTION_DOF && d->efc_type[i] != mjCNSTR_LIMIT_JOINT)
+      throw std::runtime_error(fmt::format("MujocoPrediction: constraint type {} has no derivatives here", d->efc_type[i]));
+    rows_.push_back(i);
+  }
+  const int nq = static_cast<int>(rows_.size());
+  dFv_ = D_;
+  if (nq > 0) {
+    const RowMajorMap J(d->efc_J, d->nefc, n);
+    JQ_.resize(nq, n), DQ_.resize(nq), aref0_.resize(nq), dAref_.resize(nq, n), darefpos_.resize(nq);
+    for (int r = 0; r < nq; ++r) {
+      JQ_.row(r) = J.row(rows_[r]);
+      DQ_[r] = d->efc_D[rows_[r]];
+      aref0_[r] = d->efc_aref[rows_[r]];
+    }
+    K_ = M_ + JQ_.transpose() * DQ_.asDiagonal() * JQ_;
+    lu_k_.compute(K_);
+    P_ = lu_k_.solve(M_).transpose();  // M K^-1, M and K symmetric
+    // aref is affine in qvel (through efc_vel = J qvel) and in efc_pos: unit steps are exact.
+    for (int j = 0; j < n; ++j) {
+      Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
+      d->qvel[j] += 1;
+      mj_referenceConstraint(m, d);
+      for (int r = 0; r < nq; ++r) dAref_(r, j) = d->efc_aref[rows_[r]] - aref0_[r];
+    }
+    Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
+    for (int r = 0; r < nq; ++r) d->efc_pos[rows_[r]] += 1;
+    mj_referenceConstraint(m, d);
+    for (int r = 0; r < nq; ++r) {
+      d->efc_pos[rows_[r]] -= 1;
+      // A joint limit's distance grows along its Jacobian row; a friction row has none.
+      darefpos_[r] = d->efc_type[rows_[r]] == mjCNSTR_LIMIT_JOINT ? d->efc_aref[rows_[r]] - aref0_[r] : 0.0;
+    }
+    dFv_ += JQ_.transpose() * DQ_.asDiagonal() * dAref_;
+    dConsdq_ = -JQ_.transpose() * (DQ_.cwiseProduct(darefpos_)).asDiagonal() * JQ_;  // d/dq of the rows' force term
+  }
+
+  // dc/dv at velocity w: column j is 2 Gamma(e_j, w) = [c(w + s e_j) - c(w)] / s - s Gamma(e_j, e_j).
+  const double s = 1e-6 * std::max(1.0, w_.lpNorm<Eigen::Infinity>());
+  rne(w_, nullptr, t2_);
+  for (int j = 0; j < n; ++j) {
+    vel_ = w_;
+    vel_[j] += s;
+    rne(vel_, nullptr, t1_);
+    Cw_.col(j) = (t1_ - t2_) / s;
+  }
+
+  // d/dq: the kinematics in data_ are still the step's own, at q.
+  const bool with_e2 = nq > 0;
+  rne_terms(v, with_e2, f_, e2_);
+  const double h = 1e-7;
+  for (int j = 0; j < n; ++j) {
+    Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
+    d->qpos[j] += h;
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+    rne_terms(v, with_e2, fp_, e2p_);
+    dFdq_.col(j) = (fp_ - f_) / h;
+    if (with_e2) dE2dq_.col(j) = (e2p_ - e2_) / h;
+  }
+
+  if (nq > 0) {
+    dFu_.noalias() = P_ * G_;
+    dFq_ = dE2dq_ - dFdq_;
+    dFq_.noalias() -= P_ * (dE2dq_ + dConsdq_);
+    dwv_ = P_ * dFv_;
+    dFv_ = dwv_;
+  } else {
+    dFu_ = G_;
+    dFq_ = -dFdq_;
+  }
+  dwu_ = lu_h_.solve(dFu_);
+  dwv_ = lu_h_.solve(dFv_ - dt * Cw_);
+  dwq_ = lu_h_.solve(dFq_);
+
+  // x' = (q + dt v', v'), v' = v + dt w.
+  const auto I = Eigen::MatrixXd::Identity(n, n);
+  Ak_.bottomLeftCorner(n, n) = dt * dwq_;
+  Ak_.bottomRightCorner(n, n) = I + dt * dwv_;
+  Ak_.topLeftCorner(n, n) = I + dt * Ak_.bottomLeftCorner(n, n);
+  Ak_.topRightCorner(n, n) = dt * Ak_.bottomRightCorner(n, n);
+  Bk_.bottomRows(n) = dt * dwu_;
+  Bk_.topRows(n) = dt * Bk_.bottomRows(n);
+  tmpA_.noalias() = Ak_ * e.A;
+  e.A = tmpA_;
+  tmpB_.noalias() = Ak_ * e.B;
+  e.B = tmpB_ + Bk_;
+
+  // The roll-out goes on from where mj_step left it.
+  Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q_next_;
+  Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v_next_;
+  Eigen::Map<Eigen::VectorXd>(d->qacc, n) = a_;
 }
 
 void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) {
@@ -51,22 +236,22 @@ void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next
   if (x.size() != 2 * n || u.size() != n || x_next.size() != 2 * n)
     throw std::invalid_argument(fmt::format("MujocoPrediction::step: x, u, x_next have {}, {}, {} entries for {} joints",
                                             x.size(), u.size(), x_next.size(), n));
-  simulate(x, u, x_next);
-  if (!A && !B) return;
-  // Forward differences (half the roll-outs of central ones); steps well above the solver's noise.
-  const double hx = 1e-6, hu = 1e-4;  // rad or rad/s, and V
-  for (int i = 0; i < 2 * n && A; ++i) {
-    x_perturbed_ = x;
-    x_perturbed_[i] += hx;
-    simulate(x_perturbed_, u, x_out_);
-    A->col(i) = (x_out_ - x_next) / hx;
+  const bool jacobians = A || B;
+  Entry* hit = nullptr;
+  for (Entry& e : cache_)
+    if (e.valid && (e.has_jacobians || !jacobians) && same_bits(e.x, x) && same_bits(e.u, u)) hit = &e;
+  if (!hit) {
+    hit = &cache_[cache_next_];
+    cache_next_ = (cache_next_ + 1) % kCacheSize;
+    hit->valid = false;  // until simulate returns
+    hit->x = x;
+    hit->u = u;
+    simulate(x, u, *hit, jacobians);
+    hit->valid = true;
   }
-  for (int i = 0; i < n && B; ++i) {
-    u_perturbed_ = u;
-    u_perturbed_[i] += hu;
-    simulate(x, u_perturbed_, x_out_);
-    B->col(i) = (x_out_ - x_next) / hu;
-  }
+  x_next = hit->x_next;
+  if (A) *A = hit->A;
+  if (B) *B = hit->B;
 }
 
 std::unique_ptr<Controller> make_model_nmpc(const ControllerSetup& setup) {

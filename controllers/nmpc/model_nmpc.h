@@ -3,6 +3,10 @@
 // so it shows how good a predictive controller can be with this cost and solver.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <vector>
+
 #include <armsim/arm/model.h>
 #include <armsim/controllers/nmpc/nmpc.h>
 
@@ -11,22 +15,55 @@ namespace armsim {
 // The nominal arm (n = nu joints) over one controller sample. Its own model copy swaps the
 // user-callback motors for the identical built-in affine actuators (tests show the two agree to
 // 1e-9 rad) so that MuJoCo's implicit integrator can take the motors' stiff back-EMF damping at a
-// coarse step (`prediction_timestep_s`, default 10 ms). Jacobians by forward finite differences.
-// Throws std::invalid_argument unless the model has one hinge per actuator (nq = nv = nu).
+// coarse step (`prediction_timestep_s`, default 10 ms). x_next is that roll-out of mj_step calls.
+// A and B are the exact linearisations of each implicit substep along it, chained
+// (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input and velocity parts analytic (actuator
+// gain, MuJoCo's qDeriv, the constraint rows in their quadratic zone with their forces' own
+// derivative), the position part by forward differences of RNE terms (see model_nmpc.cc).
+// The last kCacheSize results are kept, keyed on the exact bits of (x, u): a request is served
+// from one when it has what is asked (the cost of the solution just evaluated, a repeated
+// gradient); one for Jacobians at a point kept without them runs the roll-out again (computing
+// them at every point measured slower: most line-search points are never asked for a gradient).
+// Throws std::invalid_argument unless the model has one hinge per actuator (nq = nv = nu) and
+// no equality constraints or tendons; std::runtime_error from step() if a contact row turns up
+// (the arms' geoms are visual only).
 class MujocoPrediction : public PredictionModel {
  public:
   MujocoPrediction(const mjModel* nominal, double sample_time, double timestep);
   int joints() const override { return n_; }
   void step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) override;
 
+  static constexpr int kCacheSize = 16;  // >= the horizons' roll-out length Np
+
  private:
-  // x (2n), u (n) -> out (2n).
-  void simulate(ConstVectorRef x, ConstVectorRef u, VectorRef out);
+  struct Entry {
+    Eigen::VectorXd x, u, x_next;  // 2n, n, 2n
+    Eigen::MatrixXd A, B;          // 2n x 2n, 2n x n, when has_jacobians
+    bool valid = false, has_jacobians = false;
+  };
+  // x (2n), u (n) -> e.x_next, and e.A, e.B if `jacobians`.
+  void simulate(ConstVectorRef x, ConstVectorRef u, Entry& e, bool jacobians);
+  // After the mj_step from (q, v): folds that substep's Jacobians into e.A, e.B. Leaves the
+  // state of the roll-out (qpos, qvel, qacc, warm start) as the step left it.
+  void linearise_substep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Entry& e);
+  // out = M(q) qacc + c(q, qvel) + g(q) (qacc null: zero) at the kinematics in data_.
+  void rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out);
+  // F = M w + c(v) + 2 dt Gamma(v, w) + g and, if with_e2, E2 = M a + c(v) + g at the kinematics
+  // in data_ (model_nmpc.cc).
+  void rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2);
+
   ModelPtr model_;
   DataPtr data_;
   int substeps_;
   int n_;
-  Eigen::VectorXd x_perturbed_, u_perturbed_, x_out_;  // finite-difference scratch (allocated once)
+  std::vector<Entry> cache_;
+  int cache_next_ = 0;
+  // Substep scratch (allocated once).
+  Eigen::VectorXd q_, v_, q_next_, v_next_, a_, w_, t1_, t2_, f_, e2_, fp_, e2p_, aref0_, vel_;
+  Eigen::MatrixXd M_, D_, H_, K_, P_, G_, JQ_, dAref_, Cw_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
+  Eigen::VectorXd DQ_, darefpos_;
+  std::vector<int> rows_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_h_, lu_k_;
 };
 
 std::unique_ptr<Controller> make_model_nmpc(const ControllerSetup& setup);
