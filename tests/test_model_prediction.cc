@@ -111,14 +111,20 @@ TEST_P(ModelPrediction, MatchesTheRolloutAndItsCentralDifferences) {
         ++compared;
       }
     }
-    // A request with Jacobians after one without (the solver's line search, then its gradient).
+    // A request with Jacobians after one without (the solver's line search, then its gradient)
+    // derives them from the kept roll-out: the same bits as a fresh model's.
     Eigen::VectorXd x2 = x;
     x2[0] += 1e-3;
-    Eigen::MatrixXd A2(2 * n, 2 * n), B2(2 * n, n);
+    Eigen::MatrixXd A2(2 * n, 2 * n), B2(2 * n, n), A3(2 * n, 2 * n), B3(2 * n, n);
     prediction.step(x2, u, again, nullptr, nullptr);
     prediction.step(x2, u, again, &A2, &B2);
+    MujocoPrediction fresh(nominal.get(), settings.sample_time, settings.prediction_timestep);
+    Eigen::VectorXd x3(2 * n);
+    fresh.step(x2, u, x3, &A3, &B3);
+    EXPECT_EQ(again, x3);
     EXPECT_EQ(again, reference(x2, u));
-    EXPECT_LT((A2 - A).norm(), 0.1 * A.norm());
+    EXPECT_EQ(A2, A3);
+    EXPECT_EQ(B2, B3);
   }
   EXPECT_EQ(compared, 4 * 3 * n * 2 * n);
 }

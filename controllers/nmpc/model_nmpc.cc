@@ -28,6 +28,8 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
     throw std::invalid_argument(fmt::format("MujocoPrediction: the model has {} equality constraints and {} tendons "
                                             "(its derivatives cover joint friction and joint limits only)", m->neq, m->ntendon));
   for (int i = 0; i < m->nu; ++i) {
+    if (m->actuator_trntype[i] != mjTRN_JOINT)
+      throw std::invalid_argument(fmt::format("MujocoPrediction: actuator {} does not drive a joint", i));
     const MotorParams p = motor_params(m, i);
     m->actuator_gaintype[i] = mjGAIN_FIXED;
     m->actuator_biastype[i] = mjBIAS_AFFINE;
@@ -48,35 +50,93 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
   for (Entry& e : cache_) {
     e.x.resize(nx), e.u.resize(n), e.x_next.resize(nx);
     e.A.resize(nx, nx), e.B.resize(nx, n);
+    e.substeps.resize(substeps_);
+    for (Substep& s : e.substeps) {
+      for (Eigen::VectorXd* v : {&s.q, &s.v, &s.a, &s.w}) v->resize(n);
+      s.M.resize(n, n), s.D.resize(n, n);
+    }
   }
-  for (Eigen::VectorXd* v : {&q_, &v_, &q_next_, &v_next_, &a_, &w_, &t1_, &t2_, &f_, &e2_, &fp_, &e2p_}) v->resize(n);
-  for (Eigen::MatrixXd* M : {&M_, &D_, &H_, &K_, &P_, &Cw_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
+  for (Eigen::VectorXd* v : {&q_, &v_, &v_next_, &a_, &w_, &t1_, &t2_, &f_, &e2_, &fp_, &e2p_}) v->resize(n);
+  for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cw_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
   for (Eigen::MatrixXd* M : {&G_, &dFu_, &dwu_}) M->resize(n, m->nu);
   Ak_.resize(nx, nx), tmpA_.resize(nx, nx), Bk_.resize(nx, n), tmpB_.resize(nx, n);
+  // Joint transmissions: the actuator moments (the gears) do not depend on the state.
+  mj_forward(m, data_.get());
+  for (int i = 0; i < m->nu; ++i)
+    G_.col(i) = Eigen::Map<const Eigen::VectorXd>(data_->actuator_moment + i * n, n) * m->actuator_gainprm[i * mjNGAIN];
 }
 
-void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, Entry& e, bool jacobians) {
+void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, Entry& e) {
   mjData* d = data_.get();
   const int n = n_;
   mj_resetData(model_.get(), d);  // no warm start: the prediction depends on (x, u) alone
   Eigen::Map<Eigen::VectorXd>(d->qpos, n) = x.head(n);
   Eigen::Map<Eigen::VectorXd>(d->qvel, n) = x.tail(n);
   Eigen::Map<Eigen::VectorXd>(d->ctrl, n) = u;
-  if (jacobians) {
-    e.A.setIdentity();
-    e.B.setZero();
-  }
   for (int k = 0; k < substeps_; ++k) {
-    if (jacobians) {
-      q_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
-      v_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
-    }
+    q_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
+    v_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
     mj_step(model_.get(), d);
-    if (jacobians) linearise_substep(q_, v_, e);
+    capture(q_, v_, e.substeps[k]);
   }
   e.x_next.head(n) = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
   e.x_next.tail(n) = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
-  e.has_jacobians = jacobians;
+  e.has_jacobians = false;
+}
+
+void MujocoPrediction::capture(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Substep& s) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const int n = n_;
+  s.q = q;
+  s.v = v;
+  s.a = Eigen::Map<const Eigen::VectorXd>(d->qacc, n);
+  v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
+  s.w = (v_next_ - v) / m->opt.timestep;
+  mj_fullM(m, s.M.data(), d->qM);  // symmetric: row- or column-major alike
+  s.D.setZero();
+  for (int r = 0; r < n; ++r)
+    for (int k = d->D_rowadr[r]; k < d->D_rowadr[r] + d->D_rownnz[r]; ++k) s.D(r, d->D_colind[k]) = d->qDeriv[k];
+
+  rows_.clear();
+  for (int i = 0; i < d->nefc; ++i) {
+    if (d->efc_state[i] != mjCNSTRSTATE_QUADRATIC) continue;
+    if (d->efc_type[i] != mjCNSTR_FRICTION_DOF && d->efc_type[i] != mjCNSTR_LIMIT_JOINT)
+      throw std::runtime_error(fmt::format("MujocoPrediction: constraint type {} has no derivatives here", d->efc_type[i]));
+    rows_.push_back(i);
+  }
+  const int nq = static_cast<int>(rows_.size());
+  s.JQ.resize(nq, n), s.DQ.resize(nq), s.dAref.resize(nq, n), s.darefpos.resize(nq), aref0_.resize(nq);
+  if (nq == 0) return;
+  const RowMajorMap J(d->efc_J, d->nefc, n);
+  for (int r = 0; r < nq; ++r) {
+    s.JQ.row(r) = J.row(rows_[r]);
+    s.DQ[r] = d->efc_D[rows_[r]];
+    aref0_[r] = d->efc_aref[rows_[r]];
+  }
+  // aref is affine in qvel (through efc_vel = J qvel) and in efc_pos: unit steps are exact.
+  for (int j = 0; j < n; ++j) {
+    Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
+    d->qvel[j] += 1;
+    mj_referenceConstraint(m, d);
+    for (int r = 0; r < nq; ++r) s.dAref(r, j) = d->efc_aref[rows_[r]] - aref0_[r];
+  }
+  Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
+  for (int r = 0; r < nq; ++r) d->efc_pos[rows_[r]] += 1;
+  mj_referenceConstraint(m, d);
+  for (int r = 0; r < nq; ++r) {
+    d->efc_pos[rows_[r]] -= 1;
+    // A joint limit's distance grows along its Jacobian row; a friction row has none.
+    s.darefpos[r] = d->efc_type[rows_[r]] == mjCNSTR_LIMIT_JOINT ? d->efc_aref[rows_[r]] - aref0_[r] : 0.0;
+  }
+  Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v_next_;  // the roll-out goes on from the step's state
+}
+
+void MujocoPrediction::derive(Entry& e) {
+  e.A.setIdentity();
+  e.B.setZero();
+  for (const Substep& s : e.substeps) linearise(s, e);
+  e.has_jacobians = true;
 }
 
 void MujocoPrediction::rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out) {
@@ -109,82 +169,50 @@ void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::
 //   K a = qfrc_smooth + J_Q' D_Q aref_Q + (forces of the saturated rows, constant),
 // K = M + J_Q' D_Q J_Q, so M da = P d(...) with P = M K^-1 (P = I without such rows). Hence
 //   d/du: P G (G = actuator moment x gain: the force is affine in ctrl)
-//   d/dv: P (qDeriv + J_Q' D_Q daref_Q/dv) - dt dqDeriv/dv w, the last = -dt (dc/dv at w)
+//   d/dv: P (qDeriv + J_Q' D_Q daref_Q/dv) + dt (dqDeriv/dv) w, the last = -dt (dc/dv at velocity w)
 //   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms: with a, v, w
 //         held, F = E2 - [M (a - w) - 2 dt Gamma(v, w)], the last being M da - dH w's position part)
 // d/dq and dc/dv at w by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the
 // rest is exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their
 // impedance from dof_invweight0); joint-limit rows add aref's dependence on the distance to
 // the stop (its impedance's small dependence on that distance is left out).
-void MujocoPrediction::linearise_substep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Entry& e) {
+void MujocoPrediction::linearise(const Substep& s, Entry& e) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
-  const int n = n_, nu = m->nu;
+  const int n = n_;
   const double dt = m->opt.timestep;
-  q_next_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
-  v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
-  a_ = Eigen::Map<const Eigen::VectorXd>(d->qacc, n);
-  w_ = (v_next_ - v) / dt;
-
-  mj_fullM(m, M_.data(), d->qM);  // symmetric: row- or column-major alike
-  D_.setZero();
-  for (int r = 0; r < n; ++r)
-    for (int k = d->D_rowadr[r]; k < d->D_rowadr[r] + d->D_rownnz[r]; ++k) D_(r, d->D_colind[k]) = d->qDeriv[k];
-  H_ = M_ - dt * D_;
+  const Eigen::VectorXd& q = s.q;
+  const Eigen::VectorXd& v = s.v;
+  a_ = s.a;
+  w_ = s.w;
+  // The kinematics at q, as the step had them.
+  Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  H_ = s.M - dt * s.D;
   lu_h_.compute(H_);
-  for (int i = 0; i < nu; ++i)
-    G_.col(i) = Eigen::Map<const Eigen::VectorXd>(d->actuator_moment + i * n, n) * m->actuator_gainprm[i * mjNGAIN];
 
-  rows_.clear();
-  for (int i = 0; i < d->nefc; ++i) {
-    if (d->efc_state[i] != mjCNSTRSTATE_QUADRATIC) continue;
-    if (d->efc_type[i] != mjCNSTR_FRICTION_DOF && d->efc_type[i] != mjCNSTR_LIMIT_JOINT)
-      throw std::runtime_error(fmt::format("MujocoPrediction: constraint type {} has no derivatives here", d->efc_type[i]));
-    rows_.push_back(i);
-  }
-  const int nq = static_cast<int>(rows_.size());
-  dFv_ = D_;
+  const int nq = static_cast<int>(s.DQ.size());
+  dFv_ = s.D;
   if (nq > 0) {
-    const RowMajorMap J(d->efc_J, d->nefc, n);
-    JQ_.resize(nq, n), DQ_.resize(nq), aref0_.resize(nq), dAref_.resize(nq, n), darefpos_.resize(nq);
-    for (int r = 0; r < nq; ++r) {
-      JQ_.row(r) = J.row(rows_[r]);
-      DQ_[r] = d->efc_D[rows_[r]];
-      aref0_[r] = d->efc_aref[rows_[r]];
-    }
-    K_ = M_ + JQ_.transpose() * DQ_.asDiagonal() * JQ_;
+    K_ = s.M + s.JQ.transpose() * s.DQ.asDiagonal() * s.JQ;
     lu_k_.compute(K_);
-    P_ = lu_k_.solve(M_).transpose();  // M K^-1, M and K symmetric
-    // aref is affine in qvel (through efc_vel = J qvel) and in efc_pos: unit steps are exact.
-    for (int j = 0; j < n; ++j) {
-      Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
-      d->qvel[j] += 1;
-      mj_referenceConstraint(m, d);
-      for (int r = 0; r < nq; ++r) dAref_(r, j) = d->efc_aref[rows_[r]] - aref0_[r];
-    }
-    Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v;
-    for (int r = 0; r < nq; ++r) d->efc_pos[rows_[r]] += 1;
-    mj_referenceConstraint(m, d);
-    for (int r = 0; r < nq; ++r) {
-      d->efc_pos[rows_[r]] -= 1;
-      // A joint limit's distance grows along its Jacobian row; a friction row has none.
-      darefpos_[r] = d->efc_type[rows_[r]] == mjCNSTR_LIMIT_JOINT ? d->efc_aref[rows_[r]] - aref0_[r] : 0.0;
-    }
-    dFv_ += JQ_.transpose() * DQ_.asDiagonal() * dAref_;
-    dConsdq_ = -JQ_.transpose() * (DQ_.cwiseProduct(darefpos_)).asDiagonal() * JQ_;  // d/dq of the rows' force term
+    P_ = lu_k_.solve(s.M).transpose();  // M K^-1, M and K symmetric
+    dFv_ += s.JQ.transpose() * s.DQ.asDiagonal() * s.dAref;
+    dConsdq_ = -s.JQ.transpose() * (s.DQ.cwiseProduct(s.darefpos)).asDiagonal() * s.JQ;  // d/dq of the rows' force term
   }
 
-  // dc/dv at velocity w: column j is 2 Gamma(e_j, w) = [c(w + s e_j) - c(w)] / s - s Gamma(e_j, e_j).
-  const double s = 1e-6 * std::max(1.0, w_.lpNorm<Eigen::Infinity>());
+  // dc/dv at velocity w: column j is 2 Gamma(e_j, w) = [c(w + h e_j) - c(w)] / h - h Gamma(e_j, e_j).
+  const double hv = 1e-6 * std::max(1.0, w_.lpNorm<Eigen::Infinity>());
   rne(w_, nullptr, t2_);
   for (int j = 0; j < n; ++j) {
     vel_ = w_;
-    vel_[j] += s;
+    vel_[j] += hv;
     rne(vel_, nullptr, t1_);
-    Cw_.col(j) = (t1_ - t2_) / s;
+    Cw_.col(j) = (t1_ - t2_) / hv;
   }
 
-  // d/dq: the kinematics in data_ are still the step's own, at q.
+  // d/dq.
   const bool with_e2 = nq > 0;
   rne_terms(v, with_e2, f_, e2_);
   const double h = 1e-7;
@@ -224,11 +252,6 @@ void MujocoPrediction::linearise_substep(const Eigen::VectorXd& q, const Eigen::
   e.A = tmpA_;
   tmpB_.noalias() = Ak_ * e.B;
   e.B = tmpB_ + Bk_;
-
-  // The roll-out goes on from where mj_step left it.
-  Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q_next_;
-  Eigen::Map<Eigen::VectorXd>(d->qvel, n) = v_next_;
-  Eigen::Map<Eigen::VectorXd>(d->qacc, n) = a_;
 }
 
 void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) {
@@ -239,16 +262,18 @@ void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next
   const bool jacobians = A || B;
   Entry* hit = nullptr;
   for (Entry& e : cache_)
-    if (e.valid && (e.has_jacobians || !jacobians) && same_bits(e.x, x) && same_bits(e.u, u)) hit = &e;
+    if (e.valid && same_bits(e.x, x) && same_bits(e.u, u)) hit = &e;
   if (!hit) {
     hit = &cache_[cache_next_];
     cache_next_ = (cache_next_ + 1) % kCacheSize;
     hit->valid = false;  // until simulate returns
     hit->x = x;
     hit->u = u;
-    simulate(x, u, *hit, jacobians);
+    simulate(x, u, *hit);
     hit->valid = true;
   }
+  // Kept without Jacobians (a line-search point, say): derived from its substeps, no new roll-out.
+  if (jacobians && !hit->has_jacobians) derive(*hit);
   x_next = hit->x_next;
   if (A) *A = hit->A;
   if (B) *B = hit->B;

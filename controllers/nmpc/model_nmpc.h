@@ -17,16 +17,16 @@ namespace armsim {
 // 1e-9 rad) so that MuJoCo's implicit integrator can take the motors' stiff back-EMF damping at a
 // coarse step (`prediction_timestep_s`, default 10 ms). x_next is that roll-out of mj_step calls.
 // A and B are the exact linearisations of each implicit substep along it, chained
-// (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input and velocity parts analytic (actuator
-// gain, MuJoCo's qDeriv, the constraint rows in their quadratic zone with their forces' own
-// derivative), the position part by forward differences of RNE terms (see model_nmpc.cc).
-// The last kCacheSize results are kept, keyed on the exact bits of (x, u): a request is served
-// from one when it has what is asked (the cost of the solution just evaluated, a repeated
-// gradient); one for Jacobians at a point kept without them runs the roll-out again (computing
-// them at every point measured slower: most line-search points are never asked for a gradient).
-// Throws std::invalid_argument unless the model has one hinge per actuator (nq = nv = nu) and
-// no equality constraints or tendons; std::runtime_error from step() if a contact row turns up
-// (the arms' geoms are visual only).
+// (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input and velocity parts from the actuator
+// gain, MuJoCo's qDeriv and the constraint rows in their quadratic zone, the implicit matrix's
+// own change and the position part by forward differences of RNE terms (see model_nmpc.cc).
+// The last kCacheSize roll-outs are kept, keyed on the exact bits of (x, u), with what each
+// substep's linearisation needs (copied from mjData after its mj_step, a few n x n matrices):
+// the solver asks for the cost of the solution it has evaluated, and for the gradient at the
+// point its line search has just evaluated without one, which then needs no new roll-out.
+// Throws std::invalid_argument unless the model has one hinge per actuator (nq = nv = nu), driven
+// through a joint transmission, and no equality constraints or tendons; std::runtime_error from step() if a constraint other than
+// joint friction or a joint limit is active (contacts: the arms' geoms are visual only).
 class MujocoPrediction : public PredictionModel {
  public:
   MujocoPrediction(const mjModel* nominal, double sample_time, double timestep);
@@ -36,16 +36,28 @@ class MujocoPrediction : public PredictionModel {
   static constexpr int kCacheSize = 16;  // >= the horizons' roll-out length Np
 
  private:
+  // What a substep's linearisation needs from its mj_step (the pre-step quantities).
+  struct Substep {
+    Eigen::VectorXd q, v, a, w;  // state, constrained acceleration, implicit acceleration (n)
+    Eigen::MatrixXd M, D;        // inertia, qDeriv (n x n)
+    // The constraint rows in their quadratic zone: Jacobian, D, daref/dqvel, daref/dq (diagonal).
+    Eigen::MatrixXd JQ, dAref;
+    Eigen::VectorXd DQ, darefpos;
+  };
   struct Entry {
     Eigen::VectorXd x, u, x_next;  // 2n, n, 2n
     Eigen::MatrixXd A, B;          // 2n x 2n, 2n x n, when has_jacobians
+    std::vector<Substep> substeps;
     bool valid = false, has_jacobians = false;
   };
-  // x (2n), u (n) -> e.x_next, and e.A, e.B if `jacobians`.
-  void simulate(ConstVectorRef x, ConstVectorRef u, Entry& e, bool jacobians);
-  // After the mj_step from (q, v): folds that substep's Jacobians into e.A, e.B. Leaves the
-  // state of the roll-out (qpos, qvel, qacc, warm start) as the step left it.
-  void linearise_substep(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Entry& e);
+  // x (2n), u (n) -> e.x_next and e.substeps.
+  void simulate(ConstVectorRef x, ConstVectorRef u, Entry& e);
+  // Right after the mj_step from (q, v): keeps what linearise needs. Leaves the state of the
+  // roll-out (qpos, qvel, qacc, warm start) as the step left it.
+  void capture(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Substep& s);
+  // e.A, e.B from e.substeps: the substeps' Jacobians, chained.
+  void derive(Entry& e);
+  void linearise(const Substep& s, Entry& e);
   // out = M(q) qacc + c(q, qvel) + g(q) (qacc null: zero) at the kinematics in data_.
   void rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out);
   // F = M w + c(v) + 2 dt Gamma(v, w) + g and, if with_e2, E2 = M a + c(v) + g at the kinematics
@@ -59,9 +71,8 @@ class MujocoPrediction : public PredictionModel {
   std::vector<Entry> cache_;
   int cache_next_ = 0;
   // Substep scratch (allocated once).
-  Eigen::VectorXd q_, v_, q_next_, v_next_, a_, w_, t1_, t2_, f_, e2_, fp_, e2p_, aref0_, vel_;
-  Eigen::MatrixXd M_, D_, H_, K_, P_, G_, JQ_, dAref_, Cw_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
-  Eigen::VectorXd DQ_, darefpos_;
+  Eigen::VectorXd q_, v_, v_next_, a_, w_, t1_, t2_, f_, e2_, fp_, e2p_, aref0_, vel_;
+  Eigen::MatrixXd H_, K_, P_, G_, Cw_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
   std::vector<int> rows_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_h_, lu_k_;
 };
