@@ -9,8 +9,8 @@
 //     issue 4 (median <= 100 us, p99 <= 1 ms, whole scene >= 100x faster than real time).
 //  3. nmpc-plus on the rectangle (Np 5, Nc 2): median <= 100 us, p99 <= 1 ms (issue 11).
 //  4. nmpc-model (the NMPC on the nominal MuJoCo model) on the circle, per sample: for information
-//     (a sweep runs it 200+ times); it was ~130 ms per sample with finite differences of whole
-//     roll-outs for A and B.
+//     (a sweep runs it 200+ times). Median on this machine: 88 ms with A and B by finite
+//     differences of whole roll-outs, 25 ms with the substeps' linearisations (model_nmpc.h).
 //
 // The targets are on the wall clock (as `armsim run` reports it). Each sample's CPU time (this
 // thread's) is printed beside it for information: on a shared machine the wall clock also counts
