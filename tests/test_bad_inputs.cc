@@ -485,7 +485,8 @@ TEST_P(BadInput, IsRejectedCleanly) {
     FAIL() << "tests/bad_inputs/" << c.table << ".toml case '" << c.id << "' cannot be built: " << e.what();
   }
   const std::map<std::string, std::string> vars = {
-      {"{dir}", dir.string()}, {"{scene}", kScene}, {"{out}", kOut}, {"{model}", kModel}, {"{weights}", kWeights}};
+      {"{dir}", dir.string()}, {"{scene}", kScene}, {"{out}", kOut}, {"{model}", kModel}, {"{weights}", kWeights},
+      {"{source}", test::source_path("")}};
   const std::string args_template = *row["args"].value<std::string>();
   // The output path: the argument word that holds {out} (so `--out {out}.mp4` watches the video).
   std::string out_path;
