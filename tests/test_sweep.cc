@@ -6,12 +6,14 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <csignal>
 #include <set>
 
 #include <armsim/config/config.h>
 #include <armsim/core/errors.h>
 #include <armsim/sim/sweep.h>
 #include "support.h"
+#include "test_runtime_support.h"
 
 namespace armsim {
 namespace {
@@ -105,6 +107,35 @@ TEST(SweepCli, ShardedAndResumedSweepsMergeToTheUnshardedBytes) {
   ASSERT_EQ(test::run_armsim("sweep " + kSmall + " --out " + dir + "/resumed --resume" + common).exit_code, 0);
   EXPECT_EQ(test::read_file(dir + "/resumed/cases/000000/ctc.json"), kept) << "a finished run was redone";
   expect_same_merge(dir + "/whole", dir + "/resumed");
+}
+
+TEST(SweepCli, AnInterruptedSweepResumesToTheUninterruptedBytes) {
+  const std::string dir = test::temp_dir("sweep_interrupted");
+  // The small sweep with longer runs, so that the signal lands between its first and last result.
+  std::string text = test::read_file(kSmall);
+  const auto replace = [&text](const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("duration_s = 3.0", "duration_s = 20.0");
+  replace("\"../../models/scenes/rectangle.toml\"", "\"" + test::source_path("models/scenes/rectangle.toml") + "\"");
+  const std::string spec = test::write_temp_file("long.toml", text);
+  const std::string out = dir + "/s";
+  const test::Outcome stopped = test::run_and_signal(dir, {"sweep", spec, "--out", out, "-j", "1", "-q", "--no-figures"},
+                                                     SIGINT, out + "/cases/000000/ctc.json", 0.0);
+  ASSERT_EQ(stopped.exit_code, 130) << stopped.err;
+  EXPECT_NE(stopped.err.find("--resume"), std::string::npos) << stopped.err;
+  EXPECT_TRUE(test::partials(out).empty());
+  EXPECT_FALSE(fs::exists(out + "/results.csv")) << "no table from a partial sweep";
+  size_t results = 0;
+  for (const auto& e : fs::recursive_directory_iterator(out + "/cases"))
+    results += e.path().extension() == ".json" && e.path().filename() != "case.json";
+  EXPECT_GE(results, 1u);
+  EXPECT_LT(results, 10u) << "the signal came after the last run: nothing was interrupted";
+  ASSERT_EQ(test::run_armsim("sweep " + spec + " --out " + out + " --resume -q --no-figures").exit_code, 0);
+  ASSERT_EQ(test::run_armsim("sweep " + spec + " --out " + dir + "/whole -q --no-figures").exit_code, 0);
+  expect_same_merge(dir + "/whole", out);
 }
 
 TEST(SweepCli, EachCaseIsWrittenAsASceneThatRerunsAloneToTheSameNumbers) {
