@@ -18,12 +18,6 @@
 namespace armsim {
 namespace {
 
-const MetricColumn& column(const std::string& key) {
-  for (const MetricColumn& c : metric_columns())
-    if (c.key == key) return c;
-  throw std::logic_error(key);
-}
-
 // A complete run with every metric at 1 (compute 10 us every statistic, sample time 1 ms).
 BenchRun run(const std::string& scene, const std::string& controller) {
   BenchRun r;
@@ -55,8 +49,8 @@ const MetricChange* change_of(const RunComparison& rc, const std::string& key) {
 double worse_by(double old, double pct) { return old * (1 + pct / 100); }
 
 TEST(Bench, TrackingKeysAreMetricsOfTheTable) {
-  for (const std::string& k : bench_tracking_keys()) EXPECT_NO_THROW(column(k)) << k;
-  EXPECT_NO_THROW(column(kBenchComputeKey));
+  for (const std::string& k : bench_tracking_keys()) EXPECT_NO_THROW(metric_column(k)) << k;
+  EXPECT_NO_THROW(metric_column(kBenchComputeKey));
 }
 
 TEST(Bench, TrackingRegressionPastTheThresholdIsFlaggedWithinIsNot) {
@@ -84,7 +78,7 @@ TEST(Bench, TrackingRegressionPastTheThresholdIsFlaggedWithinIsNot) {
   EXPECT_TRUE(compare_benches(old_bench, new_bench, {t.tracking_pct - 2, t.compute_pct}).runs[1].regression());
   EXPECT_FALSE(compare_benches(old_bench, new_bench, {t.tracking_pct + 2, t.compute_pct}).regression());
   const std::string md = bench_comparison_markdown(cmp, old_bench, new_bench, "old.json");
-  EXPECT_NE(md.find(fmt::format("| a | x | {} |", column("mse_after_reach_mm2").label)), std::string::npos) << md;
+  EXPECT_NE(md.find(fmt::format("| a | x | {} |", metric_column("mse_after_reach_mm2").label)), std::string::npos) << md;
   EXPECT_NE(md.find(fmt::format("+{:.1f} %", t.tracking_pct + 1)), std::string::npos) << md;
   EXPECT_NE(md.find("**1 regression**"), std::string::npos) << md;
 }
@@ -268,7 +262,7 @@ TEST(Bench, CliMeasuresEachRunInItsOwnProcessAndChecksAgainstAnOldBench) {
   EXPECT_EQ(worse.exit_code, 1) << worse.output;
   const std::string md = test::read_file(dir + "/b3/compare.md");
   const std::string row = fmt::format("| {} | {} | {} |", doctored["runs"][0]["scene"].get<std::string>(),
-                                      doctored["runs"][0]["controller"].get<std::string>(), column("mse_after_reach_mm2").label);
+                                      doctored["runs"][0]["controller"].get<std::string>(), metric_column("mse_after_reach_mm2").label);
   const size_t at = md.find(row);
   ASSERT_NE(at, std::string::npos) << md;
   EXPECT_NE(md.substr(at, md.find('\n', at) - at).find("+100.0 % | **REGRESSION**"), std::string::npos) << md;

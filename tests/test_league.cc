@@ -13,12 +13,6 @@
 namespace armsim {
 namespace {
 
-const MetricColumn& column(const std::string& key) {
-  for (const MetricColumn& c : metric_columns())
-    if (c.key == key) return c;
-  throw std::logic_error(key);
-}
-
 RunResult with_mse(double mse, double real_time_factor = 100, bool complete = true) {
   RunResult r;
   r.metrics.mse_after_reach_mm2 = mse;
@@ -42,7 +36,7 @@ League three_by_three() {
 
 TEST(League, RanksTiesShareTheBetterRankMissingAndFailedRankLast) {
   const League l = three_by_three();
-  const MetricColumn& mse = column("mse_after_reach_mm2");
+  const MetricColumn& mse = metric_column("mse_after_reach_mm2");
   EXPECT_EQ(league_ranks(l, 0, mse), (std::vector<int>{1, 2, 3}));
   EXPECT_EQ(league_ranks(l, 1, mse), (std::vector<int>{1, 1, 3}));
   EXPECT_EQ(league_ranks(l, 2, mse), (std::vector<int>{0, 0, 0})) << "no value anywhere: not ranked";
@@ -55,7 +49,7 @@ TEST(League, RanksTiesShareTheBetterRankMissingAndFailedRankLast) {
   EXPECT_EQ(st[2].wins, 0);
   EXPECT_EQ(st[0].scenes, 2);
   // Real-time factor: higher is better.
-  EXPECT_EQ(league_ranks(l, 0, column("real_time_factor")), (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(league_ranks(l, 0, metric_column("real_time_factor")), (std::vector<int>{1, 2, 3}));
   const std::string md = league_markdown(l);
   EXPECT_NE(md.find("| a | **1** | 2 | n/a |"), std::string::npos) << md;
   EXPECT_NE(md.find("| b | **5** | **5** | FAILED |"), std::string::npos) << md;
