@@ -78,6 +78,24 @@ bool finished(const std::string& file) {
   return true;
 }
 
+// sweep.toml and sweep.json: every shard writes the same bytes, perhaps at the same instant, so
+// each through its own temporary (write_file's NAME.partial would be shared) renamed into place.
+void write_shared_file(const std::string& path, const std::string& text) {
+  const std::string temp = fmt::format("{}.partial-{}", path, getpid());
+  std::error_code ec;
+  try {
+    write_whole_file(temp, text);
+  } catch (...) {
+    fs::remove(temp, ec);
+    throw;
+  }
+  fs::rename(temp, path, ec);
+  if (ec) {
+    fs::remove(temp);
+    throw std::runtime_error(fmt::format("{}: cannot rename {} into place ({})", path, temp, ec.message()));
+  }
+}
+
 // OUT may hold this very sweep (a resumed one, other shards), never anything else.
 void check_sweep_directory(const std::string& out, const std::string& spec_text) {
   check_path_option(out, "--out");
@@ -370,8 +388,8 @@ int command_sweep() {
     }
 
   fs::create_directories(so.out + "/cases");
-  write_file(so.out + "/sweep.toml", spec_text);
-  write_file(so.out + "/sweep.json", sweep_json(spec).dump(2) + "\n");
+  write_shared_file(so.out + "/sweep.toml", spec_text);
+  write_shared_file(so.out + "/sweep.json", sweep_json(spec).dump(2) + "\n");
   for (const PreparedCase& p : cases) {
     const std::string dir = case_dir(so.out, p.index);
     fs::create_directories(dir);
