@@ -79,7 +79,7 @@ void check_scene_controllers(const Scene& s) {
     const std::string table = table_of(e);
     if (!tables->has(table)) continue;
     const ModelPtr nominal = copy_model(s.model.get());
-    build_controller(s, table, nominal.get());
+    build_controller(s, e.name, nominal.get());  // each controller reading the table checks it its way
   }
   for (const std::string& v : variants) {
     const ModelPtr nominal = copy_model(s.model.get());
