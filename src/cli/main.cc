@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
     // CLI11 reports an unknown first word as "a subcommand is required": name the word instead.
     if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
       std::vector<std::string> names;
-      for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+      for (const CLI::App* sub : app.get_subcommands({}))
+        if (!sub->get_group().empty()) names.push_back(sub->get_name());  // hidden ones (group "") stay hidden
       fmt::print(stderr, "armsim: error: unknown command '{}' (commands: {}; see armsim --help)\n", argv[1],
                  armsim::join_names(names));
       return 2;
