@@ -24,6 +24,7 @@ PATH="$PATH:/usr/sbin:/sbin"
 D=""          # the cluster's folder (absolute)
 PHASE=idle    # idle | starting | up | running
 CMD_PID=""
+MUNGE_DIR=""   # munged's folder: DIR/munge, or one in /tmp when DIR is closed to user munge
 SIGNALLED=""
 
 usage() {
@@ -144,7 +145,7 @@ SlurmdPort=$SLURMD_PORT
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
-AuthInfo=socket=$D/munge/munge.socket
+AuthInfo=socket=$MUNGE_DIR/munge.socket
 CredType=cred/munge
 MpiDefault=none
 ProctrackType=proctrack/linuxproc
@@ -179,7 +180,6 @@ start_cluster() {
   PHASE=starting
   [[ $(id -u) == 0 ]] || start_failed "needs root (SlurmUser=root, and munged is started as user munge)"
   host=$(hostname -s)
-  sock=$D/munge/munge.socket
   # sun_path holds 108 bytes; slurmd's step sockets in the spool folder are longer still.
   (( ${#D} <= 70 )) || start_failed "folder path too long for Unix sockets (${#D} > 70 chars): $D"
 
@@ -188,20 +188,28 @@ start_cluster() {
   # munged runs as user munge: it must be able to reach its folder, and insists that the socket's
   # folder be executable by all.
   chmod 711 "$D"
-  chown munge:munge "$D/munge"
-  chmod 755 "$D/munge"
-  head -c 1024 /dev/urandom >"$D/munge/munge.key"
-  chown munge:munge "$D/munge/munge.key"
-  chmod 400 "$D/munge/munge.key"
-  setpriv --reuid=munge --regid=munge --init-groups -- test -x "$D/munge" ||
-    start_failed "user munge cannot reach $D (a parent folder closed to others?)"
+  MUNGE_DIR=$D/munge
+  if ! setpriv --reuid=munge --regid=munge --init-groups -- test -x "$D"; then
+    # A parent folder is closed to others (e.g. a private TMPDIR, as CI's): munged's files go to
+    # a folder of their own in /tmp, named in DIR so that stop removes it.
+    MUNGE_DIR=$(mktemp -d /tmp/armsim-munge.XXXXXX)
+    echo "$MUNGE_DIR" >"$D/munge.dir"
+  fi
+  sock=$MUNGE_DIR/munge.socket
+  chown munge:munge "$MUNGE_DIR"
+  chmod 755 "$MUNGE_DIR"
+  head -c 1024 /dev/urandom >"$MUNGE_DIR/munge.key"
+  chown munge:munge "$MUNGE_DIR/munge.key"
+  chmod 400 "$MUNGE_DIR/munge.key"
+  setpriv --reuid=munge --regid=munge --init-groups -- test -x "$MUNGE_DIR" ||
+    start_failed "user munge cannot reach $MUNGE_DIR (a parent folder closed to others?)"
 
   # -F: munged stays in the foreground so $! is its pid (setsid and setpriv exec it) and it stays
   # our child. setsid: a terminal's Ctrl-C goes to our process group; the daemons must not get it
   # (slurmctld and slurmd would shut down by themselves, out of order), only our trap.
   setsid setpriv --reuid=munge --regid=munge --init-groups -- \
-    munged -F --socket="$sock" --key-file="$D/munge/munge.key" --pid-file="$D/munge/munged.pid" \
-    --log-file="$D/munge/munged.log" --seed-file="$D/munge/munged.seed" \
+    munged -F --socket="$sock" --key-file="$MUNGE_DIR/munge.key" --pid-file="$MUNGE_DIR/munged.pid" \
+    --log-file="$MUNGE_DIR/munged.log" --seed-file="$MUNGE_DIR/munged.seed" \
     </dev/null >"$D/log/munged.log" 2>&1 9>&- &
   record_pid munged $!
   deadline=$((SECONDS + 10))
@@ -322,6 +330,13 @@ stop_cluster() {
   for d in slurmd slurmctld munged; do
     daemon_alive "$d" || rm -f "$D/pids/$d.pid" "$D/pids/$d.start" 2>/dev/null || true
   done
+  # munged's own folder outside DIR, if start made one (and munged is gone).
+  if [[ -f $D/munge.dir ]] && ! daemon_alive munged; then
+    local m
+    m=$(<"$D/munge.dir")
+    [[ $m == /tmp/armsim-munge.* ]] && rm -rf "$m"
+    rm -f "$D/munge.dir"
+  fi
 }
 
 on_exit() {
