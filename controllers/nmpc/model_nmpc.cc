@@ -32,16 +32,20 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
       throw std::invalid_argument(fmt::format("MujocoPrediction: actuator {} does not drive a joint", i));
     const MotorParams p = motor_params(m, i);
     m->actuator_gaintype[i] = mjGAIN_FIXED;
-    m->actuator_biastype[i] = mjBIAS_AFFINE;
+    m->actuator_biastype[i] = mjBIAS_NONE;
     mjtNum* gain = m->actuator_gainprm + i * mjNGAIN;
     mjtNum* bias = m->actuator_biasprm + i * mjNBIAS;
     std::fill(gain, gain + mjNGAIN, 0.0);
     std::fill(bias, bias + mjNBIAS, 0.0);
-    gain[0] = p.KT / p.Ra;                 // shaft torque per volt
-    bias[2] = -(p.Bm + p.KE * p.KT / p.Ra);  // per unit of shaft speed
-    m->actuator_ctrllimited[i] = 0;          // the optimiser's bounds hold the voltages
+    gain[0] = p.KT / p.Ra;  // shaft torque per volt
+    // The motor's damping -(Bm + KE KT / Ra) per unit of shaft speed (= gear * qdot) acts on the
+    // joint through the gear once more: joint damping gear^2 (Bm + KE KT / Ra), which mjINT_EULER
+    // integrates implicitly without MuJoCo's velocity derivative (qDeriv).
+    const double gear = m->actuator_gear[i * 6];
+    m->dof_damping[m->jnt_dofadr[m->actuator_trnid[2 * i]]] += gear * gear * (p.Bm + p.KE * p.KT / p.Ra);
+    m->actuator_ctrllimited[i] = 0;  // the optimiser's bounds hold the voltages
   }
-  m->opt.integrator = mjINT_IMPLICIT;
+  m->opt.integrator = mjINT_EULER;
   substeps_ = std::max(1L, std::lround(sample_time / timestep));
   m->opt.timestep = sample_time / substeps_;
   data_ = make_data(m);
@@ -53,11 +57,13 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
     e.substeps.resize(substeps_);
     for (Substep& s : e.substeps) {
       for (Eigen::VectorXd* v : {&s.q, &s.v, &s.a, &s.w}) v->resize(n);
-      s.M.resize(n, n), s.D.resize(n, n);
+      s.M.resize(n, n);
     }
   }
   for (Eigen::VectorXd* v : {&q_, &v_, &v_next_, &a_, &w_, &t1_, &t2_, &f_, &e2_, &fp_, &e2p_}) v->resize(n);
-  for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cw_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
+  damping_.resize(n);
+  for (int j = 0; j < n; ++j) damping_[j] = m->dof_damping[j];
+  for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cv_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
   for (Eigen::MatrixXd* M : {&G_, &dFu_, &dwu_}) M->resize(n, m->nu);
   Ak_.resize(nx, nx), tmpA_.resize(nx, nx), Bk_.resize(nx, n), tmpB_.resize(nx, n);
   // Joint transmissions: the actuator moments (the gears) do not depend on the state.
@@ -69,7 +75,12 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
 void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, Entry& e) {
   mjData* d = data_.get();
   const int n = n_;
-  mj_resetData(model_.get(), d);  // no warm start: the prediction depends on (x, u) alone
+  // No warm start: the prediction depends on (x, u) alone. Of the inputs mj_step reads, only these
+  // change here (applied forces stay zero); mj_resetData would also clear the whole buffer, which
+  // costs more than two substeps. The test's reference resets fully and agrees bit for bit.
+  d->time = 0;
+  mju_zero(d->qacc_warmstart, model_->nv);
+  mju_zero(d->act, model_->na);
   Eigen::Map<Eigen::VectorXd>(d->qpos, n) = x.head(n);
   Eigen::Map<Eigen::VectorXd>(d->qvel, n) = x.tail(n);
   Eigen::Map<Eigen::VectorXd>(d->ctrl, n) = u;
@@ -94,9 +105,6 @@ void MujocoPrediction::capture(const Eigen::VectorXd& q, const Eigen::VectorXd& 
   v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
   s.w = (v_next_ - v) / m->opt.timestep;
   mj_fullM(m, s.M.data(), d->qM);  // symmetric: row- or column-major alike
-  s.D.setZero();
-  for (int r = 0; r < n; ++r)
-    for (int k = d->D_rowadr[r]; k < d->D_rowadr[r] + d->D_rownnz[r]; ++k) s.D(r, d->D_colind[k]) = d->qDeriv[k];
 
   rows_.clear();
   for (int i = 0; i < d->nefc; ++i) {
@@ -147,35 +155,35 @@ void MujocoPrediction::rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* q
   mj_rne(model_.get(), d, qacc ? 1 : 0, out.data());
 }
 
-// With Gamma(q)(x, y) the symmetric bilinear form of the velocity product (c(q, v) = Gamma(v, v)),
-// rne(x, y) = M y + Gamma(x, x) + g. Two passes give F = M w + Gamma(v, v) + 2 dt Gamma(v, w) + g
-// exactly: 4/3 rne(v + dt/2 w, w) - 1/3 rne(v - dt w, w) (the Gamma(w, w) terms cancel). With
-// constraint rows, E2 = rne(v, a) as well (one more pass).
-void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2) {
-  const double dt = model_->opt.timestep;
-  vel_ = v + (0.5 * dt) * w_;
-  rne(vel_, &w_, t1_);
-  vel_ = v - dt * w_;
-  rne(vel_, &w_, t2_);
-  f = (4.0 / 3.0) * t1_ - (1.0 / 3.0) * t2_;
-  if (with_e2) rne(v, &a_, e2);
+// F = rne(v, w) = M w + c(v) + g, with constraint rows E2 = rne(v, a), and if asked the bias
+// c(v) + g: all at the same velocities, so one mj_comVel serves them.
+void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2,
+                                 Eigen::VectorXd* bias) {
+  mjData* d = data_.get();
+  rne(v, &w_, f);
+  if (with_e2) {
+    Eigen::Map<Eigen::VectorXd>(d->qacc, n_) = a_;
+    mj_rne(model_.get(), d, 1, e2.data());
+  }
+  if (bias) mj_rne(model_.get(), d, 0, bias->data());
 }
 
-// One implicit substep (MuJoCo 2.2.2's mj_implicit): with D = qDeriv = d(passive + actuator -
-// bias)/d qvel and H = M - dt D,  w = H^-1 M a,  v' = v + dt w,  q' = q + dt v', where a is the
-// constrained forward acceleration (M a = qfrc_smooth + qfrc_constraint). Then
-//   dw = H^-1 [d(M a) - dH w].
+// One Euler substep (MuJoCo 2.2.2's mj_Euler with joint damping B = diag(dof_damping)): with
+// H = M + dt B,  w = H^-1 M a,  v' = v + dt w,  q' = q + dt v', where a is the constrained forward
+// acceleration (M a = qfrc_smooth + qfrc_constraint, qfrc_smooth = tau(u) - c(q, v) - g(q) - B v).
+// Then
+//   dw = H^-1 [d(M a) - dM w]   (B is constant).
 // The constraint rows in their quadratic zone (Q: force -D_i (J_i a - aref_i)) give
 //   K a = qfrc_smooth + J_Q' D_Q aref_Q + (forces of the saturated rows, constant),
 // K = M + J_Q' D_Q J_Q, so M da = P d(...) with P = M K^-1 (P = I without such rows). Hence
 //   d/du: P G (G = actuator moment x gain: the force is affine in ctrl)
-//   d/dv: P (qDeriv + J_Q' D_Q daref_Q/dv) + dt (dqDeriv/dv) w, the last = -dt (dc/dv at velocity w)
-//   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms: with a, v, w
-//         held, F = E2 - [M (a - w) - 2 dt Gamma(v, w)], the last being M da - dH w's position part)
-// d/dq and dc/dv at w by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the
-// rest is exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their
-// impedance from dof_invweight0); joint-limit rows add aref's dependence on the distance to
-// the stop (its impedance's small dependence on that distance is left out).
+//   d/dv: P (-B - dc/dv + J_Q' D_Q daref_Q/dv)
+//   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms, with a, v, w held)
+// d/dq and dc/dv by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the rest is
+// exact. Joint-friction rows
+// have constant J, D and aref(v) (MuJoCo builds their impedance from dof_invweight0); joint-limit
+// rows add aref's dependence on the distance to the stop (its impedance's small dependence on
+// that distance is left out).
 void MujocoPrediction::linearise(const Substep& s, Entry& e) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
@@ -189,11 +197,23 @@ void MujocoPrediction::linearise(const Substep& s, Entry& e) {
   Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
   mj_kinematics(m, d);
   mj_comPos(m, d);
-  H_ = s.M - dt * s.D;
+  H_ = s.M;
+  H_.diagonal() += dt * damping_;
   lu_h_.compute(H_);
 
   const int nq = static_cast<int>(s.DQ.size());
-  dFv_ = s.D;
+  const bool with_e2 = nq > 0;
+  rne_terms(v, with_e2, f_, e2_, &t2_);
+  // dc/dv at v by forward differences: column j is 2 Gamma(v, e_j) + hv Gamma(e_j, e_j).
+  const double hv = 1e-7 * std::max(1.0, v.lpNorm<Eigen::Infinity>());
+  for (int j = 0; j < n; ++j) {
+    vel_ = v;
+    vel_[j] += hv;
+    rne(vel_, nullptr, t1_);
+    Cv_.col(j) = (t1_ - t2_) / hv;
+  }
+  dFv_ = -Cv_;
+  dFv_.diagonal() -= damping_;
   if (nq > 0) {
     K_ = s.M + s.JQ.transpose() * s.DQ.asDiagonal() * s.JQ;
     lu_k_.compute(K_);
@@ -202,19 +222,7 @@ void MujocoPrediction::linearise(const Substep& s, Entry& e) {
     dConsdq_ = -s.JQ.transpose() * (s.DQ.cwiseProduct(s.darefpos)).asDiagonal() * s.JQ;  // d/dq of the rows' force term
   }
 
-  // dc/dv at velocity w: column j is 2 Gamma(e_j, w) = [c(w + h e_j) - c(w)] / h - h Gamma(e_j, e_j).
-  const double hv = 1e-6 * std::max(1.0, w_.lpNorm<Eigen::Infinity>());
-  rne(w_, nullptr, t2_);
-  for (int j = 0; j < n; ++j) {
-    vel_ = w_;
-    vel_[j] += hv;
-    rne(vel_, nullptr, t1_);
-    Cw_.col(j) = (t1_ - t2_) / hv;
-  }
-
   // d/dq.
-  const bool with_e2 = nq > 0;
-  rne_terms(v, with_e2, f_, e2_);
   const double h = 1e-7;
   for (int j = 0; j < n; ++j) {
     Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
@@ -237,7 +245,7 @@ void MujocoPrediction::linearise(const Substep& s, Entry& e) {
     dFq_ = -dFdq_;
   }
   dwu_ = lu_h_.solve(dFu_);
-  dwv_ = lu_h_.solve(dFv_ - dt * Cw_);
+  dwv_ = lu_h_.solve(dFv_);
   dwq_ = lu_h_.solve(dFq_);
 
   // x' = (q + dt v', v'), v' = v + dt w.

@@ -13,13 +13,17 @@
 namespace armsim {
 
 // The nominal arm (n = nu joints) over one controller sample. Its own model copy swaps the
-// user-callback motors for the identical built-in affine actuators (tests show the two agree to
-// 1e-9 rad) so that MuJoCo's implicit integrator can take the motors' stiff back-EMF damping at a
-// coarse step (`prediction_timestep_s`, default 10 ms). x_next is that roll-out of mj_step calls.
-// A and B are the exact linearisations of each implicit substep along it, chained
-// (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input and velocity parts from the actuator
-// gain, MuJoCo's qDeriv and the constraint rows in their quadratic zone, the implicit matrix's
-// own change and the position part by forward differences of RNE terms (see model_nmpc.cc).
+// user-callback motors for built-in actuators of fixed gain (KT / Ra per volt) and moves their
+// back-EMF and shaft damping into the joints' damping (gear^2 (Bm + KE KT / Ra)): the same
+// dynamics (tests: accelerations equal to 1e-12), which mjINT_EULER integrates implicitly in that
+// damping, so the stiff motors take a coarse step (`prediction_timestep_s`, default 10 ms).
+// (MuJoCo 2.2's mjINT_IMPLICIT, used before, also differentiates the Coriolis forces at every
+// step: a third of the cost, and it changed the prediction by < 0.1 of its own integration
+// error.) x_next is that roll-out of mj_step calls.
+// A and B are the exact linearisations of each substep along it, chained
+// (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input part from the actuator gain, the velocity
+// part from the damping, the constraint rows in their quadratic zone and forward differences of
+// the Coriolis forces, the position part by forward differences of RNE terms (see model_nmpc.cc).
 // The last kCacheSize roll-outs are kept, keyed on the exact bits of (x, u), with what each
 // substep's linearisation needs (copied from mjData after its mj_step, a few n x n matrices):
 // the solver asks for the cost of the solution it has evaluated, and for the gradient at the
@@ -39,7 +43,7 @@ class MujocoPrediction : public PredictionModel {
   // What a substep's linearisation needs from its mj_step (the pre-step quantities).
   struct Substep {
     Eigen::VectorXd q, v, a, w;  // state, constrained acceleration, implicit acceleration (n)
-    Eigen::MatrixXd M, D;        // inertia, qDeriv (n x n)
+    Eigen::MatrixXd M;           // inertia (n x n)
     // The constraint rows in their quadratic zone: Jacobian, D, daref/dqvel, daref/dq (diagonal).
     Eigen::MatrixXd JQ, dAref;
     Eigen::VectorXd DQ, darefpos;
@@ -60,9 +64,10 @@ class MujocoPrediction : public PredictionModel {
   void linearise(const Substep& s, Entry& e);
   // out = M(q) qacc + c(q, qvel) + g(q) (qacc null: zero) at the kinematics in data_.
   void rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out);
-  // F = M w + c(v) + 2 dt Gamma(v, w) + g and, if with_e2, E2 = M a + c(v) + g at the kinematics
-  // in data_ (model_nmpc.cc).
-  void rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2);
+  // At the kinematics in data_: F = M w + c(v) + g, if with_e2 E2 = M a + c(v) + g, and if bias is
+  // non-null c(v) + g.
+  void rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2,
+                 Eigen::VectorXd* bias = nullptr);
 
   ModelPtr model_;
   DataPtr data_;
@@ -71,8 +76,9 @@ class MujocoPrediction : public PredictionModel {
   std::vector<Entry> cache_;
   int cache_next_ = 0;
   // Substep scratch (allocated once).
+  Eigen::VectorXd damping_;  // dof_damping, the motors' included (n)
   Eigen::VectorXd q_, v_, v_next_, a_, w_, t1_, t2_, f_, e2_, fp_, e2p_, aref0_, vel_;
-  Eigen::MatrixXd H_, K_, P_, G_, Cw_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
+  Eigen::MatrixXd H_, K_, P_, G_, Cv_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
   std::vector<int> rows_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_h_, lu_k_;
 };
