@@ -46,6 +46,15 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
     m->actuator_ctrllimited[i] = 0;  // the optimiser's bounds hold the voltages
   }
   m->opt.integrator = mjINT_EULER;
+  // Nothing here reads the poses of geoms, sites, cameras or lights, which mj_kinematics computes
+  // at every substep and every difference (a sixth of the cost). They go when the dynamics cannot
+  // depend on them: no contacts (disabled, or no geom that can collide), no fluid forces, no
+  // sensors. The test compares x_next bit for bit with a roll-out of the whole model.
+  bool can_collide = m->npair > 0;
+  for (int g = 0; g < m->ngeom; ++g) can_collide = can_collide || m->geom_contype[g] || m->geom_conaffinity[g];
+  if (!can_collide) m->opt.disableflags |= mjDSBL_CONTACT;
+  if ((m->opt.disableflags & mjDSBL_CONTACT) && m->opt.density == 0 && m->opt.viscosity == 0 && m->nsensor == 0)
+    m->ngeom = m->nsite = m->ncam = m->nlight = 0;
   substeps_ = std::max(1L, std::lround(sample_time / timestep));
   m->opt.timestep = sample_time / substeps_;
   data_ = make_data(m);
