@@ -78,6 +78,16 @@ function(armsim_layer layer)
 endfunction()
 
 armsim_layer(core PUBLIC Threads::Threads PRIVATE fmt::fmt)
+# The version and the git revision of this build (armsim --version, summary.json): the revision is
+# read at every build, into a header only src/core/version.cc includes.
+set(ARMSIM_BUILD_INFO ${PROJECT_BINARY_DIR}/generated/armsim_build_info.h)
+add_custom_target(armsim_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${ARMSIM_BUILD_INFO}
+          -P ${PROJECT_SOURCE_DIR}/scripts/git_revision.cmake
+  BYPRODUCTS ${ARMSIM_BUILD_INFO} VERBATIM)
+add_dependencies(armsim_core armsim_build_info)
+target_include_directories(armsim_core PRIVATE ${PROJECT_BINARY_DIR}/generated)
+target_compile_definitions(armsim_core PRIVATE ARMSIM_VERSION="${PROJECT_VERSION}")
 armsim_layer(config PUBLIC armsim_core Eigen3::Eigen tomlplusplus::tomlplusplus PRIVATE fmt::fmt)
 armsim_layer(task PUBLIC armsim_config PRIVATE fmt::fmt)
 armsim_layer(arm PUBLIC armsim_task mujoco::mujoco PRIVATE fmt::fmt)
@@ -88,7 +98,11 @@ armsim_layer(sim PUBLIC armsim_controllers PRIVATE fmt::fmt)
 armsim_layer(report PUBLIC armsim_sim PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers)
 armsim_layer(render PUBLIC armsim_report PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(armsim_scene PUBLIC ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
-target_compile_definitions(armsim_scene PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Data lookup (src/scene/scene.cc): the source tree for binaries in this build tree, else the data
+# installed beside the running binary (PREFIX/BINDIR/armsim -> PREFIX/DATADIR/armsim).
+target_compile_definitions(armsim_scene PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ARMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" ARMSIM_INSTALL_BINDIR="${CMAKE_INSTALL_BINDIR}"
+  ARMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/armsim")
 
 add_library(armsim_lib INTERFACE)
 add_library(armsim::armsim ALIAS armsim_lib)
@@ -117,6 +131,8 @@ if(ARMSIM_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
   add_subdirectory(tests/slurm)
+  add_test(NAME install_relocated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/relocated.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_relocated PROPERTIES LABELS install TIMEOUT 120)
 endif()
 
 if(ARMSIM_BUILD_BENCHMARKS)

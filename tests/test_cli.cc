@@ -5,6 +5,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include <fmt/format.h>
+#include <mujoco/mujoco.h>
+
+#include <armsim/core/version.h>
 #include "support.h"
 
 namespace armsim {
@@ -15,6 +19,15 @@ TEST(Cli, ListNamesScenesAndControllers) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   for (const char* name : {"rectangle", "circle", "ctc", "nmpc", "nmpc-model"})
     EXPECT_NE(r.output.find(name), std::string::npos) << name << "\n" << r.output;
+}
+
+// --version: the library's version and revision (the same strings the build wrote) and the MuJoCo
+// that is linked, whatever command line follows; exit 0.
+TEST(Cli, VersionNamesArmsimItsRevisionAndMujoco) {
+  const test::CommandResult r = test::run_armsim("--version");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.output, fmt::format("armsim {} (git {}), MuJoCo {}\n", version(), git_revision(), mj_versionString()));
+  EXPECT_NE(std::string(git_revision()), "");
 }
 
 TEST(Cli, CheckReportsFeasibility) {

@@ -3,6 +3,7 @@
 // 130 / 143 stopped by SIGINT / SIGTERM (temporaries removed; runs so far marked INCOMPLETE).
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <mujoco/mujoco.h>
 
 #include <iostream>
 
@@ -11,6 +12,7 @@
 #include <armsim/core/interrupt.h>
 #include <armsim/arm/plant.h>
 #include <armsim/core/text.h>
+#include <armsim/core/version.h>
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -22,6 +24,8 @@ int main(int argc, char** argv) {
       "130 / 143 stopped by SIGINT / SIGTERM."};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Show help for every command");
+  app.set_version_flag("--version", armsim::version_line(mj_versionString()),
+                       "Print armsim's version, the git revision it was built from and MuJoCo's version");
   armsim::register_commands(app);
   try {
     app.parse(argc, argv);

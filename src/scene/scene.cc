@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
 #include <armsim/core/errors.h>
@@ -76,10 +77,30 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const Pa
 
 }  // namespace
 
-// Where scenes and arms are looked for by name: the working directory, the source tree this binary
-// was built from, then the install prefix.
+// Where scenes and arms are looked for by name: $ARMSIM_DATA_DIR if set, the working directory,
+// then the running binary's own data. A binary inside the build tree it was built in reads the
+// source tree; any other reads PREFIX/share/armsim of the prefix it sits in (PREFIX/bin/armsim),
+// so a relocated, copied or DESTDIR-staged install finds its own data and never the source tree.
+// A program of its own linking the library, elsewhere, falls back to the configured prefix's.
 static std::vector<fs::path> data_dirs() {
-  return {fs::path("."), fs::path(ARMSIM_SOURCE_DIR), fs::path(ARMSIM_DEFAULT_DATA_DIR)};
+  std::vector<fs::path> dirs;
+  if (const char* env = std::getenv("ARMSIM_DATA_DIR"); env && *env) dirs.emplace_back(env);
+  dirs.emplace_back(".");
+  std::error_code ec;
+  const fs::path exe = fs::weakly_canonical(fs::read_symlink("/proc/self/exe", ec), ec);
+  const fs::path build = fs::weakly_canonical(ARMSIM_BUILD_DIR, ec);
+  const fs::path exe_dir = exe.parent_path();
+  const auto [end, _] = std::mismatch(build.begin(), build.end(), exe_dir.begin(), exe_dir.end());
+  if (!exe.empty() && !build.empty() && end == build.end()) {
+    dirs.emplace_back(ARMSIM_SOURCE_DIR);
+  } else {
+    const fs::path bindir = fs::path(ARMSIM_INSTALL_BINDIR).lexically_normal();
+    fs::path prefix = exe_dir;
+    for (auto it = bindir.begin(); it != bindir.end() && !prefix.empty(); ++it) prefix = prefix.parent_path();
+    if (!exe.empty()) dirs.push_back(prefix / ARMSIM_INSTALL_DATADIR);
+    dirs.emplace_back(ARMSIM_DEFAULT_DATA_DIR);
+  }
+  return dirs;
 }
 
 std::string resolve_model_path(const std::string& scene_path, const std::string& model) {
