@@ -52,6 +52,8 @@ TEST(Cli, RunWritesTheTimeSeriesAndASummary) {
   EXPECT_EQ(summary["controller"], "ctc");
   EXPECT_DOUBLE_EQ(summary["sim_time_s"].get<double>(), 3.0);
   EXPECT_TRUE(summary["step_time_us"].contains("median") && summary["step_time_us"].contains("p99"));
+  EXPECT_EQ(summary["armsim"], nlohmann::json({{"version", version()}, {"git_revision", git_revision()},
+                                               {"mujoco", mj_versionString()}}));
 }
 
 TEST(Cli, CompareWritesTableFiveForEachController) {

@@ -1,10 +1,12 @@
 #include <armsim/report/outputs.h>
 
 #include <fmt/format.h>
+#include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <filesystem>
 #include <armsim/core/units.h>
+#include <armsim/core/version.h>
 #include <armsim/report/metric_table.h>
 
 namespace armsim {
@@ -33,6 +35,8 @@ nlohmann::json summary_json(const RunResult& r) {
   for (const auto& [name, value] : r.controller_metrics) j["controller_metrics"][name] = number_or_null(value);
   j["physics_steps"] = r.physics_steps;
   j["controller_samples"] = r.controller_samples;
+  // What produced these numbers.
+  j["armsim"] = {{"version", version()}, {"git_revision", git_revision()}, {"mujoco", mj_versionString()}};
   return j;
 }
 
