@@ -53,17 +53,9 @@ struct MergeOptions {
 
 std::string case_dir(const std::string& out, std::size_t index) { return fmt::format("{}/cases/{:06d}", out, index); }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 nlohmann::json read_json(const std::string& path) {
   try {
-    return nlohmann::json::parse(read_text(path));
+    return nlohmann::json::parse(read_whole_file(path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: not valid JSON ({})", path, e.what()));
   }
@@ -106,7 +98,7 @@ void check_sweep_directory(const std::string& out, const std::string& spec_text)
   const std::string copy = out + "/sweep.toml";
   if (!fs::is_regular_file(copy, ec))
     throw InputError(fmt::format("--out {}: exists and holds no sweep (no sweep.toml); give a new or empty directory", out));
-  if (read_text(copy) != spec_text)
+  if (read_whole_file(copy) != spec_text)
     throw InputError(fmt::format("--out {}: holds another sweep (its sweep.toml differs from the spec); give another directory", out));
 }
 
@@ -358,7 +350,7 @@ int write_slurm(const SweepSpec& spec, const std::string& spec_text) {
 int command_sweep() {
   check_path_text(so.spec, "SPEC");
   const SweepSpec spec = load_sweep_spec(so.spec);
-  const std::string spec_text = read_text(so.spec);
+  const std::string spec_text = read_whole_file(so.spec);
   const auto [shard, shards] = so.shard.empty() ? std::pair<std::size_t, std::size_t>{0, 1} : parse_shard(so.shard);
   if (so.slurm && !so.shard.empty()) throw InputError("--slurm writes one job per shard: give no --shard");
   if (!so.slurm && (so.submit || so.shards || !so.partition.empty() || !so.time_limit.empty()))

@@ -1,6 +1,22 @@
 #include <armsim/core/text.h>
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <armsim/core/errors.h>
+
 namespace armsim {
+
+std::string read_whole_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path + ": cannot read (" + std::strerror(errno) + ")");
+  return text.str();
+}
 
 std::string join_names(const std::vector<std::string>& names) {
   std::string out;

@@ -217,13 +217,15 @@ Bench bench_from_json(const json& j, const std::string& file) {
 }
 
 Bench read_bench_file(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the bench file (--compare): {}", file, std::strerror(errno)));
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string text;
+  try {
+    text = read_whole_file(file);
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (the old bench of --compare)");
+  }
   json j;
   try {
-    j = json::parse(text.str());
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw InputError(fmt::format("{}: not JSON (--compare): {}", file, e.what()));
   }
