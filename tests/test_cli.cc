@@ -54,6 +54,11 @@ TEST(Cli, RunWritesTheTimeSeriesAndASummary) {
   EXPECT_TRUE(summary["step_time_us"].contains("median") && summary["step_time_us"].contains("p99"));
   EXPECT_EQ(summary["armsim"], nlohmann::json({{"version", version()}, {"git_revision", git_revision()},
                                                {"mujoco", mj_versionString()}}));
+  // The files' SHA-256, against coreutils' sha256sum.
+  const std::string sums = test::run_command("sha256sum " + test::source_path("models/scenes/rectangle.toml") + " " +
+                                             test::source_path("models/arm3.xml")).output;
+  EXPECT_EQ(sums.substr(0, 64), summary["scene_sha256"].get<std::string>());
+  EXPECT_EQ(sums.substr(sums.find('\n') + 1, 64), summary["model_sha256"].get<std::string>());
 }
 
 TEST(Cli, CompareWritesTableFiveForEachController) {

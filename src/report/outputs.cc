@@ -23,7 +23,9 @@ nlohmann::json summary_json(const RunResult& r) {
   j["complete"] = r.complete;
   j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);
   j["warnings"] = r.warnings;
-  // What --set changed from the scene file (absent when nothing did).
+  // The files as they were read, and what --set changed from the scene file (absent when nothing did).
+  j["scene_sha256"] = r.scene_sha256;
+  j["model_sha256"] = r.model_sha256;
   if (!r.overrides.empty()) j["overrides"] = r.overrides;
   for (const MetricColumn& c : metric_columns())
     j[nlohmann::json::json_pointer(metric_json_pointer(c))] = number_or_null(c.value(r));

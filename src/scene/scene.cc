@@ -8,7 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <openssl/evp.h>
+
 #include <armsim/core/errors.h>
+#include <armsim/core/text.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/arm/motor.h>
 #include <armsim/core/units.h>
@@ -66,6 +69,17 @@ SceneEvent read_event(const TableReader& r, int joints) {
     r.fail("time_s", "an event needs payload_kg, disturbance_nm (with duration_s) or a [events.plant] table");
   r.reject_unknown_keys();
   return e;
+}
+
+// SHA-256 of `bytes`, 64 lowercase hex digits (OpenSSL).
+std::string sha256_hex(const std::string& bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  if (!EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr))
+    throw std::runtime_error("SHA-256 failed (OpenSSL EVP_Digest)");
+  std::string hex;
+  for (unsigned int i = 0; i < size; ++i) hex += fmt::format("{:02x}", digest[i]);
+  return hex;
 }
 
 // The truth a set of parameter errors makes of the nominal arm.
@@ -161,6 +175,8 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   } catch (const InputError& e) {
     r.fail("model", e.what());
   }
+  s.file_sha256 = sha256_hex(read_whole_file(scene_path));
+  s.model_sha256 = sha256_hex(read_whole_file(s.model_file));
   const int n = s.model->nu;  // one motor per joint (load_arm_model)
   s.duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
   const Eigen::VectorXd q0_deg = r.vector("initial_q_deg", n);

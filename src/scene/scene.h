@@ -42,6 +42,7 @@ struct Scene {
   std::string paper_table;
   std::string file;        // the scene file as given
   std::string model_file;  // resolved relative to the scene file
+  std::string file_sha256, model_sha256;  // of the two files' bytes as read (hex), for summary.json
   std::shared_ptr<const mjModel> model;          // nominal arm, as in the file
   std::shared_ptr<const mjModel> plant_model;    // the simulated truth (nominal with [plant] errors)
   ParameterErrors plant_errors;                  // [plant]'s factors (empty fields: 1)

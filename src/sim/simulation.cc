@@ -198,6 +198,8 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.controller = controller_name;
   result.warnings = scene.warnings;
   result.overrides = scene.overrides;
+  result.scene_sha256 = scene.file_sha256;
+  result.model_sha256 = scene.model_sha256;
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   result.series.columns = base_columns(joints);

@@ -53,6 +53,7 @@ struct RunResult {
   int stop_signal = 0;
   std::vector<std::string> warnings;  // the scene's (Scene::warnings)
   std::vector<std::string> overrides;  // the scene's --set assignments (Scene::overrides)
+  std::string scene_sha256, model_sha256;  // Scene::file_sha256, model_sha256
 };
 
 // The scene's [controllers.X] tables, checked by the controllers that read them: each must be a
