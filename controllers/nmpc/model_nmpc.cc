@@ -189,10 +189,9 @@ void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::
 //   d/dv: P (-B - dc/dv + J_Q' D_Q daref_Q/dv)
 //   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms, with a, v, w held)
 // d/dq and dc/dv by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the rest is
-// exact. Joint-friction rows
-// have constant J, D and aref(v) (MuJoCo builds their impedance from dof_invweight0); joint-limit
-// rows add aref's dependence on the distance to the stop (its impedance's small dependence on
-// that distance is left out).
+// exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their impedance from
+// dof_invweight0); joint-limit rows add aref's dependence on the distance to the stop (its
+// impedance's small dependence on that distance is left out).
 void MujocoPrediction::linearise(const Substep& s, Entry& e) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
