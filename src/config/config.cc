@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <armsim/core/errors.h>
+#include <armsim/core/text.h>
 
 namespace armsim {
 
@@ -337,7 +338,7 @@ void apply_override(toml::table& document, const std::string& assignment, const 
   }
 }
 
-toml::table parse_toml_file(const std::string& path) {
+toml::table parse_toml_file(const std::string& path, std::string* bytes_read) {
   check_path_text(path, path);
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
@@ -346,8 +347,11 @@ toml::table parse_toml_file(const std::string& path) {
   if (ec) throw InputError(fmt::format("{}: cannot read ({})", path, ec.message()));
   if (bytes > kMaxTomlFileBytes)
     throw InputError(fmt::format("{}: {} bytes, more than the {} a scene file may have", path, bytes, kMaxTomlFileBytes));
+  std::string text = read_whole_file(path);
   try {
-    return toml::parse_file(path);
+    toml::table table = toml::parse(text, path);
+    if (bytes_read) *bytes_read = std::move(text);
+    return table;
   } catch (const toml::parse_error& e) {
     throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
                                  e.source().begin.column, e.description()));

@@ -73,8 +73,9 @@ double require_between(const TableReader& r, const std::string& key, double valu
 // before it costs memory and time.
 constexpr std::uintmax_t kMaxTomlFileBytes = 4u << 20;
 // Parses a TOML file; a syntax error, a missing, unreadable or oversized file becomes an
-// InputError naming the file (and the line for syntax errors).
-toml::table parse_toml_file(const std::string& path);
+// InputError naming the file (and the line for syntax errors). `bytes_read`, if given, receives the
+// file as read (one read serves the parse and, say, a hash of the file).
+toml::table parse_toml_file(const std::string& path, std::string* bytes_read = nullptr);
 
 // Applies `KEY=VALUE` to `document`: KEY a TOML key (dotted for nested tables, e.g.
 // controllers.nmpc.weights_near; quoted parts allowed), VALUE a TOML value ("[300.0, 30.0]",

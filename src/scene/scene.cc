@@ -155,7 +155,8 @@ TableReader Scene::controller_params(const std::string& controller) const {
 }
 
 Scene load_scene(const std::string& scene_path, const std::vector<std::string>& overrides) {
-  auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path));
+  std::string file_bytes;
+  auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path, &file_bytes));
   for (const std::string& o : overrides) apply_override(*doc, o, "--set");
   TableReader r(doc.get(), scene_path, "");
   Scene s;
@@ -175,7 +176,7 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   } catch (const InputError& e) {
     r.fail("model", e.what());
   }
-  s.file_sha256 = sha256_hex(read_whole_file(scene_path));
+  s.file_sha256 = sha256_hex(file_bytes);
   s.model_sha256 = sha256_hex(read_whole_file(s.model_file));
   const int n = s.model->nu;  // one motor per joint (load_arm_model)
   s.duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
