@@ -94,7 +94,7 @@ armsim_layer(task PUBLIC armsim_config PRIVATE fmt::fmt)
 armsim_layer(arm PUBLIC armsim_task mujoco::mujoco PRIVATE fmt::fmt)
 armsim_layer(scene PUBLIC armsim_arm PRIVATE fmt::fmt OpenSSL::Crypto)
 armsim_layer(neural PUBLIC armsim_scene PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
-armsim_layer(controllers PUBLIC armsim_neural PRIVATE NLopt::nlopt_cxx fmt::fmt)
+armsim_layer(controllers PUBLIC armsim_neural PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
 armsim_layer(sim PUBLIC armsim_controllers PRIVATE fmt::fmt)
 armsim_layer(report PUBLIC armsim_sim PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers)
 armsim_layer(render PUBLIC armsim_report PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
@@ -112,10 +112,28 @@ foreach(layer ${ARMSIM_LAYERS})
   target_link_libraries(armsim_lib INTERFACE armsim_${layer})
 endforeach()
 
+# What a controller plug-in links (controllers/plugin.h): the headers and their dependencies,
+# none of armsim's code. The plug-in's calls into armsim (the registry, TableReader, the
+# kinematics) resolve at load time against the program that loads it, which exports its symbols
+# (ENABLE_EXPORTS), so there is one registry, the program's.
+add_library(armsim_plugin INTERFACE)
+add_library(armsim::plugin ALIAS armsim_plugin)
+set_target_properties(armsim_plugin PROPERTIES EXPORT_NAME plugin)
+target_include_directories(armsim_plugin INTERFACE
+  $<BUILD_INTERFACE:${ARMSIM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(armsim_plugin INTERFACE Eigen3::Eigen tomlplusplus::tomlplusplus mujoco::mujoco)
+
 file(GLOB ARMSIM_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(armsim ${ARMSIM_CLI_SOURCES})
 target_link_libraries(armsim PRIVATE armsim_lib CLI11::CLI11 fmt::fmt)
+set_target_properties(armsim PROPERTIES ENABLE_EXPORTS ON)
 armsim_warnings(armsim)
+
+# The plug-in example (examples/cpp/), built here too so the tests load it from the build tree.
+add_library(armsim_example_plugin MODULE ${PROJECT_SOURCE_DIR}/examples/cpp/gravity_pd.cc)
+set_target_properties(armsim_example_plugin PROPERTIES OUTPUT_NAME gravity_pd)
+target_link_libraries(armsim_example_plugin PRIVATE armsim_plugin)
+armsim_warnings(armsim_example_plugin)
 
 if(ARMSIM_BUILD_TESTS)
   enable_testing()
@@ -126,14 +144,18 @@ if(ARMSIM_BUILD_TESTS)
     nlohmann_json::nlohmann_json)
   target_compile_definitions(armsim_tests PRIVATE
     ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    ARMSIM_BINARY="$<TARGET_FILE:armsim>")
+    ARMSIM_BINARY="$<TARGET_FILE:armsim>"
+    ARMSIM_EXAMPLE_PLUGIN="$<TARGET_FILE:armsim_example_plugin>")
+  set_target_properties(armsim_tests PROPERTIES ENABLE_EXPORTS ON)  # the tests load plug-ins too
   armsim_warnings(armsim_tests)
-  add_dependencies(armsim_tests armsim)
+  add_dependencies(armsim_tests armsim armsim_example_plugin)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
   add_subdirectory(tests/slurm)
   add_test(NAME install_relocated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/relocated.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_relocated PROPERTIES LABELS install TIMEOUT 120)
+  add_test(NAME install_plugin_example COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/plugin_example.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_plugin_example PROPERTIES LABELS install TIMEOUT 300)
 endif()
 
 if(ARMSIM_BUILD_BENCHMARKS)
@@ -154,12 +176,13 @@ endif()
 
 # Installation: the command, the library with its headers, the models and an exported CMake package.
 install(TARGETS armsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-set(ARMSIM_LAYER_TARGETS armsim_lib)
+set(ARMSIM_LAYER_TARGETS armsim_lib armsim_plugin)
 foreach(layer ${ARMSIM_LAYERS})
   list(APPEND ARMSIM_LAYER_TARGETS armsim_${layer})
 endforeach()
 install(TARGETS ${ARMSIM_LAYER_TARGETS} EXPORT armsimTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armsim/models)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armsim/examples)
 install(EXPORT armsimTargets NAMESPACE armsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armsim)
 include(CMakePackageConfigHelpers)
 file(WRITE ${PROJECT_BINARY_DIR}/armsimConfig.cmake.in [=[

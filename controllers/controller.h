@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
@@ -60,14 +61,24 @@ class Controller {
   virtual void timings(std::vector<double>& values) const { values.clear(); }
 };
 
+using ControllerFactory = std::function<std::unique_ptr<Controller>(const ControllerSetup&)>;
+
 struct ControllerEntry {
   std::string name, summary;
-  std::function<std::unique_ptr<Controller>(const ControllerSetup&)> make;
+  ControllerFactory make;
   std::string params_table;  // [controllers.X] it reads; empty: its own name
+  std::string plugin;        // the shared library that registered it; empty: built in
 };
 
-// Every controller armsim knows (controllers/registry.cc).
-const std::vector<ControllerEntry>& controller_registry();
+// Every controller armsim knows: the built-in ones (controllers/registry.cc), then those
+// registered since, in order. A deque, so that entries stay where they are as others arrive.
+const std::deque<ControllerEntry>& controller_registry();
+// Adds a controller under `name` (letters, digits, '_' and '-'; not taken); `params_table` is the
+// [controllers.X] table it reads (empty: its own name). A plug-in calls it from its
+// ARMSIM_PLUGIN function (controllers/plugin.h); call it before any run starts, never while runs
+// look controllers up. Throws InputError for a malformed or taken name.
+void register_controller(const std::string& name, const std::string& summary, ControllerFactory make,
+                         const std::string& params_table = "");
 // The entry of `name`, or of C for a variant "C@V" (V: letters, digits, '_' and '-'). Throws
 // InputError listing the known names if there is none, or if the variant's name is malformed.
 const ControllerEntry& find_controller(const std::string& name);

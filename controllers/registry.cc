@@ -1,4 +1,5 @@
-// The list of controllers. Adding one: write its file pair in controllers/, add one line here.
+// The list of controllers. Adding one: write its file pair in controllers/, add one line here
+// (or, outside the tree, register it from a plug-in: controllers/plugin.h).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include <armsim/controllers/nmpc/neuro_nmpc.h>
 #include <armsim/controllers/nmpc/nmpc_plus.h>
 #include <armsim/controllers/pid.h>
+#include <armsim/controllers/plugin.h>
 #include <armsim/core/text.h>
 
 namespace armsim {
@@ -23,28 +25,54 @@ static std::unique_ptr<Controller> make(const ControllerSetup& s) {
   return std::make_unique<C>(s);
 }
 
-const std::vector<ControllerEntry>& controller_registry() {
-  static const std::vector<ControllerEntry> registry = {
-      {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, ""},
-      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, ""},
-      {"nmpc-plus", "neuro-NMPC beyond the paper: nmpc's networks and solver, position kept in the cost near the path (weights_near [300, 30]), speed limit less the model's one-step error", make_neuro_nmpc_plus, "nmpc"},
-      {"ctc-i", "computed torque with integral action: joint PID (Kp 1600, Kv 80, Ki 8000) on exact nominal dynamics, conditional-integration anti-windup, 1 kHz", make<ComputedTorqueIntegralController>, ""},
-      {"pid", "independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp 2000 V/rad, Ki 4000 V/(rad s), Kd 20 V s/rad, conditional-integration anti-windup, 1 kHz", make<JointPidController>, ""},
-      {"adaptive", "adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint torque offsets; lambda 6, kd 8 (x M), gamma 40 / 0.1, 1 kHz", make<AdaptiveController>, ""},
-      {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc"},
-      {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, ""},
+namespace {
+
+std::deque<ControllerEntry>& registry() {
+  static std::deque<ControllerEntry> entries = {
+      {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, "", ""},
+      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, "", ""},
+      {"nmpc-plus", "neuro-NMPC beyond the paper: nmpc's networks and solver, position kept in the cost near the path (weights_near [300, 30]), speed limit less the model's one-step error", make_neuro_nmpc_plus, "nmpc", ""},
+      {"ctc-i", "computed torque with integral action: joint PID (Kp 1600, Kv 80, Ki 8000) on exact nominal dynamics, conditional-integration anti-windup, 1 kHz", make<ComputedTorqueIntegralController>, "", ""},
+      {"pid", "independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp 2000 V/rad, Ki 4000 V/(rad s), Kd 20 V s/rad, conditional-integration anti-windup, 1 kHz", make<JointPidController>, "", ""},
+      {"adaptive", "adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint torque offsets; lambda 6, kd 8 (x M), gamma 40 / 0.1, 1 kHz", make<AdaptiveController>, "", ""},
+      {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc", ""},
+      {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, "", ""},
   };
-  return registry;
+  return entries;
+}
+
+bool valid_name_part(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
+}
+
+}  // namespace
+
+const std::deque<ControllerEntry>& controller_registry() { return registry(); }
+
+void register_controller(const std::string& name, const std::string& summary, ControllerFactory make,
+                         const std::string& params_table) {
+  const std::string from = current_plugin().empty() ? "" : current_plugin() + ": ";
+  if (!valid_name_part(name))
+    throw InputError(fmt::format("{}register_controller: name '{}' must be letters, digits, '_' and '-' "
+                                 "('@' marks a variant)", from, name));
+  if (!make) throw InputError(fmt::format("{}register_controller('{}'): no factory", from, name));
+  if (!params_table.empty() && !valid_name_part(params_table))
+    throw InputError(fmt::format("{}register_controller('{}'): params_table '{}' must be letters, digits, '_' "
+                                 "and '-'", from, name, params_table));
+  for (const ControllerEntry& e : registry())
+    if (e.name == name)
+      throw InputError(fmt::format("{}register_controller: '{}' is taken (by {})", from, name,
+                                   e.plugin.empty() ? "a built-in controller" : e.plugin));
+  registry().push_back({name, summary, std::move(make), params_table, current_plugin()});
 }
 
 ControllerName split_controller_name(const std::string& name) {
   const size_t at = name.find('@');
   if (at == std::string::npos) return {name, ""};
   ControllerName n{name.substr(0, at), name.substr(at + 1)};
-  const bool valid = !n.variant.empty() && std::all_of(n.variant.begin(), n.variant.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
-  if (!valid)
+  if (!valid_name_part(n.variant))
     throw InputError(fmt::format("controller '{}': a variant is named CONTROLLER@NAME, NAME of letters, digits, "
                                  "'_' and '-' (e.g. nmpc@fast)", name));
   return n;

@@ -163,6 +163,8 @@ BenchRun bench_one(const BenchScene& scene, const std::string& controller, const
                                    controller, "--out", dir, "--quiet"};
   if (duration > 0) argv.insert(argv.end(), {"--duration", fmt::format("{}", duration)});
   for (const std::string& o : bo.overrides) argv.insert(argv.end(), {"--set", o});
+  const std::vector<std::string> plugins = plugin_arguments();
+  argv.insert(argv.end(), plugins.begin(), plugins.end());
   fs::create_directories(fs::path(dir).parent_path());
   // Close-on-exec: another thread's child must not inherit them (dup2 onto 0, 1 and 2 clears it).
   const int err = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -326,6 +328,7 @@ void add_bench_commands(CLI::App& app, CommandActions& actions) {
   add_duration_option(bench, bo.duration);
   add_set_option(bench, bo.overrides);
   bench->add_flag("--quiet,-q", bo.quiet, "No progress on stderr");
+  add_plugin_option(bench);
   actions[bench] = command_bench;
 
   // The launcher of one run (see the top of this file); not for the command line.

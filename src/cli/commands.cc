@@ -12,6 +12,7 @@
 
 #include <armsim/report/comparison.h>
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/plugin.h>
 #include <armsim/core/errors.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/report/outputs.h>
@@ -47,7 +48,8 @@ int command_list() {
     }
   }
   fmt::print("Controllers:\n");
-  for (const ControllerEntry& e : controller_registry()) fmt::print("  {:<15} {}\n", e.name, e.summary);
+  for (const ControllerEntry& e : controller_registry())
+    fmt::print("  {:<15} {}{}\n", e.name, e.summary, e.plugin.empty() ? "" : fmt::format(" (plug-in {})", e.plugin));
   return status;
 }
 
@@ -195,11 +197,13 @@ double checked_duration(const std::optional<double>& seconds) {
 
 void add_run_commands(CLI::App& app, CommandActions& actions) {
   CLI::App* list = app.add_subcommand("list", "List the scenes found and the controllers registered");
+  add_plugin_option(list);
   actions[list] = command_list;
 
   CLI::App* check = app.add_subcommand("check", "Validate a scene and check that the motors can follow its path (payload included)");
   check->add_option("scene", opt.scene, "Scene file or name")->required();
   add_set_option(check, opt.overrides);
+  add_plugin_option(check);
   actions[check] = command_check;
 
   CLI::App* run = app.add_subcommand("run", "Run one controller on one scene; writes timeseries.csv, timing.csv, summary.json");
@@ -209,6 +213,7 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   add_duration_option(run, opt.duration);
   add_set_option(run, opt.overrides);
   run->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
+  add_plugin_option(run);
   actions[run] = command_run;
 
   CLI::App* compare = app.add_subcommand("compare", "Run several controllers on the same scene and print the paper's table 5");
@@ -219,7 +224,38 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   add_set_option(compare, opt.overrides);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
+  add_plugin_option(compare);
   actions[compare] = command_compare;
+}
+
+void add_plugin_option(CLI::App* command) {
+  static std::vector<std::string> ignored;  // read by load_plugin_arguments before parsing
+  command->add_option("--plugin", ignored,
+                      "Shared library registering controllers (an ARMSIM_PLUGIN; examples/cpp/); repeatable")
+      ->type_name("LIB")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->take_all();
+}
+
+void load_plugin_arguments(int argc, char** argv) {
+  const std::string flag = "--plugin";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--") break;
+    if (word == flag) {
+      if (i + 1 >= argc) throw InputError("--plugin: needs the path of a shared library");
+      load_plugin(argv[++i]);
+    } else if (word.rfind(flag + "=", 0) == 0) {
+      load_plugin(word.substr(flag.size() + 1));
+    }
+  }
+}
+
+std::vector<std::string> plugin_arguments() {
+  std::vector<std::string> args;
+  for (const std::string& p : loaded_plugins()) args.insert(args.end(), {"--plugin", p});
+  return args;
 }
 
 static CommandActions actions;

@@ -38,6 +38,13 @@ double checked_duration(const std::optional<double>& seconds);
 // Adds --duration to `command`; an empty value is refused (CLI11 would take it as absent).
 CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& seconds);
 int run_selected_command(CLI::App& app);
+// Adds --plugin LIB (repeatable) to `command`. The libraries are loaded before the command line
+// is parsed (load_plugin_arguments), so that their controllers count as known everywhere.
+void add_plugin_option(CLI::App* command);
+// Loads the library of every `--plugin LIB` / `--plugin=LIB` in argv (up to a "--").
+void load_plugin_arguments(int argc, char** argv);
+// ["--plugin", LIB, ...] for every plug-in loaded: what an armsim child process needs to be told.
+std::vector<std::string> plugin_arguments();
 // "a,b,c" as controller names, each registered and named once (InputError otherwise, naming
 // --controllers).
 std::vector<std::string> controller_list(const std::string& list);

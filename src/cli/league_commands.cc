@@ -135,6 +135,7 @@ void add_league_commands(CLI::App& app, CommandActions& actions) {
   add_set_option(league, lo.overrides);
   league->add_flag("--quiet,-q", lo.quiet, "No progress on stderr");
   league->add_flag("--no-figures", lo.no_figures, "Do not draw the figure (needs gnuplot)");
+  add_plugin_option(league);
   actions[league] = command_league;
 }
 

@@ -28,6 +28,12 @@ int main(int argc, char** argv) {
                        "Print armsim's version, the git revision it was built from and MuJoCo's version");
   armsim::register_commands(app);
   try {
+    armsim::load_plugin_arguments(argc, argv);  // before parsing: names on the command line may be theirs
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "armsim: error: {}\n", e.what());
+    return 2;
+  }
+  try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // CLI11 reports an unknown first word as "a subcommand is required": name the word instead.

@@ -111,6 +111,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_flag("--hq", rc->high_quality, "Shadows, reflections and anti-aliasing (about 6x slower in software GL)");
   render->add_option("--gl", rc->gl, "Off-screen OpenGL: osmesa (software) or egl")->capture_default_str();
   render->add_flag("--quiet,-q", rc->quiet, "No progress on stderr");
+  add_plugin_option(render);
   actions[render] = [rc] { return command_render(*rc); };
 
   auto pc = std::make_shared<PlotCli>();
@@ -132,6 +133,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   view->add_option("--speed", vc->options.speed, "Simulated seconds per second")->capture_default_str();
   view->add_option("--frames", vc->options.max_frames, "Close after this many frames (0: when the window is closed)");
   view->add_option("--keys", vc->keys, "Comma-separated keys replayed one per frame at the start, e.g. tab,p,space");
+  add_plugin_option(view);
   actions[view] = [vc] { return command_view(*vc); };
 }
 

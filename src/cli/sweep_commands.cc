@@ -296,6 +296,8 @@ int write_slurm(const SweepSpec& spec, const std::string& spec_text) {
   if (!so.partition.empty()) options += "#SBATCH --partition=" + so.partition + "\n";
   if (!so.time_limit.empty()) options += "#SBATCH --time=" + so.time_limit + "\n";
   const int cpus = std::max(1, so.jobs);
+  std::string plugins;  // the command line's, passed on (a scene's are loaded from the scene)
+  for (const std::string& a : plugin_arguments()) plugins += " " + shell_quote(a);
   const std::string array = fmt::format(
       "#!/bin/bash\n"
       "# armsim sweep '{}' as a Slurm job array: task I runs shard I of {} (cases I, I+{}, ...).\n"
@@ -303,14 +305,14 @@ int write_slurm(const SweepSpec& spec, const std::string& spec_text) {
       "# with --dependency=afterany:JOBID (armsim sweep --slurm --submit does both).\n"
       "#SBATCH --job-name=armsim-{}\n#SBATCH --array=0-{}\n#SBATCH --cpus-per-task={}\n"
       "#SBATCH --output={}/slurm/shard-%a.log\n{}"
-      "exec {} sweep {} --out {} --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume --jobs {} --quiet\n",
+      "exec {} sweep {} --out {} --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume --jobs {} --quiet{}\n",
       spec.name, shards, shards, out, spec.name, shards - 1, cpus, out, options, shell_quote(self), shell_quote(spec_file),
-      shell_quote(out), shards, cpus);
+      shell_quote(out), shards, cpus, plugins);
   const std::string merge = fmt::format(
       "#!/bin/bash\n# Merges the shards of armsim sweep '{}' once the array has ended.\n"
       "#SBATCH --job-name=armsim-{}-merge\n#SBATCH --output={}/slurm/merge.log\n{}"
-      "exec {} merge {}{}\n",
-      spec.name, spec.name, out, options, shell_quote(self), shell_quote(out), so.no_figures ? " --no-figures" : "");
+      "exec {} merge {}{}{}\n",
+      spec.name, spec.name, out, options, shell_quote(self), shell_quote(out), so.no_figures ? " --no-figures" : "", plugins);
   fs::create_directories(out + "/slurm");
   write_file(out + "/sweep.toml", spec_text);
   write_file(out + "/sweep.json", sweep_json(spec).dump(2) + "\n");
@@ -465,6 +467,7 @@ void add_sweep_commands(CLI::App& app, CommandActions& actions) {
   sweep->add_flag("--wait", so.wait, "With --submit: wait until the merge job has ended (its status is armsim's)");
   sweep->add_flag("--quiet,-q", so.quiet, "No progress on stderr");
   sweep->add_flag("--no-figures", so.no_figures, "Do not draw the report's figures (needs gnuplot)");
+  add_plugin_option(sweep);
   actions[sweep] = command_sweep;
 
   CLI::App* merge = app.add_subcommand(
@@ -473,6 +476,7 @@ void add_sweep_commands(CLI::App& app, CommandActions& actions) {
   merge->add_option("dir", mo.dir, "The sweep's output directory")->required();
   merge->add_flag("--no-figures", mo.no_figures, "Do not draw the report's figures");
   merge->add_flag("--quiet,-q", mo.quiet, "Print only where the outputs are");
+  add_plugin_option(merge);
   actions[merge] = command_merge;
 }
 

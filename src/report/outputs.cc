@@ -19,6 +19,7 @@ nlohmann::json summary_json(const RunResult& r) {
   nlohmann::json j;
   j["scene"] = r.scene;
   j["controller"] = r.controller;
+  if (!r.controller_plugin.empty()) j["controller_plugin"] = r.controller_plugin;
   // A run that ended early says so here and in an INCOMPLETE file beside it.
   j["complete"] = r.complete;
   j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);

@@ -268,6 +268,18 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
     if (s.events[i].time > s.duration)
       s.warnings.push_back(fmt::format("{}: an event at t = {} s comes after the end of the run ({} s) and never happens",
                                        scene_path, s.events[i].time, s.duration));
+  // Shared libraries registering controllers (loaded by the simulation layer before the
+  // [controllers.X] tables are checked): relative to the scene file, kept absolute.
+  const std::vector<std::string> plugins = r.strings("plugins", {});
+  for (size_t i = 0; i < plugins.size(); ++i) {
+    const std::string field = fmt::format("plugins[{}]", i);
+    check_path_text(plugins[i], fmt::format("{}: field '{}'", scene_path, field));
+    const fs::path file = fs::absolute(fs::path(scene_path).parent_path() / plugins[i]).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      r.fail("plugins", fmt::format("{}: no such file ({} relative to the scene file)", file.string(), field));
+    s.plugins.push_back(file.string());
+  }
   r.ignore("training");  // read by `armsim train` (training_data.cc)
   // Each [controllers.X] must be a table; its name and keys are checked by the controllers
   // (check_scene_controllers, in the simulation layer that knows them).

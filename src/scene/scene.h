@@ -63,6 +63,8 @@ struct Scene {
   // Legal but suspicious (an event after the end, an infeasible path, a start beyond the stops):
   // printed on stderr and recorded in summary.json; the run still goes ahead.
   std::vector<std::string> warnings;
+  // `plugins`: shared libraries registering controllers (absolute paths; controllers/plugin.h).
+  std::vector<std::string> plugins;
   // Raw [controllers.NAME] tables; each controller reads and checks its own.
   std::shared_ptr<const toml::table> document;
   std::vector<std::string> overrides;  // --set assignments applied to the file, in order

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <initializer_list>
 
+#include <armsim/controllers/plugin.h>
 #include <armsim/core/errors.h>
 #include <armsim/core/interrupt.h>
 #include <armsim/core/units.h>
@@ -52,7 +53,18 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
   return b;
 }
 
+void load_scene_plugins(const Scene& s) {
+  for (const std::string& p : s.plugins) {
+    try {
+      load_plugin(p);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: field 'plugins': {}", s.file, e.what()));
+    }
+  }
+}
+
 void check_scene_controllers(const Scene& s) {
+  load_scene_plugins(s);
   const TableReader root(s.document.get(), s.file, "");
   const std::optional<TableReader> tables = root.optional_table("controllers");
   if (!tables) return;
@@ -200,6 +212,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.overrides = scene.overrides;
   result.scene_sha256 = scene.file_sha256;
   result.model_sha256 = scene.model_sha256;
+  result.controller_plugin = find_controller(controller_name).plugin;
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   result.series.columns = base_columns(joints);

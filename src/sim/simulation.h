@@ -54,12 +54,16 @@ struct RunResult {
   std::vector<std::string> warnings;  // the scene's (Scene::warnings)
   std::vector<std::string> overrides;  // the scene's --set assignments (Scene::overrides)
   std::string scene_sha256, model_sha256;  // Scene::file_sha256, model_sha256
+  std::string controller_plugin;  // the shared library the controller came from; empty: built in
 };
 
-// The scene's [controllers.X] tables, checked by the controllers that read them: each must be a
-// table some registered controller reads (nmpc-model reads nmpc's), and building each such
-// controller checks its keys, its files (network weights) and that its sample time is a multiple
-// of the physics timestep. Throws InputError naming the file and field.
+// Loads the scene's `plugins` (load_plugin; InputError naming the file and the field).
+void load_scene_plugins(const Scene& scene);
+// The scene's plug-ins loaded, then its [controllers.X] tables checked by the
+// controllers that read them: each must be a table some registered controller reads (nmpc-model
+// reads nmpc's), and building each such controller checks its keys, its files (network weights)
+// and that its sample time is a multiple of the physics timestep. Throws InputError naming the
+// file and field.
 void check_scene_controllers(const Scene& scene);
 // load_scene, then check_scene_controllers: a scene refused whole, whichever controller a command
 // runs, before anything is written.

@@ -103,6 +103,7 @@ SweepSpec load_sweep_spec(const std::string& file) {
   }
   s.controllers = r.strings("controllers", {});
   if (s.controllers.empty()) r.fail("controllers", "name at least one controller");
+  load_scene_plugins(load_scene(s.scene));  // the controllers named may be the base scene's plug-ins'
   for (size_t i = 0; i < s.controllers.size(); ++i) {
     try {
       find_controller(s.controllers[i]);
@@ -212,6 +213,8 @@ std::string standalone_scene_text(const Scene& scene) {
   };
   doc.insert_or_assign("model", fs::absolute(scene.model_file).lexically_normal().string());
   if (toml::table* path = doc["path"].as_table()) absolute(path->get("file"));
+  if (toml::array* plugins = doc["plugins"].as_array())
+    for (toml::node& p : *plugins) absolute(&p);
   if (toml::table* controllers = doc["controllers"].as_table())
     for (auto& [name, table] : *controllers)
       if (table.is_table()) absolute(table.as_table()->get("weights"));
