@@ -16,6 +16,7 @@ option(ARMSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 set(ARMSIM_SANITIZE "" CACHE STRING
   "Sanitizers for the library, the command, the tests and the fuzz targets, e.g. address,undefined")
 option(ARMSIM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+option(ARMSIM_BUILD_PYTHON "Build the Python module (pybind11, for Debian's /usr/bin/python3)" ON)
 
 # -Wall -Wextra on everything we compile; -Werror only on request, so a newer compiler's new
 # warnings do not break a user's build.
@@ -45,6 +46,20 @@ find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's distributions (the sweep report)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the scene and arm files (summary.json)
 find_package(glfw3 3.3 REQUIRED)  # the live viewer's window; off-screen GL is opened at run time
+if(ARMSIM_BUILD_PYTHON)
+  # Debian's interpreter, whose python3-numpy and pybind11-dev the module is built and tested
+  # with, even when another python3 comes first on PATH (pass -DPython_EXECUTABLE=... for another).
+  if(NOT Python_EXECUTABLE)
+    set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter the module is built for")
+  endif()
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 REQUIRED CONFIG)
+  set(ARMSIM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages" CACHE STRING
+    "Where the armsim Python package is installed, relative to the prefix (Debian's site directory for /usr/local)")
+else()
+  set(ARMSIM_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING "Where the armsim Python package would go")
+endif()
 
 # The library, one static target per layer (src/<layer>/, controllers/), each linking only the
 # layers below it and, privately, what its sources use; armsim::armsim is all of them. Headers are
@@ -103,7 +118,8 @@ target_compile_definitions(armsim_scene PUBLIC ARMSIM_DEFAULT_DATA_DIR="${CMAKE_
 # installed beside the running binary (PREFIX/BINDIR/armsim -> PREFIX/DATADIR/armsim).
 target_compile_definitions(armsim_scene PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" ARMSIM_INSTALL_BINDIR="${CMAKE_INSTALL_BINDIR}"
-  ARMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/armsim")
+  ARMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/armsim" ARMSIM_INSTALL_PYTHONDIR="${ARMSIM_PYTHON_INSTALL_DIR}")
+target_link_libraries(armsim_scene PRIVATE ${CMAKE_DL_LIBS})
 
 add_library(armsim_lib INTERFACE)
 add_library(armsim::armsim ALIAS armsim_lib)
@@ -135,6 +151,24 @@ set_target_properties(armsim_example_plugin PROPERTIES OUTPUT_NAME gravity_pd)
 target_link_libraries(armsim_example_plugin PRIVATE armsim_plugin)
 armsim_warnings(armsim_example_plugin)
 
+if(ARMSIM_BUILD_PYTHON)
+  # import armsim from the build tree: PYTHONPATH=build/python (the .py files are links to
+  # src/python/armsim/, so edits need no rebuild); installed: PREFIX/ARMSIM_PYTHON_INSTALL_DIR.
+  set(ARMSIM_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/armsim)
+  file(MAKE_DIRECTORY ${ARMSIM_PYTHON_DIR})
+  file(GLOB ARMSIM_PYTHON_FILES ${PROJECT_SOURCE_DIR}/src/python/armsim/*)
+  foreach(f ${ARMSIM_PYTHON_FILES})
+    get_filename_component(name ${f} NAME)
+    file(CREATE_LINK ${f} ${ARMSIM_PYTHON_DIR}/${name} SYMBOLIC)
+  endforeach()
+  pybind11_add_module(armsim_python MODULE NO_EXTRAS ${PROJECT_SOURCE_DIR}/src/python/module.cc)  # no LTO: the layers are not LTO objects
+  set_target_properties(armsim_python PROPERTIES OUTPUT_NAME _armsim LIBRARY_OUTPUT_DIRECTORY ${ARMSIM_PYTHON_DIR})
+  target_link_libraries(armsim_python PRIVATE armsim_lib nlohmann_json::nlohmann_json fmt::fmt)
+  armsim_warnings(armsim_python)
+  install(TARGETS armsim_python LIBRARY DESTINATION ${ARMSIM_PYTHON_INSTALL_DIR}/armsim)
+  install(FILES ${ARMSIM_PYTHON_FILES} DESTINATION ${ARMSIM_PYTHON_INSTALL_DIR}/armsim)
+endif()
+
 if(ARMSIM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
@@ -154,6 +188,17 @@ if(ARMSIM_BUILD_TESTS)
   add_subdirectory(tests/slurm)
   add_test(NAME install_relocated COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/relocated.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_relocated PROPERTIES LABELS install TIMEOUT 120)
+  if(ARMSIM_BUILD_PYTHON)
+    # The pytest suite, one CTest per file, on the interpreter the module was built for.
+    file(GLOB ARMSIM_PYTEST_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/python/test_*.py)
+    foreach(f ${ARMSIM_PYTEST_FILES})
+      get_filename_component(stem ${f} NAME_WE)
+      add_test(NAME python.${stem} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${f}
+        WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+      set_tests_properties(python.${stem} PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
+        "PYTHONPATH=${PROJECT_BINARY_DIR}/python;ARMSIM_BINARY=$<TARGET_FILE:armsim>;ARMSIM_EXAMPLE_PLUGIN=$<TARGET_FILE:armsim_example_plugin>;PYTHONDONTWRITEBYTECODE=1")
+    endforeach()
+  endif()
   add_test(NAME install_plugin_example COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/plugin_example.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(install_plugin_example PROPERTIES LABELS install TIMEOUT 300)
 endif()

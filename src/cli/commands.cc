@@ -126,16 +126,10 @@ int command_compare() {
       return incomplete_exit(runs.back(), opt.out);
     }
   }
-  const std::string table = comparison_table_markdown(scene, runs);
-  write_file(out.path() + "/comparison.md", table);
-  write_file(out.path() + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
-  std::string figures;
-  if (!opt.no_figures) {
-    std::vector<std::string> dirs;
-    for (const std::string& n : names) dirs.push_back(out.path() + "/" + n);
-    const PlotResult plots = plot_runs(dirs, out.path() + "/figures");
-    figures = fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", plots.figures.size(), opt.out);
-  }
+  size_t figure_count = 0;
+  const std::string table = write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count);
+  const std::string figures =
+      opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", figure_count, opt.out);
   out.commit("armsim compare");
   fmt::print("{}{}", table, figures);
   return 0;

@@ -6,7 +6,9 @@
 #include <map>
 
 #include <armsim/report/metric_table.h>
+#include <armsim/core/text.h>
 #include <armsim/report/outputs.h>
+#include <armsim/report/plots.h>
 
 namespace armsim {
 namespace {
@@ -70,6 +72,19 @@ nlohmann::json comparison_json(const Scene& scene, const std::vector<RunResult>&
     j["paper_table5"] = {{"mse_nmpc", p->mse_nmpc}, {"mse_ctc", p->mse_ctc},
                          {"transition_time_nmpc_s", p->transition_nmpc}, {"transition_time_ctc_s", p->transition_ctc}};
   return j;
+}
+
+std::string write_comparison(const Scene& scene, const std::vector<RunResult>& runs, const std::string& dir,
+                             bool figures, size_t* figure_count) {
+  std::vector<std::string> run_dirs;
+  for (const RunResult& r : runs) run_dirs.push_back(dir + "/" + r.controller);
+  const std::string table = comparison_table_markdown(scene, runs);
+  write_file(dir + "/comparison.md", table);
+  write_file(dir + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
+  size_t drawn = 0;
+  if (figures) drawn = plot_runs(run_dirs, dir + "/figures").figures.size();
+  if (figure_count) *figure_count = drawn;
+  return table;
 }
 
 }  // namespace armsim

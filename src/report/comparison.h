@@ -15,4 +15,10 @@ namespace armsim {
 std::string comparison_table_markdown(const Scene& scene, const std::vector<RunResult>& runs);
 nlohmann::json comparison_json(const Scene& scene, const std::vector<RunResult>& runs);
 
+// What `armsim compare` writes into `dir` once every run is complete and written there
+// (write_run into dir/CONTROLLER, each as it ends): comparison.md, comparison.json and, if
+// `figures`, figures/ (gnuplot). Returns the table; `figure_count` receives the number drawn.
+std::string write_comparison(const Scene& scene, const std::vector<RunResult>& runs, const std::string& dir,
+                             bool figures, size_t* figure_count = nullptr);
+
 }  // namespace armsim

@@ -1,5 +1,6 @@
 #include <armsim/scene/scene.h>
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 
 #include <Eigen/SVD>
@@ -91,27 +92,44 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const Pa
 
 }  // namespace
 
+// The file holding this code: the Python module (a shared object) when Python loaded it, else
+// the running program, which links the library statically.
+static fs::path code_file() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&code_file), &info) && info.dli_fname) {
+    const std::string name = info.dli_fname;
+    if (name.find(".so") != std::string::npos) return fs::path(name);
+  }
+  std::error_code ec;
+  return fs::read_symlink("/proc/self/exe", ec);
+}
+
 // Where scenes and arms are looked for by name: $ARMSIM_DATA_DIR if set, the working directory,
-// then the running binary's own data. A binary inside the build tree it was built in reads the
-// source tree; any other reads PREFIX/share/armsim of the prefix it sits in (PREFIX/bin/armsim),
-// so a relocated, copied or DESTDIR-staged install finds its own data and never the source tree.
-// A program of its own linking the library, elsewhere, falls back to the configured prefix's.
+// then the running code's own data. Code inside the build tree it was built in (the armsim
+// program, the tests, the Python module of build/python/) reads the source tree; any other reads
+// PREFIX/share/armsim of the prefix it is installed in (PREFIX/bin/armsim, or the module in
+// PREFIX/PYTHONDIR/armsim/), so a relocated, copied or DESTDIR-staged install finds its own data
+// and never the source tree. A program of its own linking the library, elsewhere, falls back to
+// the configured prefix's.
 static std::vector<fs::path> data_dirs() {
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("ARMSIM_DATA_DIR"); env && *env) dirs.emplace_back(env);
   dirs.emplace_back(".");
   std::error_code ec;
-  const fs::path exe = fs::weakly_canonical(fs::read_symlink("/proc/self/exe", ec), ec);
+  const fs::path code = code_file();
+  const fs::path file = code.empty() ? code : fs::weakly_canonical(code, ec);
   const fs::path build = fs::weakly_canonical(ARMSIM_BUILD_DIR, ec);
-  const fs::path exe_dir = exe.parent_path();
-  const auto [end, _] = std::mismatch(build.begin(), build.end(), exe_dir.begin(), exe_dir.end());
-  if (!exe.empty() && !build.empty() && end == build.end()) {
+  const fs::path dir = file.parent_path();
+  const auto [end, _] = std::mismatch(build.begin(), build.end(), dir.begin(), dir.end());
+  if (!file.empty() && !build.empty() && end == build.end()) {
     dirs.emplace_back(ARMSIM_SOURCE_DIR);
   } else {
-    const fs::path bindir = fs::path(ARMSIM_INSTALL_BINDIR).lexically_normal();
-    fs::path prefix = exe_dir;
-    for (auto it = bindir.begin(); it != bindir.end() && !prefix.empty(); ++it) prefix = prefix.parent_path();
-    if (!exe.empty()) dirs.push_back(prefix / ARMSIM_INSTALL_DATADIR);
+    const bool module = file.extension() == ".so";
+    const fs::path installed_in =
+        (module ? fs::path(ARMSIM_INSTALL_PYTHONDIR) / "armsim" : fs::path(ARMSIM_INSTALL_BINDIR)).lexically_normal();
+    fs::path prefix = dir;
+    for (auto it = installed_in.begin(); it != installed_in.end() && !prefix.empty(); ++it) prefix = prefix.parent_path();
+    if (!file.empty()) dirs.push_back(prefix / ARMSIM_INSTALL_DATADIR);
     dirs.emplace_back(ARMSIM_DEFAULT_DATA_DIR);
   }
   return dirs;

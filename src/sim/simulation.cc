@@ -120,8 +120,19 @@ std::vector<std::string> base_columns(int joints) {
 }  // namespace
 
 SceneStepper::SceneStepper(const Scene& scene, const std::string& controller)
+    : SceneStepper(scene, controller, ControllerFactory{}) {}
+
+SceneStepper::SceneStepper(const Scene& scene, const std::string& controller, const ControllerFactory& make)
     : scene_(scene), name_(controller), nominal_(copy_model(scene.model.get())), plant_(scene.plant_model.get()) {
-  BuiltController built = build_controller(scene, controller, nominal_.get());
+  BuiltController built;
+  if (make) {
+    built.table = controller;
+    built.controller = make(make_controller_setup(scene, controller, nominal_.get()));
+    if (!built.controller) throw std::runtime_error(fmt::format("controller '{}': its factory built nothing", controller));
+  } else {
+    built = build_controller(scene, controller, nominal_.get());
+    source_ = find_controller(controller).plugin;
+  }
   params_ = std::move(built.merged);
   controller_ = std::move(built.controller);
   control_every_ = steps_per(controller_->sample_time(), plant_.timestep(),
@@ -212,7 +223,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.overrides = scene.overrides;
   result.scene_sha256 = scene.file_sha256;
   result.model_sha256 = scene.model_sha256;
-  result.controller_plugin = find_controller(controller_name).plugin;
+  result.controller_plugin = stepper.source();
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   result.series.columns = base_columns(joints);

@@ -91,6 +91,9 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
 class SceneStepper {
  public:
   SceneStepper(const Scene& scene, const std::string& controller);
+  // A controller the registry does not hold (e.g. a Python object), named `controller`: `make`
+  // builds it from the setup of [controllers.NAME] (an empty table when the scene has none).
+  SceneStepper(const Scene& scene, const std::string& controller, const ControllerFactory& make);
   // Applies what is due at the current instant: events and, if `allow_control`, a controller
   // sample. Returns true when the controller sampled. advance() then steps the physics.
   bool prepare(bool allow_control = true);
@@ -101,6 +104,7 @@ class SceneStepper {
   long control_every() const { return control_every_; }  // physics steps per controller sample
   double time() const { return k_ * plant_.timestep(); }  // exact: no drift from summing dt
   const std::string& name() const { return name_; }
+  const std::string& source() const { return source_; }  // the plug-in it came from; empty: built in
   Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
   const Controller& controller() const { return *controller_; }
@@ -115,7 +119,7 @@ class SceneStepper {
  private:
   void control(double t);  // one controller sample at time t
   const Scene& scene_;
-  std::string name_;
+  std::string name_, source_;
   ModelPtr nominal_;  // the controller's own copy
   std::unique_ptr<toml::table> params_;  // a variant's merged parameters (build_controller)
   std::unique_ptr<Controller> controller_;

@@ -29,6 +29,13 @@ for root in "$work/moved" "$work/staged/opt/armsim-test"; do
   elif [ ! -s "$work/run_$(basename "$root")/summary.json" ]; then
     echo "FAIL: $exe run wrote no summary.json"; status=1
   fi
+  # The Python package of that prefix reads that prefix's scenes too (Debian's interpreter).
+  pydir=$(find "$root/lib" -maxdepth 3 -type d -name dist-packages | head -n1)
+  if [ -n "$pydir" ] && [ -x /usr/bin/python3 ]; then
+    found=$(PYTHONPATH="$pydir" /usr/bin/python3 -c 'import armsim; print(armsim.load_scene("rectangle").file)') ||
+      { echo "FAIL: import armsim from $pydir"; status=1; }
+    case $found in "$root/share/armsim/"*) ;; *) echo "FAIL: the installed module read $found"; status=1 ;; esac
+  fi
 done
 [ $status -eq 0 ] && echo "installed copies (moved, DESTDIR-staged) list their own scenes and run"
 exit $status

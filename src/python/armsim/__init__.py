@@ -1,0 +1,222 @@
+"""armsim from Python: the same core as the armsim command, so the same scene gives the same bytes.
+
+    import armsim
+    scene = armsim.load_scene("circle", **{"controllers.ctc.kp": 20})
+    result = armsim.run(scene, controller="ctc", duration=5)
+    result.series["dp"]          # NumPy arrays by column name (timeseries.csv's)
+    result.summary["mse_after_reach_mm2"]
+    result.save("out/ctc")       # what `armsim run` writes
+
+Controllers in Python subclass armsim.Controller; armsim.Env steps the plant by hand. Bad input
+raises armsim.InputError (a ValueError) with the command's message.
+"""
+import math as _math
+import numbers as _numbers
+import os as _os
+import sys as _sys
+
+# Loaded with its symbols global, so that controller plug-ins (load_plugin) resolve against it.
+_flags = _sys.getdlopenflags()
+_sys.setdlopenflags(_flags | _os.RTLD_GLOBAL)
+try:
+    from . import _armsim
+finally:
+    _sys.setdlopenflags(_flags)
+
+import numpy as _np
+
+InputError = _armsim.InputError
+Scene = _armsim.Scene
+Setup = _armsim.Setup
+NominalModel = _armsim.NominalModel
+
+__version__ = _armsim.version().split()[1]
+
+__all__ = ["InputError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env", "load_scene", "run",
+           "compare", "render", "controllers", "scenes", "load_plugin", "version"]
+
+
+def version():
+    """armsim's version line: version, git revision, MuJoCo version (as `armsim --version`)."""
+    return _armsim.version()
+
+
+def _toml(value, key):
+    """A Python value as TOML text, for a KEY=VALUE override (checked by armsim as strictly as a file)."""
+    if isinstance(value, (bool, _np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, _numbers.Integral):
+        return str(int(value))
+    if isinstance(value, _numbers.Real):
+        v = float(value)
+        if _math.isnan(v):
+            return "nan"
+        if _math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, (list, tuple, _np.ndarray)):
+        return "[" + ", ".join(_toml(v, key) for v in value) + "]"
+    raise TypeError(f"override {key!r}: {type(value).__name__} is not a TOML value (bool, number, str, list)")
+
+
+def load_scene(name_or_path, **overrides):
+    """The scene of a shipped name ("circle") or a file, with scene keys changed by dotted name.
+
+    Keys that are not Python identifiers go through a dict: load_scene("circle",
+    **{"controllers.ctc.kp": 20, "plant.ra_scale": [1.2, 1.0, 1.0]}). Every value is checked as
+    `armsim run --set` checks it; a bad scene, key or value raises InputError with its message.
+    """
+    assignments = [f"{k}={_toml(v, k)}" for k, v in overrides.items()]
+    return _armsim.load_scene(_os.fspath(name_or_path), assignments)
+
+
+def _scene(scene):
+    return scene if isinstance(scene, Scene) else load_scene(scene)
+
+
+def _duration(duration):
+    return None if duration is None else float(duration)
+
+
+class Controller:
+    """Base of controllers written in Python.
+
+    Set `sample_time` (s, a multiple of the scene's physics step) and implement
+    `compute(t, q, qdot) -> volts` (one armature voltage per joint). `reset(setup)` is called once
+    before the run with an armsim.Setup: the task (`joint_reference(t)`, `reference(t)`), the
+    nominal model (`setup.model`: kinematics, mass matrix, inverse dynamics, the motors' inverse
+    model) and the voltage limit. Optional diagnostics: `diagnostic_names()` and `diagnostics()`
+    (one float each per sample: the diag_* columns). `name` defaults to the class name.
+    """
+
+    sample_time = 0.001
+
+    def reset(self, setup):
+        self.setup = setup
+
+    def compute(self, t, q, qdot):
+        raise NotImplementedError("a Controller subclass implements compute(t, q, qdot) -> volts")
+
+
+class Result:
+    """One run: `series` (dict of NumPy arrays by column), `summary` (summary.json as a dict)."""
+
+    def __init__(self, raw):
+        self._raw = raw
+        self._series = None
+        self._summary = None
+
+    @property
+    def scene(self):
+        return self._raw.scene
+
+    @property
+    def controller(self):
+        return self._raw.controller
+
+    @property
+    def complete(self):
+        return self._raw.complete
+
+    @property
+    def incomplete_reason(self):
+        return self._raw.incomplete_reason
+
+    @property
+    def columns(self):
+        return self._raw.columns
+
+    @property
+    def series(self):
+        if self._series is None:
+            self._series = self._raw.series()
+        return self._series
+
+    @property
+    def summary(self):
+        if self._summary is None:
+            self._summary = self._raw.summary()
+        return self._summary
+
+    def save(self, dir):
+        """Writes what `armsim run --out DIR` writes (timeseries.csv, timing.csv, summary.json)."""
+        self._raw.save(_os.fspath(dir))
+
+    def __repr__(self):
+        state = "complete" if self.complete else "INCOMPLETE: " + self.incomplete_reason
+        return f"<armsim.Result {self.scene} / {self.controller} ({state})>"
+
+
+def run(scene, controller="nmpc", duration=None):
+    """Runs one controller (a registered name or a Controller instance) on a scene (a Scene or a
+    name/path); `duration` in simulated seconds (default: the scene's). The GIL is released while
+    C++ runs; an exception inside a Python controller ends the run and is raised here."""
+    return Result(_armsim.run(_scene(scene), controller, _duration(duration)))
+
+
+def compare(scene, controllers=("nmpc", "ctc"), duration=None, out=None, figures=True):
+    """Runs several controllers on one scene; returns {name: Result} in order. With `out`, writes
+    what `armsim compare --out OUT` writes (figures too unless figures=False)."""
+    s = _scene(scene)
+    raw = _armsim.compare(s, list(controllers), _duration(duration), "" if out is None else _os.fspath(out), figures)
+    return {r.controller: Result(r) for r in raw}
+
+
+def comparison_table(scene, results):
+    """The Markdown table `armsim compare` prints, for Results of one scene."""
+    return _armsim.comparison_table(_scene(scene), [r._raw for r in results])
+
+
+def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, width=1280, height=720, fps=25,
+           layout="side-by-side", camera="path", quiet=True):
+    """An MP4 of registered controllers on a scene, as `armsim render` makes it (off-screen)."""
+    return _armsim.render(_scene(scene), list(controllers), _os.fspath(out), _duration(duration), width, height, fps,
+                          layout, camera, quiet)
+
+
+def controllers(details=False):
+    """The registered controllers' names (details=True: dicts with name, summary, plugin)."""
+    entries = _armsim.controller_entries()
+    return entries if details else [e["name"] for e in entries]
+
+
+def scenes():
+    """The names of the scenes found (load_scene takes each)."""
+    return [_os.path.splitext(_os.path.basename(f))[0] for f in _armsim.scene_files()]
+
+
+def load_plugin(path):
+    """Loads a controller plug-in (a shared library built against armsim::plugin; examples/cpp/)."""
+    _armsim.load_plugin(_os.fspath(path))
+
+
+class Env:
+    """The scene's plant driven by your voltages, Gymnasium-shaped (no Gymnasium needed).
+
+    reset(seed=None) -> (observation, info); step(volts) -> (observation, reward, terminated,
+    truncated, info) after `sample_time` seconds of holding `volts`. observation = [measured q,
+    measured qdot, reference position, reference velocity] (rad, rad/s, m, m/s; the scene's
+    [sensors] apply), reward = -D_p (the end-effector's distance to the reference, m),
+    terminated when the plant became unstable, truncated at the scene's duration. A `seed` seeds
+    the scene's sensor noise.
+    """
+
+    def __init__(self, scene, sample_time=0.01, duration=None):
+        self.scene = _scene(scene)
+        self._env = _armsim.Env(self.scene, float(sample_time), _duration(duration))
+        self.sample_time = float(sample_time)
+        self.observation_size = self._env.observation_size
+        self.action_size = self._env.action_size
+        self.voltage_limit = self._env.voltage_limit
+
+    def reset(self, seed=None):
+        return self._env.reset(seed)
+
+    def step(self, volts):
+        return self._env.step(_np.asarray(volts, dtype=float))
+
+    @property
+    def time(self):
+        return self._env.time

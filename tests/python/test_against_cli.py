@@ -1,0 +1,96 @@
+"""Python and the command over the same core: the same bytes, the same messages."""
+import json
+import os
+
+import pytest
+
+import armsim
+
+# Wall-clock figures: they differ between any two runs.
+TIMING_KEYS = {"wall_time_s", "step_time_us", "real_time_factor"}
+
+
+def read(path):
+    with open(path, "rb") as f:
+        return f.read()
+
+
+def test_run_gives_the_commands_series_and_summary(cli, tmp_path):
+    code, _, err = cli(f"run rectangle -c ctc --duration 4 -q --out {tmp_path}/cli")
+    assert code == 0, err
+    result = armsim.run("rectangle", controller="ctc", duration=4)
+    result.save(tmp_path / "py")
+    for name in ("timeseries.csv",):
+        assert read(tmp_path / "cli" / name) == read(tmp_path / "py" / name)
+    a = json.loads(read(tmp_path / "cli" / "summary.json"))
+    b = json.loads(read(tmp_path / "py" / "summary.json"))
+    assert a.keys() == b.keys()
+    assert {k: v for k, v in a.items() if k not in TIMING_KEYS} == {k: v for k, v in b.items() if k not in TIMING_KEYS}
+    # result.summary is summary.json's dict; result.series its columns.
+    assert {k for k in result.summary} == set(a)
+    assert list(result.series) == read(tmp_path / "cli" / "timeseries.csv").decode().splitlines()[0].split(",")
+
+
+def test_overrides_are_the_commands_set(cli, tmp_path):
+    code, _, err = cli(f"run circle -c pid --duration 2 -q --set controllers.pid.kp=1500 "
+                       f"--set 'plant.ra_scale=[1.2, 1.0, 1.0]' --out {tmp_path}/cli")
+    assert code == 0, err
+    scene = armsim.load_scene("circle", **{"controllers.pid.kp": 1500, "plant.ra_scale": [1.2, 1.0, 1.0]})
+    assert scene.overrides == ["controllers.pid.kp=1500", "plant.ra_scale=[1.2, 1.0, 1.0]"]
+    armsim.run(scene, "pid", duration=2).save(tmp_path / "py")
+    assert read(tmp_path / "cli" / "timeseries.csv") == read(tmp_path / "py" / "timeseries.csv")
+    summary = json.loads(read(tmp_path / "py" / "summary.json"))
+    assert summary["overrides"] == scene.overrides
+
+
+def test_compare_writes_the_commands_runs(cli, tmp_path):
+    code, _, err = cli(f"compare rectangle --controllers ctc,pid --duration 2 -q --no-figures --out {tmp_path}/cli")
+    assert code == 0, err
+    results = armsim.compare("rectangle", ["ctc", "pid"], duration=2, out=tmp_path / "py", figures=False)
+    assert list(results) == ["ctc", "pid"]
+    for c in results:
+        assert read(tmp_path / "cli" / c / "timeseries.csv") == read(tmp_path / "py" / c / "timeseries.csv")
+    assert os.path.exists(tmp_path / "py" / "comparison.md")
+    assert "| ctc | pid |" in armsim.comparison_table("rectangle", list(results.values()))
+
+
+# Each bad input: the Python call and the command line that must fail with the same message.
+BAD = [
+    (lambda: armsim.load_scene("no_such_scene"), "check no_such_scene"),
+    (lambda: armsim.load_scene("rectangle", **{"controllers.ctc.kpp": 1}), "check rectangle --set controllers.ctc.kpp=1"),
+    (lambda: armsim.load_scene("rectangle", **{"controllers.ctc.kp": -1}), "check rectangle --set controllers.ctc.kp=-1"),
+    (lambda: armsim.load_scene("rectangle", **{"duration_s": "long"}), "check rectangle --set 'duration_s=\"long\"'"),
+    (lambda: armsim.load_scene("rectangle", **{"path.speed_m_s": float("nan")}), "check rectangle --set path.speed_m_s=nan"),
+    (lambda: armsim.load_scene("rectangle", **{"nokey": 1}), "check rectangle --set nokey=1"),
+    (lambda: armsim.run("rectangle", "nosuch"), "run rectangle -c nosuch --out {tmp}/x"),
+    (lambda: armsim.run("rectangle", "ctc", duration=-1), "run rectangle -c ctc --duration -1 --out {tmp}/x"),
+    (lambda: armsim.run("rectangle", "nmpc@nosuch"), "run rectangle -c nmpc@nosuch --out {tmp}/x"),
+]
+
+
+@pytest.mark.parametrize("call,args", BAD)
+def test_bad_input_raises_the_commands_message(cli, tmp_path, call, args):
+    code, _, err = cli(args.format(tmp=tmp_path))
+    assert code == 2
+    assert err.startswith("armsim: error: ")
+    with pytest.raises(armsim.InputError) as info:
+        call()
+    assert isinstance(info.value, ValueError)
+    message = err[len("armsim: error: "):].rstrip("\n")
+    assert str(info.value) == message.replace("--duration", "duration")
+    assert not os.path.exists(tmp_path / "x")
+
+
+def test_bad_values_of_python_types_are_refused_before_armsim():
+    with pytest.raises(TypeError, match="override 'duration_s'"):
+        armsim.load_scene("rectangle", duration_s=object())
+
+
+def test_plugin_controllers_load_into_python(example_plugin):
+    armsim.load_plugin(example_plugin)
+    assert "gravity-pd" in armsim.controllers()
+    entry = [e for e in armsim.controllers(details=True) if e["name"] == "gravity-pd"][0]
+    assert entry["plugin"] == os.path.realpath(example_plugin)
+    result = armsim.run("rectangle", "gravity-pd", duration=3)
+    assert result.complete and result.summary["transition_time_s"] < 3
+    assert "diag_saturated" in result.series
