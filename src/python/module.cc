@@ -22,6 +22,7 @@
 #include <armsim/core/errors.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/version.h>
+#include <armsim/neural/training_pipeline.h>
 #include <armsim/render/render.h>
 #include <armsim/report/comparison.h>
 #include <armsim/report/outputs.h>
@@ -461,6 +462,30 @@ PYBIND11_MODULE(_armsim, m) {
     return py::dict(py::arg("path") = r.path, py::arg("frames") = r.frames, py::arg("gl") = r.gl);
   }, py::arg("scene"), py::arg("controllers"), py::arg("out"), py::arg("duration"), py::arg("width"), py::arg("height"),
      py::arg("fps"), py::arg("layout"), py::arg("camera"), py::arg("quiet"));
+
+  m.def("train", [](const ScenePtr& scene, const std::string& out, const std::string& csv_dir,
+                    const std::optional<std::int64_t>& seed, const std::optional<int>& epochs, const std::string& excitation,
+                    bool quiet) {
+    TrainOptions o;
+    o.out = out;
+    o.csv_dir = csv_dir;
+    o.seed = seed;
+    o.epochs = epochs;
+    o.excitation = excitation;
+    o.quiet = quiet;
+    o.option_prefix = "";
+    TrainOutcome t;
+    {
+      py::gil_scoped_release nogil;
+      t = train_and_write(*scene, o);
+    }
+    py::dict d = py::cast<py::dict>(py::module_::import("json").attr("loads")(t.table_json));
+    d["weights_file"] = t.weights_file;
+    d["csv_dir"] = t.csv_dir;
+    d["table_text"] = t.table_text;
+    return d;
+  }, py::arg("scene"), py::arg("out"), py::arg("csv_dir"), py::arg("seed"), py::arg("epochs"), py::arg("excitation"),
+     py::arg("quiet"));
 
   py::class_<PyEnv>(m, "Env")
       .def(py::init<const ScenePtr&, double, const std::optional<double>&>(), py::arg("scene"), py::arg("sample_time"), py::arg("duration"))

@@ -94,3 +94,16 @@ def test_plugin_controllers_load_into_python(example_plugin):
     result = armsim.run("rectangle", "gravity-pd", duration=3)
     assert result.complete and result.summary["transition_time_s"] < 3
     assert "diag_saturated" in result.series
+
+
+def test_train_writes_the_commands_files(cli, tmp_path):
+    code, out, err = cli(f"train circle --epochs 3 --seed 3 -q --out {tmp_path}/cli/w.json")
+    assert code == 0, err
+    table = armsim.train("circle", out=tmp_path / "py" / "w.json", epochs=3, seed=3)
+    for name in ("w.json", "table1.json", "table1.csv", "training_trajectory.csv", "test_predictions.csv", "mu_history.csv"):
+        assert read(tmp_path / "cli" / name) == read(tmp_path / "py" / name), name
+    assert table["weights_file"] == str(tmp_path / "py" / "w.json")
+    assert table["table_text"] in out
+    with pytest.raises(armsim.InputError, match="epochs: must be >= 1"):
+        armsim.train("circle", out=tmp_path / "bad" / "w.json", epochs=0)
+    assert not os.path.exists(tmp_path / "bad")

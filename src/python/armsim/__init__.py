@@ -33,7 +33,7 @@ NominalModel = _armsim.NominalModel
 __version__ = _armsim.version().split()[1]
 
 __all__ = ["InputError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env", "load_scene", "run",
-           "compare", "render", "controllers", "scenes", "load_plugin", "version"]
+           "compare", "comparison_table", "render", "train", "controllers", "scenes", "load_plugin", "version"]
 
 
 def version():
@@ -174,6 +174,15 @@ def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, 
     """An MP4 of registered controllers on a scene, as `armsim render` makes it (off-screen)."""
     return _armsim.render(_scene(scene), list(controllers), _os.fspath(out), _duration(duration), width, height, fps,
                           layout, camera, quiet)
+
+
+def train(scene, out=None, seed=None, epochs=None, excitation=None, csv_dir=None, quiet=True):
+    """Off-line training of the neural model, as `armsim train` does it: writes the weights
+    (`out`, default the scene's [training] weights) and the figure data (table1.csv/json,
+    training_trajectory.csv, ... in `csv_dir`, default beside the weights); returns table1.json as a
+    dict plus weights_file, csv_dir and table_text (the printed table 1)."""
+    return _armsim.train(_scene(scene), "" if out is None else _os.fspath(out),
+                         "" if csv_dir is None else _os.fspath(csv_dir), seed, epochs, excitation or "", quiet)
 
 
 def controllers(details=False):
