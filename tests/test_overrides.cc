@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -74,6 +75,45 @@ TEST(Override, BadOverridesExitTwoNamingTheFieldAndWriteNothing) {
       test::run_armsim("league rectangle --set controllers.ctc.kp=20 circle --controllers ctc --duration 1 -q --no-figures --out " + dir + "/l");
   EXPECT_EQ(league.exit_code, 0) << league.output;
   EXPECT_NE(league.output.find("2 scenes"), std::string::npos) << league.output;
+}
+
+}  // namespace
+}  // namespace armsim
+
+namespace armsim {
+namespace {
+
+// summary.json's "parameters": every value the run used, defaults included. Set back, all of
+// them, on a scene file stripped of the controller's table, they make the same run.
+TEST(RunParameters, SummaryRecordsEveryValueUsedAndTheyReproduceTheRun) {
+  const std::string dir = test::temp_dir("parameters");
+  const std::string run = " -c nmpc --duration 2 -q --out " + dir;
+  ASSERT_EQ(test::run_armsim("run rectangle --set controllers.nmpc.prediction_horizon=4" + run + "/a").exit_code, 0);
+  const nlohmann::json p = nlohmann::json::parse(test::read_file(dir + "/a/summary.json"))["parameters"];
+  EXPECT_EQ(p["controllers.nmpc.prediction_horizon"], 4);      // --set
+  EXPECT_EQ(p["controllers.nmpc.sample_time_s"], 0.2);         // the file's
+  EXPECT_EQ(p["controllers.nmpc.max_time_s"], 0);              // a default: not in the file
+  EXPECT_EQ(p["log_interval_s"], 0.01);
+  EXPECT_EQ(p["path.kind"], "rectangle");
+  EXPECT_EQ(p["initial_q_deg"], nlohmann::json::array({-8, 18, -72}));
+
+  toml::table doc = toml::parse(test::shipped_scene_text("rectangle"));
+  doc["controllers"].as_table()->erase("nmpc");
+  std::ostringstream text;
+  text << toml::toml_formatter(doc) << "\n";
+  const std::string bare = test::write_temp_file("parameters/bare.toml", text.str());
+  std::string sets;
+  for (const auto& [key, value] : p.items())
+    if (key.rfind("controllers.nmpc.", 0) == 0 && !(value.is_string() && value.get<std::string>().empty()))
+      sets += " --set '" + key + "=" + value.dump() + "'";
+  ASSERT_EQ(test::run_armsim("run " + bare + sets + run + "/b").exit_code, 0) << sets;
+  EXPECT_EQ(test::read_file(dir + "/a/timeseries.csv"), test::read_file(dir + "/b/timeseries.csv"));
+  const nlohmann::json q = nlohmann::json::parse(test::read_file(dir + "/b/summary.json"))["parameters"];
+  for (const auto& [key, value] : p.items()) {
+    if (key.rfind("controllers.", 0) == 0) {
+      EXPECT_EQ(q[key], value) << key;
+    }
+  }
 }
 
 }  // namespace

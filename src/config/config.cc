@@ -16,6 +16,45 @@ namespace armsim {
 TableReader::TableReader(const toml::table* table, std::string file, std::string prefix)
     : table_(table), file_(std::move(file)), prefix_(std::move(prefix)) {}
 
+namespace {
+
+// Values as JSON text (numbers are finite here: {} is their shortest exact form).
+std::string json_text(double v) { return fmt::format("{}", v); }
+std::string json_text(std::int64_t v) { return fmt::format("{}", v); }
+std::string json_text(bool v) { return v ? "true" : "false"; }
+std::string json_text(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += {'\\', c};
+    else if (static_cast<unsigned char>(c) < 0x20) out += fmt::format("\\u{:04x}", static_cast<int>(c));
+    else out += c;
+  }
+  return out + "\"";
+}
+std::string json_text(const Eigen::VectorXd& v) {
+  std::string t = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) t += (i ? ", " : "") + json_text(v[i]);
+  return t + "]";
+}
+std::string json_text(const Eigen::MatrixXd& m) {  // rows(): one array per row
+  std::string t = "[";
+  for (Eigen::Index r = 0; r < m.rows(); ++r) t += (r ? ", " : "") + json_text(Eigen::VectorXd(m.row(r).transpose()));
+  return t + "]";
+}
+std::string json_text(const std::vector<std::string>& v) {
+  std::string t = "[";
+  for (size_t i = 0; i < v.size(); ++i) t += (i ? ", " : "") + json_text(v[i]);
+  return t + "]";
+}
+
+}  // namespace
+
+template <class T>
+const T& TableReader::noted(const std::string& key, const T& value) const {
+  if (log_) (*log_)[field(key)] = json_text(value);
+  return value;
+}
+
 std::string TableReader::field(const std::string& key) const {
   return prefix_.empty() ? key : prefix_ + "." + key;
 }
@@ -65,29 +104,29 @@ double TableReader::number(const std::string& key) const {
   std::string why;
   const std::optional<double> v = finite_number(*n, why);
   if (!v) fail(key, why);
-  return *v;
+  return noted(key, *v);
 }
 
 double TableReader::number(const std::string& key, double fallback) const {
-  return has(key) ? number(key) : (read_.insert(key), fallback);
+  return has(key) ? number(key) : (read_.insert(key), noted(key, fallback));
 }
 
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
                                   std::int64_t max) const {
   const toml::node* n = node(key);
-  if (!n) return fallback;
+  if (!n) return noted(key, fallback);
   const auto* i = n->as_integer();
   if (!i) fail(key, fmt::format("must be an integer between {} and {}", min, max));
   if (i->get() < min || i->get() > max)
     fail(key, fmt::format("must be an integer between {} and {} (got {})", min, max, i->get()));
-  return i->get();
+  return noted(key, i->get());
 }
 
 bool TableReader::boolean(const std::string& key, bool fallback) const {
   const toml::node* n = node(key);
-  if (!n) return fallback;
+  if (!n) return noted(key, fallback);
   if (!n->is_boolean()) fail(key, "must be true or false");
-  return n->value<bool>().value();
+  return noted(key, n->value<bool>().value());
 }
 
 std::string TableReader::string(const std::string& key) const {
@@ -96,11 +135,11 @@ std::string TableReader::string(const std::string& key) const {
   if (!n->is_string()) fail(key, "must be a string");
   const std::string& text = n->as_string()->get();
   if (text.find('\0') != std::string::npos) fail(key, "must not contain a NUL character");
-  return text;
+  return noted(key, text);
 }
 
 std::string TableReader::string(const std::string& key, const std::string& fallback) const {
-  return has(key) ? string(key) : (read_.insert(key), fallback);
+  return has(key) ? string(key) : (read_.insert(key), noted(key, fallback));
 }
 
 Eigen::VectorXd TableReader::vector(const std::string& key, int size) const {
@@ -116,11 +155,11 @@ Eigen::VectorXd TableReader::vector(const std::string& key, int size) const {
     if (!x) fail(key, fmt::format("element {}: {}", i, why));
     v[i] = *x;
   }
-  return v;
+  return noted(key, v);
 }
 
 Eigen::VectorXd TableReader::vector(const std::string& key, const Eigen::VectorXd& fallback) const {
-  return has(key) ? vector(key, static_cast<int>(fallback.size())) : (read_.insert(key), fallback);
+  return has(key) ? vector(key, static_cast<int>(fallback.size())) : (read_.insert(key), noted(key, fallback));
 }
 
 Eigen::MatrixXd TableReader::rows(const std::string& key, int size, int min_count, int max_count) const {
@@ -143,14 +182,16 @@ Eigen::MatrixXd TableReader::rows(const std::string& key, int size, int min_coun
       m(r, c) = *x;
     }
   }
-  return m;
+  return noted(key, m);
 }
 
 TableReader TableReader::table(const std::string& key) const {
   const toml::node* n = node(key);
   if (!n) fail(key, "missing (a table is required)");
   if (!n->is_table()) fail(key, "must be a table");
-  return TableReader(n->as_table(), file_, field(key));
+  TableReader sub(n->as_table(), file_, field(key));
+  sub.log_ = log_;
+  return sub;
 }
 
 std::optional<TableReader> TableReader::optional_table(const std::string& key) const {
@@ -160,7 +201,7 @@ std::optional<TableReader> TableReader::optional_table(const std::string& key) c
 
 std::vector<std::string> TableReader::strings(const std::string& key, const std::vector<std::string>& fallback) const {
   const toml::node* n = node(key);
-  if (!n) return fallback;
+  if (!n) return noted(key, fallback);
   const toml::array* a = n->as_array();
   if (!a) fail(key, "must be an array of strings");
   std::vector<std::string> out;
@@ -170,7 +211,7 @@ std::vector<std::string> TableReader::strings(const std::string& key, const std:
     if (v->find('\0') != std::string::npos) fail(key, fmt::format("element {} holds a NUL character", i));
     out.push_back(*v);
   }
-  return out;
+  return noted(key, out);
 }
 
 std::vector<TableReader> TableReader::array_of_tables(const std::string& key) const {
@@ -182,6 +223,7 @@ std::vector<TableReader> TableReader::array_of_tables(const std::string& key) co
   for (size_t i = 0; i < a->size(); ++i) {
     if (!(*a)[i].is_table()) fail(key, fmt::format("element {} must be a table", i));
     out.emplace_back((*a)[i].as_table(), file_, fmt::format("{}[{}]", field(key), i));
+    out.back().log_ = log_;
   }
   return out;
 }

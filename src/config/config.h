@@ -9,12 +9,18 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
 namespace armsim {
+
+// Every value a reader (and the readers of its sub-tables) handed out, by dotted field, as JSON
+// text: the file's value or the default used in its place. summary.json's "parameters".
+using ParameterLog = std::map<std::string, std::string>;
 
 class TableReader {
  public:
@@ -46,6 +52,9 @@ class TableReader {
   std::vector<std::string> keys() const;
   // Marks a key as known without reading it (a table shared by several readers).
   void ignore(const std::string& key) const { read_.insert(key); }
+  // From now on, every typed value read (number ... strings, defaults included) is noted in
+  // `log`, by this reader and by the readers of its sub-tables.
+  void record_into(std::shared_ptr<ParameterLog> log) { log_ = std::move(log); }
 
   // Throws InputError for the first key of this table that was never asked for.
   void reject_unknown_keys() const;
@@ -56,9 +65,12 @@ class TableReader {
 
  private:
   const toml::node* node(const std::string& key) const;
+  template <class T>
+  const T& noted(const std::string& key, const T& value) const;
   const toml::table* table_;
   std::string file_, prefix_;
   mutable std::set<std::string> read_;
+  std::shared_ptr<ParameterLog> log_;
 };
 
 // Range checks that name the field on failure: value in (0, max] or [0, max]. The upper bounds

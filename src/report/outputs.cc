@@ -28,6 +28,9 @@ nlohmann::json summary_json(const RunResult& r) {
   j["scene_sha256"] = r.scene_sha256;
   j["model_sha256"] = r.model_sha256;
   if (!r.overrides.empty()) j["overrides"] = r.overrides;
+  // Every value the run used, defaults included (the file's keys, --set's, the controller's).
+  j["parameters"] = nlohmann::json::object();
+  for (const auto& [key, value] : r.parameters) j["parameters"][key] = nlohmann::json::parse(value);
   for (const MetricColumn& c : metric_columns())
     j[nlohmann::json::json_pointer(metric_json_pointer(c))] = number_or_null(c.value(r));
   j["max_joint_speed_deg_s"] = nlohmann::json::array();

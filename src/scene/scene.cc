@@ -177,6 +177,8 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path, &file_bytes));
   for (const std::string& o : overrides) apply_override(*doc, o, "--set");
   TableReader r(doc.get(), scene_path, "");
+  auto parameters = std::make_shared<ParameterLog>();
+  r.record_into(parameters);
   Scene s;
   s.file = scene_path;
   s.document = doc;
@@ -304,6 +306,7 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   if (auto c = r.optional_table("controllers"))
     for (const std::string& k : c->keys()) c->table(k);
   r.reject_unknown_keys();
+  s.parameters = *parameters;
   for (const PlantPhase& phase : plant_phases(s)) {
     const FeasibilityReport f = path_feasibility(s, phase);
     if (!f.within_voltage(s.voltage_limit))

@@ -68,6 +68,9 @@ struct Scene {
   // Raw [controllers.NAME] tables; each controller reads and checks its own.
   std::shared_ptr<const toml::table> document;
   std::vector<std::string> overrides;  // --set assignments applied to the file, in order
+  // Every scene value as used (the file's, --set's or the default), by dotted key; the
+  // controllers' own tables are logged by the runs that read them (RunResult::parameters).
+  ParameterLog parameters;
   TableReader controller_params(const std::string& controller) const;
 };
 

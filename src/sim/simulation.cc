@@ -47,6 +47,8 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
     merge_tables(*b.merged, *mine);
     setup.params = TableReader(b.merged.get(), scene.file, "controllers.\"" + name + "\"");
   }
+  b.parameters = std::make_shared<ParameterLog>();
+  setup.params.record_into(b.parameters);
   b.controller = entry.make(setup);
   steps_per(b.controller->sample_time(), scene.model->opt.timestep,
             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table));
@@ -132,6 +134,7 @@ SceneStepper::SceneStepper(const Scene& scene, const std::string& controller, co
   } else {
     built = build_controller(scene, controller, nominal_.get());
     source_ = find_controller(controller).plugin;
+    parameters_ = built.parameters;
   }
   params_ = std::move(built.merged);
   controller_ = std::move(built.controller);
@@ -224,6 +227,8 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.scene_sha256 = scene.file_sha256;
   result.model_sha256 = scene.model_sha256;
   result.controller_plugin = stepper.source();
+  result.parameters = scene.parameters;
+  for (const auto& [key, value] : stepper.controller_parameters()) result.parameters[key] = value;
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   result.series.columns = base_columns(joints);

@@ -55,6 +55,9 @@ struct RunResult {
   std::vector<std::string> overrides;  // the scene's --set assignments (Scene::overrides)
   std::string scene_sha256, model_sha256;  // Scene::file_sha256, model_sha256
   std::string controller_plugin;  // the shared library the controller came from; empty: built in
+  // The scene's values as used, then every [controllers.X] key the controller read (defaults
+  // included), by dotted key, as JSON text.
+  ParameterLog parameters;
 };
 
 // Loads the scene's `plugins` (load_plugin; InputError naming the file and the field).
@@ -81,6 +84,7 @@ struct BuiltController {
   std::unique_ptr<toml::table> merged;
   std::unique_ptr<Controller> controller;
   std::string table;  // the one it reads, for messages
+  std::shared_ptr<ParameterLog> parameters;  // every key of its table it read, with the value used
 };
 BuiltController build_controller(const Scene& scene, const std::string& name, const mjModel* nominal_copy);
 
@@ -105,6 +109,8 @@ class SceneStepper {
   double time() const { return k_ * plant_.timestep(); }  // exact: no drift from summing dt
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }  // the plug-in it came from; empty: built in
+  // The controller's parameters as it read them (none for a controller not in the registry).
+  const ParameterLog& controller_parameters() const { return *parameters_; }
   Plant& plant() { return plant_; }
   const Plant& plant() const { return plant_; }
   const Controller& controller() const { return *controller_; }
@@ -122,6 +128,7 @@ class SceneStepper {
   std::string name_, source_;
   ModelPtr nominal_;  // the controller's own copy
   std::unique_ptr<toml::table> params_;  // a variant's merged parameters (build_controller)
+  std::shared_ptr<ParameterLog> parameters_ = std::make_shared<ParameterLog>();
   std::unique_ptr<Controller> controller_;
   Plant plant_;
   long k_ = 0, control_every_ = 1;
