@@ -1,5 +1,7 @@
 #include "support.h"
 
+#include <armsim/core/errors.h>
+
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -40,6 +42,15 @@ std::string shipped_scene_text(const std::string& name) {
 }
 
 // Expects `make` to throw std::invalid_argument whose message names the offending argument.
+std::string input_error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 void expect_invalid(const std::function<void()>& make, const std::string& argument) {
   try {
     make();

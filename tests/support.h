@@ -42,6 +42,9 @@ std::string temp_dir(const std::string& name);
 // An MJCF <actuator> block: one paper motor (gainprm = Ra KE KT Bm 1, +-12 V) per (joint, gear).
 std::string paper_motors(const std::vector<std::pair<std::string, int>>& joint_gears);
 
+// The message of the InputError `f` throws; "" when it throws none.
+std::string input_error_of(const std::function<void()>& f);
+
 // Expects `make` to throw std::invalid_argument whose message names the offending argument.
 void expect_invalid(const std::function<void()>& make, const std::string& argument);
 

@@ -22,12 +22,8 @@ namespace fs = std::filesystem;
 const std::string kPlugin = ARMSIM_EXAMPLE_PLUGIN;
 
 std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
+  const std::string message = test::input_error_of(f);
+  return message.empty() ? "(no InputError)" : message;
 }
 
 TEST(Plugin, LoadingRegistersItsControllerOnceWithItsSource) {

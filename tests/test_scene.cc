@@ -218,14 +218,7 @@ namespace {
 // range-checked (never wrapped), numbers are finite, strings hold no NUL.
 TableReader reader_of(const toml::table& t) { return TableReader(&t, "t.toml", ""); }
 
-std::string failure_of(const std::function<void()>& read) {
-  try {
-    read();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string failure_of(const std::function<void()>& read) { return test::input_error_of(read); }
 
 TEST(TableReader, IntegersBeyond32BitsAreRefusedNotWrapped) {
   const toml::table t = toml::parse("n = 4294967301\nm = 5");

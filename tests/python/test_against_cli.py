@@ -107,3 +107,16 @@ def test_train_writes_the_commands_files(cli, tmp_path):
     with pytest.raises(armsim.InputError, match="epochs: must be >= 1"):
         armsim.train("circle", out=tmp_path / "bad" / "w.json", epochs=0)
     assert not os.path.exists(tmp_path / "bad")
+
+
+def test_render_makes_the_commands_video(cli, tmp_path):
+    args = "--duration 0.2 --width 320 --height 240 -q"
+    code, _, err = cli(f"render rectangle --controllers ctc,pid {args} --out {tmp_path}/cli.mp4")
+    assert code == 0, err
+    video = armsim.render("rectangle", ["ctc", "pid"], out=tmp_path / "py.mp4", duration=0.2, width=320, height=240)
+    assert video["frames"] == 5 and video["path"] == str(tmp_path / "py.mp4")
+    assert os.path.getsize(tmp_path / "py.mp4") > 0
+    assert read(tmp_path / "cli.mp4") == read(tmp_path / "py.mp4")
+    with pytest.raises(armsim.InputError, match="layout"):
+        armsim.render("rectangle", ["ctc"], out=tmp_path / "bad.mp4", layout="diagonal")
+    assert not os.path.exists(tmp_path / "bad.mp4")
