@@ -325,6 +325,60 @@ TEST(RenderCommand, BadInputsExitWithTwoAndLeaveNoVideo) {
   EXPECT_FALSE(fs::exists("/proc/armsim_test.mp4.partial"));
 }
 
+// `render RUN_DIR...` replays what `compare` wrote: not one simulation, and the very bytes of a
+// render that simulates (the series holds every logged state exactly; frames fall on them).
+TEST(RenderCommand, SavedRunsGiveTheVideoOfASimulatedRender) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("replay");
+  const std::string size = " --width 320 --height 240 -q";
+  ASSERT_EQ(test::run_armsim("compare circle --controllers ctc,pid --duration 2 -q --no-figures --out " + dir + "/c").exit_code, 0);
+  test::CommandResult r = test::run_armsim("render circle --controllers ctc,pid --duration 2" + size + " --out " + dir + "/sim.mp4");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_armsim("render " + dir + "/c/ctc " + dir + "/c/pid" + size + " --out " + dir + "/replay.mp4");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("from 2 saved runs"), std::string::npos) << r.output;
+  EXPECT_EQ(test::read_file(dir + "/sim.mp4"), test::read_file(dir + "/replay.mp4"));
+  const std::string frame = decode_frame(dir + "/replay.mp4", 1.2);
+  EXPECT_FALSE(frame.empty());
+  EXPECT_EQ(decode_frame(dir + "/sim.mp4", 1.2), frame);
+  // The overlay too, and a shorter clip of the same runs.
+  r = test::run_armsim("render circle --controllers ctc,pid --duration 1 --layout overlay" + size + " --out " + dir + "/sim_o.mp4");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = test::run_armsim("render " + dir + "/c/ctc " + dir + "/c/pid --duration 1 --layout overlay" + size + " --out " + dir + "/replay_o.mp4");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(test::read_file(dir + "/sim_o.mp4"), test::read_file(dir + "/replay_o.mp4"));
+}
+
+TEST(RenderCommand, BadSavedRunsExitWithTwoAndLeaveNoVideo) {
+  REQUIRE_FFMPEG();
+  const std::string dir = test::temp_dir("replay_bad");
+  const std::string scene = test::write_temp_file("replay_bad/mine.toml", test::shipped_scene_text("rectangle"));
+  ASSERT_EQ(test::run_armsim("compare " + scene + " --controllers ctc,pid --duration 1 -q --no-figures --out " + dir + "/a").exit_code, 0);
+  ASSERT_EQ(test::run_armsim("run circle -c ctc --duration 1 -q --out " + dir + "/circle").exit_code, 0);
+  const std::string out = " -q --width 320 --height 240 --out " + dir + "/v.mp4";
+  const struct {
+    std::string args, mentions;
+  } cases[] = {
+      {dir + "/a/ctc " + dir + "/circle", "not the scene of"},
+      {dir + "/a/ctc " + dir + "/nothing", "not a run directory"},
+      {dir + "/a/ctc --controllers pid", "--controllers"},
+      {dir + "/a/ctc --set duration_s=2", "--set"},
+      {dir + "/a/ctc --duration 5", "the runs hold 1 s"},
+  };
+  for (const auto& c : cases) {
+    const test::CommandResult r = test::run_armsim("render " + c.args + out);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << c.args << "\n" << r.output;
+    EXPECT_TRUE(video_files(dir).empty()) << c.args;
+  }
+  // The scene edited since the run: its hash no longer matches.
+  std::ofstream(scene, std::ios::app) << "\n# edited\n";
+  const test::CommandResult r = test::run_armsim("render " + dir + "/a/ctc" + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("has changed since the run"), std::string::npos) << r.output;
+  EXPECT_TRUE(video_files(dir).empty());
+}
+
 // ffmpeg missing from PATH: exit 2 before anything is simulated, nothing written.
 TEST(RenderCommand, MissingFfmpegExitsWithTwo) {
   const std::string dir = test::temp_dir("noffmpeg");

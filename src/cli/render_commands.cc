@@ -1,12 +1,14 @@
 // The commands that show runs: render (side-by-side or overlaid MP4), plot (the paper's figures), view.
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
 
 #include "commands.h"
 #include <armsim/core/errors.h>
+#include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
 #include <armsim/render/render.h>
 #include <armsim/scene/scene.h>
@@ -25,17 +27,21 @@ std::vector<std::string> split_names(const std::string& s) {
 }
 
 struct RenderCli {
-  std::string scene, controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
+  std::vector<std::string> sources;  // one scene, or run directories
+  std::string controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
+  CLI::Option *controllers_option = nullptr, *set_option = nullptr;
   int width = 1280, height = 720, fps = 25;
   std::optional<double> duration;
   std::vector<std::string> overrides;
   bool overlay = true, high_quality = false, quiet = false;
 };
 
-int command_render(const RenderCli& c) {
-  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
+bool is_run_directory(const std::string& path) {
+  return std::filesystem::is_regular_file(std::filesystem::path(path) / "summary.json");
+}
+
+VideoOptions video_options(const RenderCli& c) {
   VideoOptions o;
-  o.controllers = split_names(c.controllers);
   o.out = c.out;
   o.fps = c.fps;
   o.duration = checked_duration(c.duration);
@@ -47,6 +53,49 @@ int command_render(const RenderCli& c) {
   o.frame.overlay = c.overlay;
   o.frame.high_quality = c.high_quality;
   o.frame.gl = parse_gl_backend(c.gl);
+  return o;
+}
+
+// Saved runs replayed (what `compare` and `run` wrote): their scene is loaded again from the file
+// their summary.json names, with its --set assignments, and must hash as it did then.
+int command_render_runs(const RenderCli& c) {
+  if (c.controllers_option->count() || c.set_option->count())
+    throw InputError("--controllers, --set: render of run directories replays them as they ran (their "
+                     "controllers, their scene); give a scene instead to simulate afresh");
+  std::vector<SavedRun> runs;
+  for (const std::string& dir : c.sources) {
+    check_path_option(dir, "run directory");
+    if (!is_run_directory(dir))
+      throw InputError(fmt::format("{}: not a run directory (no summary.json): give one scene, or run directories", dir));
+    runs.push_back(read_saved_run(dir));
+    const SavedRun& r = runs.back();
+    if (!r.complete) throw InputError(fmt::format("{}: the run ended early (INCOMPLETE): only complete runs are replayed", dir));
+    const SavedRun& first = runs.front();
+    if (r.scene_file != first.scene_file || r.scene_sha256 != first.scene_sha256 || r.overrides != first.overrides)
+      throw InputError(fmt::format("{}: ran scene {} ({}), not the scene of {} ({}): one video shows one scene", dir,
+                                   r.scene, r.scene_file, first.dir, first.scene_file));
+  }
+  const Scene scene = load_checked_scene(runs.front().scene_file, false, runs.front().overrides);
+  if (scene.file_sha256 != runs.front().scene_sha256)
+    throw InputError(fmt::format("{}/summary.json: field 'scene_sha256': {} has changed since the run", runs.front().dir,
+                                 scene.file));
+  VideoOptions o = video_options(c);
+  std::vector<RunRecorder> recorders;
+  for (const SavedRun& r : runs) {
+    o.controllers.push_back(r.controller);
+    recorders.push_back(RunRecorder::from_series(r.series, r.dir + "/timeseries.csv"));
+  }
+  const VideoResult v = render_recordings(scene, recorders, o);
+  fmt::print("{}: {} frames, {}x{} at {} fps from {} saved runs ({:.1f} s rendering and encoding)\n", v.path, v.frames,
+             c.width, c.height, c.fps, runs.size(), v.render_seconds);
+  return 0;
+}
+
+int command_render(const RenderCli& c) {
+  if (c.sources.size() > 1 || is_run_directory(c.sources.front())) return command_render_runs(c);
+  const Scene scene = load_checked_scene(c.sources.front(), true, c.overrides);
+  VideoOptions o = video_options(c);
+  o.controllers = split_names(c.controllers);
   const VideoResult r = render_video(scene, o);
   fmt::print("{}: {} frames, {}x{} at {} fps ({:.1f} s simulating, {:.1f} s rendering and encoding)\n", r.path,
              r.frames, c.width, c.height, c.fps, r.simulate_seconds, r.render_seconds);
@@ -85,10 +134,15 @@ int command_view(ViewCli& c) {
 void add_render_commands(CLI::App& app, CommandActions& actions) {
   auto rc = std::make_shared<RenderCli>();
   CLI::App* render = app.add_subcommand(
-      "render", "Render controllers on one scene, side by side or overlaid, into an H.264 MP4 (off-screen, needs ffmpeg)");
-  render->add_option("scene", rc->scene, "Scene file or name")->required();
-  render->add_option("--controllers", rc->controllers,
-                     "Comma-separated controller names: one view each, or one colour each with --layout overlay")
+      "render", "Render controllers on one scene, side by side or overlaid, into an H.264 MP4 (off-screen, needs ffmpeg):\n"
+      "simulated afresh (SCENE --controllers a,b) or replayed from saved runs (RUN_DIR... as `run` and `compare`\n"
+      "wrote them: no simulation, the same frames)");
+  render->add_option("sources", rc->sources, "A scene file or name, or run directories (each with summary.json)")
+      ->required()
+      ->type_name("SCENE|RUN_DIR...");
+  rc->controllers_option = render->add_option("--controllers", rc->controllers,
+                     "Comma-separated controller names: one view each, or one colour each with --layout overlay "
+                     "(with a scene; run directories name their own)")
       ->capture_default_str();
   render->add_option("--out,-o", rc->out, "Output video (.mp4); parent directories are created")->required();
   render->add_option("--width", rc->width, "Frame width in pixels (even)")->capture_default_str();
@@ -96,7 +150,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   render->add_option("--fps", rc->fps, "Frames per second of video")->capture_default_str();
   render->add_option("--camera", rc->camera, "'path' (framing the path and the hand) or a camera of the model (front, oblique)")->capture_default_str();
   add_duration_option(render, rc->duration);
-  add_set_option(render, rc->overrides);
+  rc->set_option = add_set_option(render, rc->overrides);
   std::string colours;
   for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,

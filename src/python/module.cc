@@ -440,11 +440,25 @@ PYBIND11_MODULE(_armsim, m) {
     return comparison_table_markdown(*scene, runs);
   }, py::arg("scene"), py::arg("results"));
 
-  m.def("render", [](const ScenePtr& scene, const std::vector<std::string>& controllers, const std::string& out,
+  m.def("render", [](const ScenePtr& scene, const std::vector<py::object>& controllers, const std::string& out,
                      const std::optional<double>& duration, int width, int height, int fps, const std::string& layout, const std::string& camera,
                      bool quiet) {
+    // Names are simulated; Results (of this scene) are replayed from their series, as `render RUN_DIR...`.
     VideoOptions o;
-    o.controllers = controllers;
+    std::vector<RunRecorder> recorders;
+    for (const py::object& c : controllers) {
+      if (py::isinstance<py::str>(c)) {
+        o.controllers.push_back(py::cast<std::string>(c));
+      } else {
+        const PyResult& r = py::cast<const PyResult&>(c);
+        if (r.scene.get() != scene.get())
+          throw InputError(fmt::format("controllers: the result of {} / {} ran another scene object", r.run.scene, r.run.controller));
+        o.controllers.push_back(r.run.controller);
+        recorders.push_back(RunRecorder::from_series(r.run.series, r.run.controller));
+      }
+    }
+    if (!recorders.empty() && recorders.size() != controllers.size())
+      throw InputError("controllers: give names (simulated) or results (replayed), not both");
     o.out = out;
     o.duration = checked_duration(duration);
     o.fps = fps;
@@ -453,11 +467,11 @@ PYBIND11_MODULE(_armsim, m) {
     o.frame.height = height;
     o.frame.camera = camera;
     o.frame.layout = parse_layout(layout);
-    validate_video_options(*scene, o);
+    validate_video_options(*scene, o, recorders.empty());
     VideoResult r;
     {
       py::gil_scoped_release nogil;
-      r = render_video(*scene, o);
+      r = recorders.empty() ? render_video(*scene, o) : render_recordings(*scene, recorders, o);
     }
     return py::dict(py::arg("path") = r.path, py::arg("frames") = r.frames, py::arg("gl") = r.gl);
   }, py::arg("scene"), py::arg("controllers"), py::arg("out"), py::arg("duration"), py::arg("width"), py::arg("height"),

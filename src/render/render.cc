@@ -38,9 +38,10 @@ long video_frame_count(double duration, int fps) {
   return std::max(1L, static_cast<long>(std::floor(duration * fps + 1e-9)));
 }
 
-void validate_video_options(const Scene& scene, const VideoOptions& o) {
+void validate_video_options(const Scene& scene, const VideoOptions& o, bool registered) {
   if (o.controllers.empty()) throw InputError("--controllers: give at least one controller name");
-  for (const std::string& c : o.controllers) find_controller(c);
+  if (registered)
+    for (const std::string& c : o.controllers) find_controller(c);
   if (o.fps < 1 || o.fps > kMaxFps) throw InputError(fmt::format("--fps {}: must be between 1 and {}", o.fps, kMaxFps));
   if (!(o.duration < 0)) check_duration(o.duration, "--duration");  // NaN too
   check_output_file(o.out, "--out");
@@ -54,32 +55,17 @@ void validate_video_options(const Scene& scene, const VideoOptions& o) {
                                  o.ffprobe));
 }
 
-VideoResult render_video(const Scene& scene, const VideoOptions& o) {
-  validate_video_options(scene, o);
-  // Every controller reads its table and weights before anything is written.
-  std::vector<std::unique_ptr<SceneStepper>> steppers;
-  for (const std::string& c : o.controllers) steppers.push_back(std::make_unique<SceneStepper>(scene, c));
-  Staged video(o.out, Staged::Kind::kFile);
-  // Fail now, not after minutes of simulation, if the file cannot be written.
+namespace {
+
+// Fails now, not after minutes of simulation, if the staged video cannot be written.
+void check_writable(const Staged& video, const VideoOptions& o) {
   if (!std::ofstream(video.path(), std::ios::binary | std::ios::trunc))
     throw InputError(fmt::format("--out {}: cannot write {}", o.out, video.path()));
+}
 
-  VideoResult result;
-  const auto t_sim = std::chrono::steady_clock::now();
-  std::vector<RunRecorder> recorders(o.controllers.size());
-  for (size_t i = 0; i < o.controllers.size(); ++i) {
-    RunOptions ro;
-    ro.duration = o.duration;
-    ro.observer = recorders[i].observer();
-    ro.progress = progress_printer("simulating " + scene.name + " / " + o.controllers[i], o.quiet);
-    const RunResult r = run_scene(*steppers[i], scene, ro);
-    steppers[i].reset();
-    if (r.stop_signal) throw Interrupted(r.stop_signal);
-    if (!r.complete) throw std::runtime_error(fmt::format("{}: {}; no video written", o.controllers[i], r.incomplete_reason));
-  }
-  result.simulate_seconds = seconds_since(t_sim);
-
-  const double duration = o.duration >= 0 ? o.duration : scene.duration;
+// Draws, encodes and checks the frames of the recordings, then renames the video into place.
+void encode_recordings(const Scene& scene, const std::vector<RunRecorder>& recorders, const VideoOptions& o,
+                       double duration, Staged& video, VideoResult& result) {
   const long frames = video_frame_count(duration, o.fps);
   std::vector<ViewSource> views;
   for (size_t i = 0; i < o.controllers.size(); ++i) views.push_back({o.controllers[i], &recorders[i]});
@@ -113,6 +99,48 @@ VideoResult render_video(const Scene& scene, const VideoOptions& o) {
   video.commit();
   result.path = o.out;
   result.frames = frames;
+}
+
+}  // namespace
+
+VideoResult render_video(const Scene& scene, const VideoOptions& o) {
+  validate_video_options(scene, o);
+  // Every controller reads its table and weights before anything is written.
+  std::vector<std::unique_ptr<SceneStepper>> steppers;
+  for (const std::string& c : o.controllers) steppers.push_back(std::make_unique<SceneStepper>(scene, c));
+  Staged video(o.out, Staged::Kind::kFile);
+  check_writable(video, o);
+
+  VideoResult result;
+  const auto t_sim = std::chrono::steady_clock::now();
+  std::vector<RunRecorder> recorders(o.controllers.size());
+  for (size_t i = 0; i < o.controllers.size(); ++i) {
+    RunOptions ro;
+    ro.duration = o.duration;
+    ro.observer = recorders[i].observer();
+    ro.progress = progress_printer("simulating " + scene.name + " / " + o.controllers[i], o.quiet);
+    const RunResult r = run_scene(*steppers[i], scene, ro);
+    steppers[i].reset();
+    if (r.stop_signal) throw Interrupted(r.stop_signal);
+    if (!r.complete) throw std::runtime_error(fmt::format("{}: {}; no video written", o.controllers[i], r.incomplete_reason));
+  }
+  result.simulate_seconds = seconds_since(t_sim);
+  encode_recordings(scene, recorders, o, o.duration >= 0 ? o.duration : scene.duration, video, result);
+  return result;
+}
+
+VideoResult render_recordings(const Scene& scene, const std::vector<RunRecorder>& recorders, const VideoOptions& o) {
+  validate_video_options(scene, o, /*registered=*/false);
+  if (recorders.size() != o.controllers.size())
+    throw std::invalid_argument("render_recordings: one recording per view name");
+  double recorded = INFINITY;
+  for (const RunRecorder& r : recorders) recorded = std::min(recorded, r.end_time());
+  if (o.duration > recorded + 1e-9)
+    throw InputError(fmt::format("--duration {}: the runs hold {} s", o.duration, recorded));
+  Staged video(o.out, Staged::Kind::kFile);
+  check_writable(video, o);
+  VideoResult result;
+  encode_recordings(scene, recorders, o, o.duration >= 0 ? o.duration : recorded, video, result);
   return result;
 }
 

@@ -9,6 +9,7 @@
 
 #include <armsim/scene/scene.h>
 #include <armsim/render/scene_renderer.h>
+#include <armsim/sim/run_recorder.h>
 
 namespace armsim {
 
@@ -36,13 +37,17 @@ constexpr int kMaxFps = 120;
 // the last showing t = 1.96 s).
 long video_frame_count(double duration, int fps);
 
-// Every check that needs no simulation: controllers, fps, output name and directory, frame size,
-// camera, ffmpeg. InputError naming the option or file.
-void validate_video_options(const Scene& scene, const VideoOptions& options);
+// Every check that needs no simulation: controllers (registered ones, if `registered`), fps,
+// output name and directory, frame size, camera, ffmpeg. InputError naming the option or file.
+void validate_video_options(const Scene& scene, const VideoOptions& options, bool registered = true);
 
 // Validates, simulates, renders, encodes and checks the file with ffprobe (frame count). On any
 // failure, a run that ended early or SIGINT / SIGTERM (Interrupted) the partial file is removed
 // and nothing is left at options.out (an existing file there is only replaced on success).
 VideoResult render_video(const Scene& scene, const VideoOptions& options);
+// The same from recordings made before (saved runs read back: RunRecorder::from_series), one per
+// name in options.controllers, on the scene they ran; no simulation. The video lasts
+// options.duration if given (at most the shortest recording), else the shortest recording.
+VideoResult render_recordings(const Scene& scene, const std::vector<RunRecorder>& recorders, const VideoOptions& options);
 
 }  // namespace armsim

@@ -4,7 +4,11 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <armsim/core/errors.h>
 #include <armsim/core/units.h>
 #include <armsim/core/version.h>
 #include <armsim/report/metric_table.h>
@@ -25,6 +29,7 @@ nlohmann::json summary_json(const RunResult& r) {
   j["incomplete_reason"] = r.complete ? nlohmann::json() : nlohmann::json(r.incomplete_reason);
   j["warnings"] = r.warnings;
   // The files as they were read, and what --set changed from the scene file (absent when nothing did).
+  j["scene_file"] = r.scene_file;
   j["scene_sha256"] = r.scene_sha256;
   j["model_sha256"] = r.model_sha256;
   if (!r.overrides.empty()) j["overrides"] = r.overrides;
@@ -82,6 +87,55 @@ std::string one_line_summary(const RunResult& r) {
   for (const MetricColumn& c : metric_columns())
     if (!c.brief.empty()) line += (line.back() == ':' ? " " : ", ") + brief_value(c, r);
   return line;
+}
+
+TimeSeries read_series_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot read", path));
+  TimeSeries ts;
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) throw InputError(fmt::format("{}: empty file (no header line)", path));
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) ts.columns.push_back(name);
+  for (long row = 2; std::getline(in, line); ++row) {
+    if (line.empty()) continue;
+    size_t n = 0;
+    const char* p = line.c_str();
+    while (true) {
+      char* end = nullptr;
+      ts.values.push_back(std::strtod(p, &end));
+      if (end == p) throw InputError(fmt::format("{}:{}: not a number in column {}", path, row, n + 1));
+      ++n;
+      if (*end != ',') break;
+      p = end + 1;
+    }
+    if (n != ts.columns.size())
+      throw InputError(fmt::format("{}:{}: {} values for {} columns", path, row, n, ts.columns.size()));
+  }
+  return ts;
+}
+
+SavedRun read_saved_run(const std::string& dir) {
+  SavedRun r;
+  r.dir = dir;
+  const fs::path base(dir);
+  const std::string summary_file = (base / "summary.json").string(), series_file = (base / "timeseries.csv").string();
+  for (const std::string& f : {summary_file, series_file})
+    if (!fs::is_regular_file(f)) throw InputError(fmt::format("{}: missing (is {} a run directory?)", f, dir));
+  try {
+    std::ifstream in(summary_file);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    r.controller = j.at("controller").get<std::string>();
+    r.scene = j.at("scene").get<std::string>();
+    r.scene_file = j.at("scene_file").get<std::string>();
+    r.scene_sha256 = j.at("scene_sha256").get<std::string>();
+    r.complete = j.at("complete").get<bool>();
+    if (j.contains("overrides")) r.overrides = j.at("overrides").get<std::vector<std::string>>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: {} (written by another armsim version?)", summary_file, e.what()));
+  }
+  r.series = read_series_csv(series_file);
+  return r;
 }
 
 }  // namespace armsim

@@ -18,4 +18,18 @@ nlohmann::json number_or_null(double v);
 void write_run(const RunResult& r, const std::string& dir);
 std::string one_line_summary(const RunResult& r);
 
+// A CSV file of numbers with a header line (timeseries.csv, timing.csv) as written by write_run:
+// every value read back to the same double. InputError naming the file and line otherwise.
+TimeSeries read_series_csv(const std::string& path);
+
+// A run directory read back (what `render` replays): summary.json's scene, its file and hash and
+// the --set assignments, so that the very scene can be loaded again, and the time series.
+struct SavedRun {
+  std::string dir, controller, scene, scene_file, scene_sha256;
+  std::vector<std::string> overrides;
+  bool complete = true;
+  TimeSeries series;
+};
+SavedRun read_saved_run(const std::string& dir);
+
 }  // namespace armsim

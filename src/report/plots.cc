@@ -42,32 +42,6 @@ struct RunData {
   bool has(const std::string& column) const { return series.column(column) >= 0; }
 };
 
-TimeSeries read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot read", path));
-  TimeSeries ts;
-  std::string line;
-  if (!std::getline(in, line) || line.empty()) throw InputError(fmt::format("{}: empty file (no header line)", path));
-  std::stringstream header(line);
-  for (std::string name; std::getline(header, name, ',');) ts.columns.push_back(name);
-  for (long row = 2; std::getline(in, line); ++row) {
-    if (line.empty()) continue;
-    size_t n = 0;
-    const char* p = line.c_str();
-    while (true) {
-      char* end = nullptr;
-      ts.values.push_back(std::strtod(p, &end));
-      if (end == p) throw InputError(fmt::format("{}:{}: not a number in column {}", path, row, n + 1));
-      ++n;
-      if (*end != ',') break;
-      p = end + 1;
-    }
-    if (n != ts.columns.size())
-      throw InputError(fmt::format("{}:{}: {} values for {} columns", path, row, n, ts.columns.size()));
-  }
-  return ts;
-}
-
 RunData load_run(const std::string& dir) {
   RunData r;
   r.dir = dir;
@@ -88,7 +62,7 @@ RunData load_run(const std::string& dir) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: {}", summary_file, e.what()));
   }
-  r.series = read_csv(r.series_file);
+  r.series = read_series_csv(r.series_file);
   for (const char* c : {"t", "ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz", "ee_x", "ee_y", "ee_z", "ee_vx",
                         "ee_vy", "ee_vz", "err_x", "err_y", "err_z", "dp", "q1", "qd1", "v1"})
     if (!r.has(c)) throw InputError(fmt::format("{}: no column '{}'", r.series_file, c));
@@ -103,7 +77,7 @@ RunData load_run(const std::string& dir) {
   for (const std::string& c : r.series.columns)
     if (c.rfind("diag_", 0) == 0) r.diag.push_back(c);
   if (fs::exists(r.timing_file)) {
-    const TimeSeries timing = read_csv(r.timing_file);
+    const TimeSeries timing = read_series_csv(r.timing_file);
     if (timing.column("t") < 0 || timing.column("compute_us") < 0)
       throw InputError(fmt::format("{}: needs columns t and compute_us", r.timing_file));
     r.has_timing = timing.rows() > 0;

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
+#include <armsim/core/errors.h>
+
 namespace armsim {
 
 std::function<void(const Plant&, const PathSample&)> RunRecorder::observer() {
@@ -20,6 +24,33 @@ std::function<void(const Plant&, const PathSample&)> RunRecorder::observer() {
     s.payload_kg = plant.payload_mass();
     states_.push_back(s);
   };
+}
+
+RunRecorder RunRecorder::from_series(const TimeSeries& ts, const std::string& what) {
+  auto col = [&](const std::string& name) {
+    const int c = ts.column(name);
+    if (c < 0) throw InputError(fmt::format("{}: no column '{}'", what, name));
+    return static_cast<size_t>(c);
+  };
+  int joints = 0;
+  while (ts.column(fmt::format("q{}", joints + 1)) >= 0) ++joints;
+  if (joints == 0) col("q1");
+  std::vector<size_t> q, v;
+  for (int j = 1; j <= joints; ++j) q.push_back(col(fmt::format("q{}", j))), v.push_back(col(fmt::format("v{}", j)));
+  const size_t t = col("t"), payload = col("payload_kg");
+  const size_t ref[3] = {col("ref_x"), col("ref_y"), col("ref_z")}, ee[3] = {col("ee_x"), col("ee_y"), col("ee_z")};
+  RunRecorder r;
+  for (size_t row = 0; row < ts.rows(); ++row) {
+    RecordedState s;
+    s.t = ts.at(row, t);
+    s.q.resize(joints);
+    s.volts.resize(joints);
+    for (int j = 0; j < joints; ++j) s.q[j] = ts.at(row, q[j]), s.volts[j] = ts.at(row, v[j]);
+    for (int i = 0; i < 3; ++i) s.ref[i] = ts.at(row, ref[i]), s.ee[i] = ts.at(row, ee[i]);
+    s.payload_kg = ts.at(row, payload);
+    r.states_.push_back(s);
+  }
+  return r;
 }
 
 size_t RunRecorder::index_at(double t) const {

@@ -5,10 +5,12 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include <armsim/task/path.h>
 #include <armsim/arm/plant.h>
+#include <armsim/sim/simulation.h>
 
 namespace armsim {
 
@@ -23,6 +25,10 @@ struct RecordedState {
 
 class RunRecorder {
  public:
+  // The recording a run's logged series holds (timeseries.csv read back: t, q1..qn, v1..vn,
+  // ref_*, ee_*, payload_kg), exactly what the observer records at the logged instants.
+  // InputError naming `what` (the file) if a column is missing.
+  static RunRecorder from_series(const TimeSeries& series, const std::string& what);
   // An observer for run_scene; it only reads the plant. The recorder must outlive the run.
   std::function<void(const Plant&, const PathSample&)> observer();
   const std::vector<RecordedState>& states() const { return states_; }

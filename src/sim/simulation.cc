@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <filesystem>
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
@@ -139,7 +140,8 @@ SceneStepper::SceneStepper(const Scene& scene, const std::string& controller, co
   params_ = std::move(built.merged);
   controller_ = std::move(built.controller);
   control_every_ = steps_per(controller_->sample_time(), plant_.timestep(),
-                             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, built.table));
+                             make ? fmt::format("controller '{}': sample_time", controller)
+                                  : fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, built.table));
   plant_.reset(scene.q0, scene.qdot0);
   volts_ = Eigen::VectorXd::Zero(plant_.dofs());
   if (!scene.sensors.measurement_ideal()) sensors_.emplace(scene.sensors, plant_.timestep(), plant_.q(), plant_.qdot());
@@ -224,6 +226,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.controller = controller_name;
   result.warnings = scene.warnings;
   result.overrides = scene.overrides;
+  result.scene_file = std::filesystem::absolute(scene.file).lexically_normal().string();
   result.scene_sha256 = scene.file_sha256;
   result.model_sha256 = scene.model_sha256;
   result.controller_plugin = stepper.source();

@@ -53,6 +53,7 @@ struct RunResult {
   int stop_signal = 0;
   std::vector<std::string> warnings;  // the scene's (Scene::warnings)
   std::vector<std::string> overrides;  // the scene's --set assignments (Scene::overrides)
+  std::string scene_file;  // absolute: render replays a saved run on the very scene
   std::string scene_sha256, model_sha256;  // Scene::file_sha256, model_sha256
   std::string controller_plugin;  // the shared library the controller came from; empty: built in
   // The scene's values as used, then every [controllers.X] key the controller read (defaults

@@ -117,6 +117,11 @@ def test_render_makes_the_commands_video(cli, tmp_path):
     assert video["frames"] == 5 and video["path"] == str(tmp_path / "py.mp4")
     assert os.path.getsize(tmp_path / "py.mp4") > 0
     assert read(tmp_path / "cli.mp4") == read(tmp_path / "py.mp4")
+    # Results replayed: no simulation, the same video.
+    scene = armsim.load_scene("rectangle")
+    runs = armsim.compare(scene, ["ctc", "pid"], duration=0.2)
+    armsim.render(scene, list(runs.values()), out=tmp_path / "replay.mp4", width=320, height=240)
+    assert read(tmp_path / "replay.mp4") == read(tmp_path / "py.mp4")
     with pytest.raises(armsim.InputError, match="layout"):
         armsim.render("rectangle", ["ctc"], out=tmp_path / "bad.mp4", layout="diagonal")
     assert not os.path.exists(tmp_path / "bad.mp4")

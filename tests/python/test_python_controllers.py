@@ -104,7 +104,7 @@ def test_a_bad_sample_time_is_input_error():
         def compute(self, t, q, qdot):
             return np.zeros(len(q))
 
-    with pytest.raises(armsim.InputError, match="sample_time"):
+    with pytest.raises(armsim.InputError, match="controller 'Slow': sample_time"):
         armsim.run("rectangle", Slow(), duration=0.1)
     Slow.sample_time = -1
     with pytest.raises(armsim.InputError, match="sample_time must be"):

@@ -171,8 +171,10 @@ def comparison_table(scene, results):
 
 def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, width=1280, height=720, fps=25,
            layout="side-by-side", camera="path", quiet=True):
-    """An MP4 of registered controllers on a scene, as `armsim render` makes it (off-screen)."""
-    return _armsim.render(_scene(scene), list(controllers), _os.fspath(out), _duration(duration), width, height, fps,
+    """An MP4 of controllers on a scene, as `armsim render` makes it (off-screen): registered names
+    are simulated; Results of runs on this Scene object are replayed (no simulation, the same frames)."""
+    items = [c._raw if isinstance(c, Result) else c for c in controllers]
+    return _armsim.render(_scene(scene), items, _os.fspath(out), _duration(duration), width, height, fps,
                           layout, camera, quiet)
 
 

@@ -242,10 +242,10 @@ def compare(scene: _SceneLike, controllers: Iterable[_ControllerLike] = ("nmpc",
     """Runs several controllers on one scene: {name: Result} in order; with out, writes `armsim compare`'s files."""
 def comparison_table(scene: _SceneLike, results: Iterable[Result]) -> str:
     """The Markdown table `armsim compare` prints, for Results of one scene."""
-def render(scene: _SceneLike, controllers: Iterable[str] = ("nmpc", "ctc"), out: _StrPath = "armsim.mp4",
+def render(scene: _SceneLike, controllers: Iterable[Union[str, Result]] = ("nmpc", "ctc"), out: _StrPath = "armsim.mp4",
            duration: Optional[float] = None, width: int = 1280, height: int = 720, fps: int = 25,
            layout: str = "side-by-side", camera: str = "path", quiet: bool = True) -> _RenderResult:
-    """An MP4 of registered controllers on a scene, as `armsim render` makes it: {path, frames, gl}."""
+    """An MP4 of controllers (names simulated, Results replayed) on a scene, as `armsim render`: {path, frames, gl}."""
 def train(scene: _SceneLike, out: Optional[_StrPath] = None, seed: Optional[int] = None, epochs: Optional[int] = None,
           excitation: Optional[str] = None, csv_dir: Optional[_StrPath] = None, quiet: bool = True) -> dict[str, Any]:
     """Trains the neural model as `armsim train` does; table1.json plus weights_file, csv_dir, table_text."""
