@@ -357,6 +357,7 @@ PYBIND11_MODULE(_armsim, m) {
 
   py::class_<NominalModel, std::shared_ptr<NominalModel>>(m, "NominalModel",
       "The nominal arm on its own copy of the model: kinematics, dynamics, motors")
+      .def(py::init<const ScenePtr&>(), py::arg("scene"), "the scene's nominal arm (what its controllers get)")
       .def_property_readonly("joints", &NominalModel::joints)
       .def("position", &NominalModel::position, py::arg("q"), "end-effector position (m) at joint angles q (rad)")
       .def("jacobian", &NominalModel::jacobian, py::arg("q"), "3 x n end-effector Jacobian (m/rad)")

@@ -10,23 +10,9 @@ def scene():
     return armsim.load_scene("rectangle")
 
 
-def nominal(scene):
-    box = {}
-
-    class Probe(armsim.Controller):
-        def reset(self, setup):
-            box["setup"] = setup
-
-        def compute(self, t, q, qdot):
-            return np.zeros(len(q))
-
-    armsim.run(scene, Probe(), duration=0.001)
-    return box["setup"]
-
-
 def test_forward_kinematics_is_the_logged_end_effector(scene):
     s = armsim.run(scene, "ctc", duration=1).series
-    m = nominal(scene).model
+    m = armsim.NominalModel(scene)
     assert isinstance(m, armsim.NominalModel)
     for row in range(0, len(s["t"]), 17):
         q = np.array([s["q1"][row], s["q2"][row], s["q3"][row]])
@@ -35,7 +21,7 @@ def test_forward_kinematics_is_the_logged_end_effector(scene):
 
 
 def test_jacobian_is_the_derivative_of_the_position(scene):
-    m = nominal(scene).model
+    m = armsim.NominalModel(scene)
     q = np.array([0.3, 0.5, -1.1])
     J = m.jacobian(q)
     h = 1e-6
@@ -46,7 +32,7 @@ def test_jacobian_is_the_derivative_of_the_position(scene):
 
 
 def test_inverse_kinematics_inverts_the_position(scene):
-    m = nominal(scene).model
+    m = armsim.NominalModel(scene)
     q = np.array([0.2, 0.4, -1.0])
     back = m.inverse_kinematics(m.position(q), q + 0.01)
     assert back is not None and np.allclose(m.position(back), m.position(q), atol=1e-10)
@@ -54,7 +40,7 @@ def test_inverse_kinematics_inverts_the_position(scene):
 
 
 def test_dynamics_are_consistent(scene):
-    m = nominal(scene).model
+    m = armsim.NominalModel(scene)
     q, qd = np.array([0.1, 0.6, -1.2]), np.array([0.2, -0.1, 0.3])
     M = m.mass_matrix(q)
     assert np.allclose(M, M.T, atol=1e-12) and np.all(np.linalg.eigvalsh(M) > 0)
@@ -70,7 +56,7 @@ def test_dynamics_are_consistent(scene):
 
 
 def test_voltages_are_the_motors_inverse_model(scene):
-    m = nominal(scene).model
+    m = armsim.NominalModel(scene)
     tau, qd = np.array([1.0, -2.0, 0.5]), np.array([0.3, 0.1, -0.2])
     v = m.voltages(tau, qd)
     for i, p in enumerate(m.motors):

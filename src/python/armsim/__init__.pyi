@@ -113,6 +113,9 @@ class Scene:
 class NominalModel:
     """The nominal arm on its own copy of the model: kinematics, dynamics, motors."""
 
+    def __init__(self, scene: Scene) -> None:
+        """The scene's nominal arm (what its controllers get)."""
+
     @property
     def joints(self) -> int:
         """Number of actuated joints."""
