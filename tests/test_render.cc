@@ -494,6 +494,25 @@ void make_runs(const std::string& dir) {
   for (int k = 0; k < 60; ++k) timing << 0.2 * k << "," << 40000 + 500 * (k % 5) << "\n";
 }
 
+// The diagnostics figure has a panel for every diag_* column (nmpc logs 14), each named on its axis.
+TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
+  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  const std::string dir = test::temp_dir("plot_diag");
+  ASSERT_EQ(test::run_armsim("run rectangle -c nmpc --duration 1 -q --out " + dir + "/nmpc").exit_code, 0);
+  const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc --out " + dir + "/figs");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(dir + "/nmpc/timeseries.csv");
+  std::string header;
+  std::getline(in, header);
+  std::vector<std::string> diag;
+  std::stringstream columns(header);
+  for (std::string c; std::getline(columns, c, ',');)
+    if (c.rfind("diag_", 0) == 0) diag.push_back(c.substr(5));
+  ASSERT_GT(diag.size(), 8u);
+  const std::string svg = test::read_file(dir + "/figs/diagnostics_nmpc.svg");
+  for (const std::string& d : diag) EXPECT_NE(svg.find(">" + d + "<"), std::string::npos) << d << " has no panel";
+}
+
 TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
   if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
   const std::string dir = test::temp_dir("plot");

@@ -378,8 +378,9 @@ Figure squared_error_sum(const std::vector<RunData>& runs, const std::string& ou
   return {"fig21_squared_error_sum", b};
 }
 
+// Every diag_* column, one panel each, stacked.
 Figure diagnostics(const RunData& r, size_t k) {
-  const size_t n = std::min<size_t>(r.diag.size(), 8);
+  const size_t n = r.diag.size();
   std::string b = kPrologue;
   b += fmt::format("set multiplot layout {},1 title {} noenhanced\nunset key\n", n,
                    q(fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)));
