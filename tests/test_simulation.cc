@@ -108,6 +108,17 @@ TEST(Metrics, TransitionTimeIsTheStartOfTheFirstRunThatHolds) {
   EXPECT_NEAR(m.max_error_after_reach_mm, 10.0, 1e-9);
   const Metrics never = compute_metrics(s, {}, 0.2, 12, {}, 0.0005, 1.0);
   EXPECT_FALSE(never.transition_time);
+  // Whole run (1001 samples): 20 + 691 at 1 mm, 290 at 10 mm; from 5 s (501): 10 at 10 mm.
+  // The run that never reaches the path gets the same whole-run and after-settling figures.
+  for (const Metrics* r : {&m, &never}) {
+    EXPECT_NEAR(r->rmse_whole_run_mm, std::sqrt((290 * 100.0 + 711 * 1.0) / 1001), 1e-9);
+    EXPECT_NEAR(r->max_error_whole_run_mm, 10.0, 1e-9);
+    EXPECT_NEAR(r->rmse_after_settle_mm, std::sqrt((10 * 100.0 + 491 * 1.0) / 501), 1e-9);
+    EXPECT_NEAR(r->max_error_after_settle_mm, 10.0, 1e-9);
+  }
+  const Metrics late = compute_metrics(s, {}, 0.2, 12, {}, 0.002, 1.0, 7.0);  // settled after the blip
+  EXPECT_NEAR(late.max_error_after_settle_mm, 1.0, 1e-9);
+  EXPECT_TRUE(std::isnan(compute_metrics(s, {}, 0.2, 12, {}, 0.002, 1.0, 11.0).rmse_after_settle_mm));
 }
 
 TEST(Metrics, EffortAndSaturation) {

@@ -255,6 +255,7 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   if (auto m = r.optional_table("metrics")) {
     s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002), 1.0);
     s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0), s.duration);
+    s.settle_time = require_nonnegative(*m, "settle_time_s", m->number("settle_time_s", 5.0), s.duration);
     m->reject_unknown_keys();
   }
   // The simulated truth may differ from the nominal model every controller gets ([plant]), and

@@ -57,6 +57,7 @@ struct Scene {
   double log_interval = 0.01;
   double reach_tolerance = 0.002;  // distance to the path that counts as on it (m)
   double reach_hold = 1.0;         // ... and must hold for this long (s)
+  double settle_time = 5.0;        // the after-settling error figures start here (s)
   double voltage_limit = 12.0;
   std::vector<SceneEvent> events;  // sorted by time
   SensorSettings sensors;          // [sensors]: what the controllers measure; ideal unless given

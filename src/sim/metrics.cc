@@ -18,8 +18,23 @@ Percentiles percentiles(std::vector<double> v) {
 
 Metrics compute_metrics(const std::vector<TrackingSample>& s, const std::vector<Eigen::VectorXd>& voltages,
                         double sample_time, double voltage_limit, const std::vector<double>& compute_us,
-                        double tol, double hold) {
+                        double tol, double hold, double settle) {
   Metrics m;
+  // RMS and maximum of D_p over the samples from `from` on (m -> mm); NaN when there are none.
+  const auto rms_and_max = [&s](size_t from, double& rms, double& max) {
+    if (from >= s.size()) return;
+    double sum_sq = 0, max_e = 0;
+    for (size_t i = from; i < s.size(); ++i) {
+      sum_sq += s[i].position_error * s[i].position_error;
+      max_e = std::max(max_e, s[i].position_error);
+    }
+    rms = std::sqrt(sum_sq / static_cast<double>(s.size() - from)) * 1e3;
+    max = max_e * 1e3;
+  };
+  rms_and_max(0, m.rmse_whole_run_mm, m.max_error_whole_run_mm);
+  size_t settled = 0;
+  while (settled < s.size() && s[settled].time < settle - 1e-9) ++settled;
+  rms_and_max(settled, m.rmse_after_settle_mm, m.max_error_after_settle_mm);
   // Scan backwards: `inside_since` is the start of the current run of in-tolerance samples.
   // The transition is the earliest start of a run lasting `hold` (or reaching the end).
   const size_t n = s.size();

@@ -29,6 +29,10 @@ struct Metrics {
   // The same on the distance to the geometry, which ignores lag along the path.
   double mse_path_distance_after_reach_mm2 = NAN;
   double rms_velocity_error_after_reach_mm_s = NAN;
+  // On D_p over the whole run and from the settling time on, whether or not the path is ever
+  // reached: a controller that never reaches it still gets figures (mm).
+  double rmse_whole_run_mm = NAN, max_error_whole_run_mm = NAN;
+  double rmse_after_settle_mm = NAN, max_error_after_settle_mm = NAN;
   double control_effort_v2s = 0;     // integral of sum v_i^2 over the run (V^2 s)
   double fraction_at_voltage_limit = 0;  // controller samples with any |v_i| at the limit
   Percentiles step_time_us;          // controller compute time per sample
@@ -44,10 +48,11 @@ struct Metrics {
 // the path, which no controller can shorten much.
 constexpr double kSpeedSettleTime = 1.0;
 
-// `voltages` holds one row per controller sample (held for `sample_time`).
+// `voltages` holds one row per controller sample (held for `sample_time`); `settle_time` (s)
+// starts the after-settling figures (NaN when the run ends first).
 Metrics compute_metrics(const std::vector<TrackingSample>& samples,
                         const std::vector<Eigen::VectorXd>& voltages, double sample_time,
                         double voltage_limit, const std::vector<double>& compute_us,
-                        double reach_tolerance, double reach_hold);
+                        double reach_tolerance, double reach_hold, double settle_time = 5.0);
 
 }  // namespace armsim

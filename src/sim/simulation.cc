@@ -327,7 +327,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.physics_steps = steps;
   result.controller_samples = static_cast<long>(applied.size());
   result.metrics = compute_metrics(tracking, applied, controller.sample_time(), scene.voltage_limit,
-                                   compute_us, scene.reach_tolerance, scene.reach_hold);
+                                   compute_us, scene.reach_tolerance, scene.reach_hold, scene.settle_time);
   result.compute_us = std::move(compute_us);
   controller.summarise(result.sample_times, result.sample_diagnostics, result.metrics.transition_time.value_or(INFINITY),
                        result.controller_metrics);
