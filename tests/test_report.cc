@@ -72,6 +72,33 @@ TEST(MetricTable, ValuesAgreeWithWhatTheyComeFrom) {
   EXPECT_NE(table.find("| Mean of squared errors after reaching the path (mm^2) | " +
                        fmt::format("{:.4g}", ctc["mse_after_reach_mm2"].get<double>()) + " | n/a | n/a |"),
             std::string::npos) << table;
+  // ... but the whole-run figures it has; after the settling time (5 s) these 3 s runs have none.
+  for (const char* key : {"rmse_whole_run_mm", "max_error_whole_run_mm"}) {
+    EXPECT_TRUE(constant[key].is_number()) << key;
+    EXPECT_GE(constant[key].get<double>(), ctc[key].get<double>()) << key;
+  }
+  for (const char* key : {"rmse_after_settle_mm", "max_error_after_settle_mm"}) EXPECT_TRUE(constant[key].is_null()) << key;
+  // --baseline: each other controller over the one named.
+  const std::string over_constant = comparison_table_markdown(s, runs, "constant");
+  EXPECT_NE(over_constant.find("| ctc | constant | ctc/constant |"), std::string::npos) << over_constant;
+  const std::string over_ctc = comparison_table_markdown(s, runs, "ctc");
+  EXPECT_NE(over_ctc.find("| ctc | constant | constant/ctc |"), std::string::npos) << over_ctc;
+  const double q = constant["rmse_whole_run_mm"].get<double>() / ctc["rmse_whole_run_mm"].get<double>();
+  EXPECT_NE(over_ctc.find(fmt::format("| {:.3g} |\n", q)), std::string::npos) << over_ctc;
+  EXPECT_NE(test::input_error_of([&] { comparison_table_markdown(s, runs, "pid"); }).find("--baseline pid"), std::string::npos);
+}
+
+TEST(MetricTable, CompareBaselineNamesTheRatioColumns) {
+  const std::string dir = test::temp_dir("baseline");
+  test::CommandResult r = test::run_armsim("compare rectangle --controllers ctc,pid,constant --baseline pid --duration 1 -q "
+                                           "--no-figures --out " + dir + "/ok");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("| ctc | pid | constant | ctc/pid | constant/pid |"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(test::read_file(dir + "/ok/comparison.md")), std::string::npos) << "the table printed is comparison.md";
+  r = test::run_armsim("compare rectangle --controllers ctc,pid --baseline nmpc --duration 1 -q --no-figures --out " + dir + "/bad");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--baseline nmpc: not one of --controllers (ctc, pid)"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad"));
 }
 
 // The speed constraint as the plant kept it, recomputed from the logged series: the fastest joint

@@ -20,6 +20,7 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include <armsim/core/staging.h>
+#include <armsim/core/text.h>
 #include <armsim/core/units.h>
 #include <armsim/core/progress.h>
 
@@ -27,7 +28,7 @@ namespace armsim {
 namespace {
 
 struct Options {
-  std::string scene, controller = "ctc", controllers = "ctc", out;
+  std::string scene, controller = "ctc", controllers = "ctc", out, baseline;
   std::vector<std::string> overrides;
   std::optional<double> duration;
   bool quiet = false, no_figures = false;
@@ -104,6 +105,8 @@ int command_run() {
 int command_compare() {
   const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
   const std::vector<std::string> names = controller_list(opt.controllers);
+  if (!opt.baseline.empty() && std::find(names.begin(), names.end(), opt.baseline) == names.end())
+    throw InputError(fmt::format("--baseline {}: not one of --controllers ({})", opt.baseline, join_names(names)));
   const double duration = checked_duration(opt.duration);
   std::vector<std::unique_ptr<SceneStepper>> steppers;
   for (const std::string& n : names) steppers.push_back(std::make_unique<SceneStepper>(scene, n));
@@ -127,7 +130,7 @@ int command_compare() {
     }
   }
   size_t figure_count = 0;
-  const std::string table = write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count);
+  const std::string table = write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count, opt.baseline);
   const std::string figures =
       opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", figure_count, opt.out);
   out.commit("armsim compare");
@@ -218,6 +221,9 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   add_set_option(compare, opt.overrides);
   compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
   compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
+  compare->add_option("--baseline", opt.baseline,
+                      "Controller the others are divided by in the table's ratio columns (default: the first over "
+                      "the second)");
   add_plugin_option(compare);
   actions[compare] = command_compare;
 }

@@ -7,8 +7,10 @@
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -402,7 +404,7 @@ PYBIND11_MODULE(_armsim, m) {
   }, py::arg("scene"), py::arg("controller"), py::arg("duration"));
 
   m.def("compare", [](const ScenePtr& scene, const std::vector<py::object>& controllers, const std::optional<double>& duration,
-                      const std::string& out, bool figures) {
+                      const std::string& out, bool figures, const std::string& baseline) {
     // Every controller built (its table and files checked) and the output checked before any run.
     std::vector<std::unique_ptr<SceneStepper>> steppers;
     std::vector<std::string> names;
@@ -413,6 +415,8 @@ PYBIND11_MODULE(_armsim, m) {
       names.push_back(steppers.back()->name());
     }
     if (names.empty()) throw InputError("controllers: give at least one controller");
+    if (!baseline.empty() && std::find(names.begin(), names.end(), baseline) == names.end())
+      throw InputError(fmt::format("baseline {}: not one of the controllers ({})", baseline, fmt::join(names, ", ")));
     if (!out.empty() && figures) find_plot_program();
     std::optional<Staged> staged;
     if (!out.empty()) staged.emplace(out, Staged::Kind::kDirectory, "out");
@@ -429,17 +433,17 @@ PYBIND11_MODULE(_armsim, m) {
         runs.push_back(r.run);
         write_run(r.run, staged->path() + "/" + r.run.controller);
       }
-      write_comparison(*scene, runs, staged->path(), figures);
+      write_comparison(*scene, runs, staged->path(), figures, nullptr, baseline);
       staged->commit("armsim compare");
     }
     return results;
-  }, py::arg("scene"), py::arg("controllers"), py::arg("duration"), py::arg("out"), py::arg("figures"));
+  }, py::arg("scene"), py::arg("controllers"), py::arg("duration"), py::arg("out"), py::arg("figures"), py::arg("baseline"));
 
-  m.def("comparison_table", [](const ScenePtr& scene, const std::vector<PyResult>& results) {
+  m.def("comparison_table", [](const ScenePtr& scene, const std::vector<PyResult>& results, const std::string& baseline) {
     std::vector<RunResult> runs;
     for (const PyResult& r : results) runs.push_back(r.run);
-    return comparison_table_markdown(*scene, runs);
-  }, py::arg("scene"), py::arg("results"));
+    return comparison_table_markdown(*scene, runs, baseline);
+  }, py::arg("scene"), py::arg("results"), py::arg("baseline"));
 
   m.def("render", [](const ScenePtr& scene, const std::vector<py::object>& controllers, const std::string& out,
                      const std::optional<double>& duration, int width, int height, int fps, const std::string& layout, const std::string& camera,

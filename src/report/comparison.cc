@@ -6,6 +6,7 @@
 #include <map>
 
 #include <armsim/report/metric_table.h>
+#include <armsim/core/errors.h>
 #include <armsim/core/text.h>
 #include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
@@ -24,21 +25,38 @@ const PaperColumn* paper_values(const std::string& scene) {
 
 }  // namespace
 
-std::string comparison_table_markdown(const Scene& scene, const std::vector<RunResult>& runs) {
+size_t baseline_index(const std::vector<RunResult>& runs, const std::string& baseline) {
+  for (size_t i = 0; i < runs.size(); ++i)
+    if (runs[i].controller == baseline) return i;
+  std::vector<std::string> names;
+  for (const RunResult& r : runs) names.push_back(r.controller);
+  throw InputError(fmt::format("--baseline {}: not one of the controllers compared ({})", baseline, join_names(names)));
+}
+
+std::string comparison_table_markdown(const Scene& scene, const std::vector<RunResult>& runs, const std::string& baseline) {
+  // Ratio columns (numerator, denominator): each other controller over the baseline, or without
+  // one the first over the second.
+  std::vector<std::pair<size_t, size_t>> ratios;
+  if (!baseline.empty()) {
+    const size_t base = baseline_index(runs, baseline);
+    for (size_t i = 0; i < runs.size(); ++i)
+      if (i != base) ratios.emplace_back(i, base);
+  } else if (runs.size() >= 2) {
+    ratios.emplace_back(0, 1);
+  }
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out, "\n### Scene `{}`: {}\n\n| Performance factor |", scene.name, scene.description);
   for (const RunResult& r : runs) fmt::format_to(out, " {} |", r.controller);
-  const bool ratio = runs.size() >= 2;
-  if (ratio) fmt::format_to(out, " {}/{} |", runs[0].controller, runs[1].controller);
+  for (const auto& [num, den] : ratios) fmt::format_to(out, " {}/{} |", runs[num].controller, runs[den].controller);
   fmt::format_to(out, "\n|---|");
-  for (size_t i = 0; i < runs.size() + (ratio ? 1 : 0); ++i) fmt::format_to(out, "---:|");
+  for (size_t i = 0; i < runs.size() + ratios.size(); ++i) fmt::format_to(out, "---:|");
   fmt::format_to(out, "\n");
   for (const MetricColumn& column : metric_columns()) {
     fmt::format_to(out, "| {} |", column.label);
     for (const RunResult& r : runs) fmt::format_to(out, " {} |", display_value(column, r));
-    if (ratio) {
-      const double q = column.value(runs[0]) / column.value(runs[1]);
+    for (const auto& [num, den] : ratios) {
+      const double q = column.value(runs[num]) / column.value(runs[den]);
       fmt::format_to(out, " {} |", std::isfinite(q) ? fmt::format("{:.3g}", q) : std::string("n/a"));
     }
     fmt::format_to(out, "\n");
@@ -75,10 +93,10 @@ nlohmann::json comparison_json(const Scene& scene, const std::vector<RunResult>&
 }
 
 std::string write_comparison(const Scene& scene, const std::vector<RunResult>& runs, const std::string& dir,
-                             bool figures, size_t* figure_count) {
+                             bool figures, size_t* figure_count, const std::string& baseline) {
   std::vector<std::string> run_dirs;
   for (const RunResult& r : runs) run_dirs.push_back(dir + "/" + r.controller);
-  const std::string table = comparison_table_markdown(scene, runs);
+  const std::string table = comparison_table_markdown(scene, runs, baseline);
   write_file(dir + "/comparison.md", table);
   write_file(dir + "/comparison.json", comparison_json(scene, runs).dump(2) + "\n");
   size_t drawn = 0;

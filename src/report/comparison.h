@@ -10,15 +10,17 @@
 
 namespace armsim {
 
-// Markdown table: one row per metric, one column per controller, and a ratio column
-// (first / second controller) when there are at least two.
-std::string comparison_table_markdown(const Scene& scene, const std::vector<RunResult>& runs);
+// Markdown table: one row per metric, one column per controller, and ratio columns: each other
+// controller over `baseline` when one is named (InputError if it is not among the runs), else
+// the first over the second when there are at least two.
+std::string comparison_table_markdown(const Scene& scene, const std::vector<RunResult>& runs,
+                                      const std::string& baseline = "");
 nlohmann::json comparison_json(const Scene& scene, const std::vector<RunResult>& runs);
 
 // What `armsim compare` writes into `dir` once every run is complete and written there
 // (write_run into dir/CONTROLLER, each as it ends): comparison.md, comparison.json and, if
 // `figures`, figures/ (gnuplot). Returns the table; `figure_count` receives the number drawn.
 std::string write_comparison(const Scene& scene, const std::vector<RunResult>& runs, const std::string& dir,
-                             bool figures, size_t* figure_count = nullptr);
+                             bool figures, size_t* figure_count = nullptr, const std::string& baseline = "");
 
 }  // namespace armsim

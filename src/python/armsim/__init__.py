@@ -156,17 +156,20 @@ def run(scene, controller="nmpc", duration=None):
     return Result(_armsim.run(_scene(scene), controller, _duration(duration)))
 
 
-def compare(scene, controllers=("nmpc", "ctc"), duration=None, out=None, figures=True):
+def compare(scene, controllers=("nmpc", "ctc"), duration=None, out=None, figures=True, baseline=None):
     """Runs several controllers on one scene; returns {name: Result} in order. With `out`, writes
-    what `armsim compare --out OUT` writes (figures too unless figures=False)."""
+    what `armsim compare --out OUT` writes (figures too unless figures=False; the table's ratio
+    columns over `baseline` when given, as --baseline)."""
     s = _scene(scene)
-    raw = _armsim.compare(s, list(controllers), _duration(duration), "" if out is None else _os.fspath(out), figures)
+    raw = _armsim.compare(s, list(controllers), _duration(duration), "" if out is None else _os.fspath(out), figures,
+                          baseline or "")
     return {r.controller: Result(r) for r in raw}
 
 
-def comparison_table(scene, results):
-    """The Markdown table `armsim compare` prints, for Results of one scene."""
-    return _armsim.comparison_table(_scene(scene), [r._raw for r in results])
+def comparison_table(scene, results, baseline=None):
+    """The Markdown table `armsim compare` prints, for Results of one scene (ratio columns over
+    `baseline` when given, else the first over the second)."""
+    return _armsim.comparison_table(_scene(scene), [r._raw for r in results], baseline or "")
 
 
 def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, width=1280, height=720, fps=25,

@@ -241,9 +241,10 @@ def load_scene(name_or_path: _StrPath, **overrides: Any) -> Scene:
 def run(scene: _SceneLike, controller: _ControllerLike = "nmpc", duration: Optional[float] = None) -> Result:
     """Runs one controller on a scene for `duration` simulated seconds (default: the scene's)."""
 def compare(scene: _SceneLike, controllers: Iterable[_ControllerLike] = ("nmpc", "ctc"),
-            duration: Optional[float] = None, out: Optional[_StrPath] = None, figures: bool = True) -> dict[str, Result]:
+            duration: Optional[float] = None, out: Optional[_StrPath] = None, figures: bool = True,
+            baseline: Optional[str] = None) -> dict[str, Result]:
     """Runs several controllers on one scene: {name: Result} in order; with out, writes `armsim compare`'s files."""
-def comparison_table(scene: _SceneLike, results: Iterable[Result]) -> str:
+def comparison_table(scene: _SceneLike, results: Iterable[Result], baseline: Optional[str] = None) -> str:
     """The Markdown table `armsim compare` prints, for Results of one scene."""
 def render(scene: _SceneLike, controllers: Iterable[Union[str, Result]] = ("nmpc", "ctc"), out: _StrPath = "armsim.mp4",
            duration: Optional[float] = None, width: int = 1280, height: int = 720, fps: int = 25,
