@@ -95,6 +95,12 @@ class NominalModel {
   std::vector<MotorParams> motors_;
 };
 
+// (position, velocity, acceleration) of the path's reference at t, as NumPy arrays.
+py::tuple reference_tuple(const Path& path, double t) {
+  const PathSample s = path.sample(t);
+  return py::make_tuple(s.position, s.velocity, s.acceleration);
+}
+
 // What a Python controller's reset(setup) gets: the task and the nominal model. joint_reference
 // follows the path through inverse kinematics, each solution seeded by the last (as ctc's).
 class PySetup {
@@ -106,10 +112,7 @@ class PySetup {
   int joints() const { return model_->joints(); }
   double voltage_limit() const { return scene_->voltage_limit; }
   Eigen::VectorXd rest_q() const { return scene_->rest_q; }
-  py::tuple reference(double t) const {
-    const PathSample s = scene_->path->sample(t);
-    return py::make_tuple(s.position, s.velocity, s.acceleration);
-  }
+  py::tuple reference(double t) const { return reference_tuple(*scene_->path, t); }
   py::tuple joint_reference(double t) {
     reference_ = armsim::joint_reference(*scene_->kinematics, scene_->path->sample(t), reference_);
     return py::make_tuple(reference_.q, reference_.qdot, reference_.qddot);
@@ -346,10 +349,8 @@ PYBIND11_MODULE(_armsim, m) {
       .def_property_readonly("path_kind", [](const Scene& s) { return s.path->kind(); })
       .def_property_readonly("path_length", [](const Scene& s) { return s.path->length(); }, "m")
       .def_property_readonly("path_speed", [](const Scene& s) { return s.path->speed(); }, "m/s")
-      .def("reference", [](const Scene& s, double t) {
-        const PathSample p = s.path->sample(t);
-        return py::make_tuple(p.position, p.velocity, p.acceleration);
-      }, py::arg("t"), "(position, velocity, acceleration) of the path's reference at t (m, m/s, m/s^2)")
+      .def("reference", [](const Scene& s, double t) { return reference_tuple(*s.path, t); }, py::arg("t"),
+           "(position, velocity, acceleration) of the path's reference at t (m, m/s, m/s^2)")
       .def("__repr__", [](const Scene& s) { return fmt::format("<armsim.Scene '{}' ({})>", s.name, s.file); });
 
   m.def("load_scene", [](const std::string& name, const std::vector<std::string>& overrides) {
