@@ -245,8 +245,9 @@ class PyEnv {
   py::tuple reset(std::optional<std::uint64_t> seed) {
     auto scene = std::make_shared<Scene>(*base_);
     if (seed) scene->sensors.seed = *seed;
-    scene_ = scene;
+    stepper_.reset();  // it refers to the scene replaced below
     held_ = nullptr;
+    scene_ = scene;
     const ControllerFactory make = [this](const ControllerSetup& s) -> std::unique_ptr<Controller> {
       auto c = std::make_unique<HeldVoltages>(sample_time_, s.nominal_model->nu);
       held_ = c.get();
