@@ -188,9 +188,7 @@ CLI::Option* add_duration_option(CLI::App* command, std::optional<double>& secon
                              "SECONDS"));
 }
 
-double checked_duration(const std::optional<double>& seconds) {
-  return seconds ? check_duration(*seconds, "--duration") : -1;
-}
+double checked_duration(const std::optional<double>& seconds) { return optional_duration(seconds, "--duration"); }
 
 void add_run_commands(CLI::App& app, CommandActions& actions) {
   CLI::App* list = app.add_subcommand("list", "List the scenes found and the controllers registered");

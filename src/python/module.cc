@@ -131,7 +131,7 @@ class PySetup {
 // its traceback, by the function that started the run.
 class PythonController : public Controller {
  public:
-  PythonController(py::object obj, const std::string& name, int joints) : obj_(std::move(obj)), joints_(joints) {
+  PythonController(py::object obj, const std::string& name) : obj_(std::move(obj)) {
     sample_time_ = py::cast<double>(obj_.attr("sample_time"));
     if (!std::isfinite(sample_time_) || !(sample_time_ > 0))
       throw InputError(fmt::format("controller '{}': sample_time must be a number of seconds > 0 (got {})", name, sample_time_));
@@ -157,7 +157,6 @@ class PythonController : public Controller {
 
  private:
   py::object obj_;
-  int joints_;
   double sample_time_ = 0;
   std::vector<std::string> names_;
 };
@@ -174,7 +173,7 @@ std::unique_ptr<SceneStepper> make_stepper(const ScenePtr& scene, const py::obje
   const ControllerFactory make = [scene, controller, name](const ControllerSetup&) -> std::unique_ptr<Controller> {
     auto setup = std::make_shared<PySetup>(scene, name);
     if (py::hasattr(controller, "reset")) controller.attr("reset")(setup);
-    return std::make_unique<PythonController>(controller, name, setup->joints());
+    return std::make_unique<PythonController>(controller, name);
   };
   return std::make_unique<SceneStepper>(*scene, name, make);
 }
@@ -186,9 +185,7 @@ struct PyResult {
 
 // Runs with the GIL released; Ctrl-C reaches Python at the next progress tick (about 100 a run).
 // `duration`: simulated seconds, checked as the command's --duration; none: the scene's.
-double checked_duration(const std::optional<double>& seconds) {
-  return seconds ? check_duration(*seconds, "duration") : -1;
-}
+double checked_duration(const std::optional<double>& seconds) { return optional_duration(seconds, "duration"); }
 
 PyResult run_stepper(const ScenePtr& scene, SceneStepper& stepper, const std::optional<double>& duration) {
   RunOptions o;

@@ -166,6 +166,10 @@ double check_duration(double seconds, const std::string& what) {
   return seconds;
 }
 
+double optional_duration(const std::optional<double>& seconds, const std::string& what) {
+  return seconds ? check_duration(*seconds, what) : -1;
+}
+
 TableReader Scene::controller_params(const std::string& controller) const {
   const toml::table* all = document->get_as<toml::table>("controllers");
   const toml::table* mine = all ? all->get_as<toml::table>(controller) : nullptr;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,8 @@ constexpr double kMaxDurationS = 3600.0;
 // Checks a simulated duration (the scene's, or one given on the command line as `what`, e.g.
 // "--duration"): finite, > 0, at most kMaxDurationS. Throws InputError naming `what`.
 double check_duration(double seconds, const std::string& what);
+// A duration that may be absent: check_duration of it if given, else -1 (the scene's).
+double optional_duration(const std::optional<double>& seconds, const std::string& what);
 
 // [plant]-style parameter errors: each key of ParameterErrors::fields() the table has, n factors in
 // the field's range; the others keep their value in `defaults`.
