@@ -373,14 +373,15 @@ TEST(SweepReport, FiguresPerNumericVariableAndMainMetric) {
   const SweepTable t = small_sweep();
   const std::string dir = test::temp_dir("sweep_figures");
   const std::vector<std::string> figures = write_sweep_report(t, dir, gnuplot);
-  // 2 numeric variables x 3 metrics x (PNG, SVG); the text variable has none.
-  ASSERT_EQ(figures.size(), 12u);
+  // 2 numeric variables x 3 metrics x (PNG, SVG, PDF); the text variable has none.
+  ASSERT_EQ(figures.size(), 18u);
   for (const std::string& f : figures) {
     ASSERT_TRUE(std::filesystem::exists(f)) << f;
     EXPECT_GT(std::filesystem::file_size(f), 1000u) << f;
   }
   EXPECT_TRUE(std::filesystem::exists(dir + "/figures/mse_after_reach_mm2_vs_task.speed.png"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/figures/transition_time_s_vs_arm.payload.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/figures/transition_time_s_vs_arm.payload.pdf"));
   const std::string script = test::read_file(dir + "/figures/sweep.gp");
   // pid's MSE spans decades (against the speed, and so in every payload bin): the MSE figures
   // have a log axis, the others (within a decade) do not.

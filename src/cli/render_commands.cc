@@ -111,7 +111,7 @@ int command_plot(const PlotCli& c) {
   for (const std::string& r : c.runs) check_path_option(r, "run directory");
   check_output_directory(c.out, "--out");
   const PlotResult r = plot_runs(c.runs, c.out);
-  fmt::print("{} figures (PNG and SVG) in {}; script {}\n", r.figures.size() / 2, c.out, r.script);
+  fmt::print("{} figures (PNG, SVG and PDF) in {}; script {}\n", r.figures.size() / 3, c.out, r.script);
   return 0;
 }
 
@@ -170,7 +170,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
 
   auto pc = std::make_shared<PlotCli>();
   CLI::App* plot = app.add_subcommand(
-      "plot", "Draw the paper's figures (PNG and SVG, with gnuplot) from run directories of `armsim run` or `compare`");
+      "plot", "Draw the paper's figures (PNG, SVG and PDF, with gnuplot) from run directories of `armsim run` or `compare`");
   plot->add_option("runs", pc->runs, "Run directories (timeseries.csv, timing.csv, summary.json)")->required();
   plot->add_option("--out,-o", pc->out, "Output directory for the figures and plots.gp")->required();
   actions[plot] = [pc] { return command_plot(*pc); };

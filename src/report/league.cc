@@ -181,9 +181,8 @@ std::vector<std::string> plot_league(const League& league, const std::string& gn
       static_cast<double>(cols) - 0.5, static_cast<double>(rows) - 0.5, xtics, ytics, colour_low, colour_high);
   const int width = std::max(700, 150 * static_cast<int>(cols) + 350), height = std::max(400, 45 * static_cast<int>(rows) + 200);
   write_file(out_dir + "/league.gp",
-             "# Written by `armsim league`; redraw in this directory with: gnuplot league.gp\n" +
-                 gnuplot_figure("league_mse", width, height, body));
-  const std::vector<std::string> figures = {"league_mse.png", "league_mse.svg"};
+             gnuplot_script_header("armsim league") + gnuplot_figure("league_mse", width, height, body));
+  const std::vector<std::string> figures = figure_files("league_mse");
   run_gnuplot_script(gnuplot, out_dir, "league.gp", figures);
   std::vector<std::string> paths;
   for (const std::string& f : figures) paths.push_back((std::filesystem::path(out_dir) / f).string());

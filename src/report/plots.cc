@@ -21,6 +21,7 @@
 #include <armsim/sim/simulation.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/subprocess.h>
+#include <armsim/core/text.h>
 
 namespace armsim {
 namespace fs = std::filesystem;
@@ -37,6 +38,7 @@ struct RunData {
   bool has_timing = false;
   long timing_rows = 0;
   double sample_time = 0;
+  double settle_time = 0;         // s: the start-up transient, left out when runs' errors are compared
   std::vector<std::string> diag;  // the diag_* columns
   int joints = 0;                 // n: columns q1..qn, qd1..qdn and v1..vn
   bool has(const std::string& column) const { return series.column(column) >= 0; }
@@ -59,6 +61,7 @@ RunData load_run(const std::string& dir) {
     r.label = summary.at("controller").get<std::string>();
     r.scene = summary.value("scene", std::string());
     r.sample_time = summary.value("sample_time_s", 0.0);
+    if (summary.contains("parameters")) r.settle_time = summary["parameters"].value("metrics.settle_time_s", 0.0);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: {}", summary_file, e.what()));
   }
@@ -74,6 +77,7 @@ RunData load_run(const std::string& dir) {
       if (!r.has(fmt::format("{}{}", prefix, j)))
         throw InputError(fmt::format("{}: no column '{}{}' ({} joints: q1..q{})", r.series_file, prefix, j, r.joints, r.joints));
   if (r.series.rows() < 2) throw InputError(fmt::format("{}: fewer than two rows", r.series_file));
+  if (r.series.at(r.series.rows() - 1, r.series.column("t")) <= r.settle_time) r.settle_time = 0;  // ends before settling
   for (const std::string& c : r.series.columns)
     if (c.rfind("diag_", 0) == 0) r.diag.push_back(c);
   if (fs::exists(r.timing_file)) {
@@ -119,16 +123,64 @@ size_t first_corner(const RunData& r) {
 struct Figure {
   std::string name;  // file stem
   std::string body;  // gnuplot commands, independent of the terminal
-  double height_factor = 1;
+  double height_factor = 1, width_factor = 1;
 };
 
-const char* kPrologue =
+// The data area ends at kDataRight (screen fraction); the legend stands right of it, outside the
+// data, in every figure and in the first panel of a multiplot only.
+constexpr double kDataLeft = 0.09, kDataRight = 0.76, kDataBottom = 0.08, kDataTop = 0.91;
+const std::string kPrologue = fmt::format(
     "reset\n"
     "set datafile separator ','\n"
     "set grid lw 0.5 lc rgb '#d0d0d0'\n"
-    "set key top right box opaque samplen 2\n"
+    "set key at screen {0}, screen {4} left top box Left reverse samplen 2 width 1\n"
+    "set lmargin at screen {1}\nset rmargin at screen {2}\nset bmargin at screen {3}\nset tmargin at screen {4}\n"
     "set style data lines\n"
-    "set autoscale xfix\n";
+    "set autoscale xfix\n",
+    kDataRight + 0.01, kDataLeft, kDataRight, kDataBottom, kDataTop);
+
+// Panels in `rows` x `columns`, aligned (the same data width in every row) and leaving the
+// legend's column free; the title above.
+std::string multiplot(int rows, int columns, const std::string& title) {
+  return fmt::format("set multiplot layout {},{} columnsfirst margins {},{},{},{} spacing {},{} title {} noenhanced\n",
+                     rows, columns, kDataLeft, kDataRight, kDataBottom, kDataTop, columns > 1 ? 0.08 : 0.0, 0.045,
+                     q(title));
+}
+
+// A controller whose values dwarf the others' (a collapsing arm: 500 mm against 2 mm) flattens
+// them to zero on a shared linear axis. Given each run's peak, the runs a zoomed panel keeps: those
+// within kDwarfRatio of the smallest peak; empty when no run is dwarfed by another.
+constexpr double kDwarfRatio = 10;
+std::vector<size_t> runs_to_zoom(const std::vector<double>& peaks) {
+  const double least = *std::min_element(peaks.begin(), peaks.end());
+  std::vector<size_t> keep;
+  for (size_t k = 0; k < peaks.size(); ++k)
+    if (peaks[k] <= kDwarfRatio * least) keep.push_back(k);
+  return keep.size() == peaks.size() || !(least > 0) ? std::vector<size_t>{} : keep;
+}
+
+// The largest |position error| of a run after its settling time (m): every controller starts off
+// the path, so the start-up transient would hide a collapse later on.
+double peak_error(const RunData& r) {
+  const int dp = r.series.column("dp"), t = r.series.column("t");
+  double peak = 0;
+  for (size_t row = 0; row < r.series.rows(); ++row)
+    if (std::isfinite(r.series.at(row, dp)) && r.series.at(row, t) >= r.settle_time)
+      peak = std::max(peak, std::abs(r.series.at(row, dp)));
+  return peak;
+}
+
+std::string after_settling(const RunData& r) {
+  return r.settle_time > 0 ? fmt::format(", after the {:g} s settling time", r.settle_time) : "";
+}
+
+// "nmpc and ctc" from runs' labels.
+std::string label_list(const std::vector<RunData>& runs, const std::vector<size_t>& which) {
+  std::string out;
+  for (size_t i = 0; i < which.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == which.size() ? " and " : ", ") + runs[which[i]].label;
+  return out;
+}
 
 std::string run_line(const RunData& r, size_t k, const std::string& x, const std::string& y,
                      const std::string& extra = "", const std::string& title_suffix = "") {
@@ -177,20 +229,25 @@ std::array<std::pair<double, double>, 3> workspace_box(const std::vector<RunData
 Figure path_3d(const std::vector<RunData>& runs) {
   std::string b = kPrologue;
   const auto box = workspace_box(runs, 0.1);
-  b += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\nset zrange [{}:{}]\n", box[0].first, box[0].second,
-                   box[1].first, box[1].second, box[2].first, box[2].second);
+  b += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\nset zrange [{}:{}]\n", 1000 * box[0].first, 1000 * box[0].second,
+                   1000 * box[1].first, 1000 * box[1].second, 1000 * box[2].first, 1000 * box[2].second);
   b += fmt::format("set title {} noenhanced\n", q("Desired and actual end-effector path in the workspace" + scene_title(runs)));
-  b += "set xlabel 'x (m)'\nset ylabel 'y (m)'\nset zlabel 'z (m)' rotate parallel\n"
-       "set view 60, 35\nset view equal xyz\nset xyplane relative 0\nset key top left\nset clip two\n";
+  b += "unset lmargin\nunset rmargin\nunset bmargin\nunset tmargin\n";
+  // x and y to one scale, z stretched to the same height: a planar path shows its shape, a
+  // shallow one its depth.
+  b += "set xlabel 'x (mm)'\nset ylabel 'y (mm)'\nset zlabel 'z (mm)' rotate parallel\n"
+       "set view 60, 35, 1.25\nset view equal xy\nset xyplane relative 0\nset clip two\n";
   std::vector<std::string> items;
   for (size_t k = 0; k < runs.size(); ++k)
-    items.push_back(fmt::format("{} {} using 'ee_x':'ee_y':'ee_z' lc {} lw 1.5 title {} noenhanced", q(runs[k].series_file),
-                                every(runs[k]), k + 1, q(runs[k].label)));
+    items.push_back(fmt::format("{} {} using (1000*column('ee_x')):(1000*column('ee_y')):(1000*column('ee_z')) lc {} lw 1.5 "
+                                "title {} noenhanced",
+                                q(runs[k].series_file), every(runs[k]), k + 1, q(runs[k].label)));
   // Last, so that the dashes show on top of a controller that follows it closely.
-  items.push_back(fmt::format("{} {} using 'ref_x':'ref_y':'ref_z' lc rgb 'black' dt 2 lw 2 title 'desired'",
+  items.push_back(fmt::format("{} {} using (1000*column('ref_x')):(1000*column('ref_y')):(1000*column('ref_z')) lc rgb 'black' "
+                              "dt 2 lw 2 title 'desired'",
                               q(runs[0].series_file), every(runs[0])));
   b += join_plot(items, "splot");
-  return {"fig06_path_3d", b};
+  return {"fig06_path_3d", b, 1.4};
 }
 
 // The y range of a panel: automatic, but a panel whose lines are all one constant (the y axis of
@@ -209,29 +266,46 @@ std::string panel_yrange(const std::vector<std::pair<const RunData*, std::string
 }
 
 // Three stacked panels of one quantity per axis, every run in each; `desired` adds the reference.
+// `zoom`: the runs of a second column of panels, drawn without the ones that dwarf them (none:
+// one column).
 Figure three_axes(const std::string& name, const std::string& title, const std::vector<RunData>& runs,
                   const std::vector<std::string>& columns, const std::vector<std::string>& ylabels, double scale,
-                  const std::vector<std::string>& desired = {}) {
-  std::string b = kPrologue;
-  b += fmt::format("set multiplot layout 3,1 title {} noenhanced\n", q(title + scene_title(runs)));
-  for (int axis = 0; axis < 3; ++axis) {
-    b += fmt::format("set ylabel {} noenhanced\n", q(ylabels[axis]));
-    b += axis == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n";
-    if (axis == 1) b += "unset key\n";  // the legend once, in the top panel
-    std::vector<std::pair<const RunData*, std::string>> lines;
-    if (!desired.empty()) lines.emplace_back(&runs[0], desired[axis]);
-    for (const RunData& r : runs) lines.emplace_back(&r, columns[axis]);
-    b += panel_yrange(lines, scale);
-    std::vector<std::string> items;
-    if (!desired.empty())
-      items.push_back(fmt::format("{} {} using 't':({}*column({})) lc rgb 'black' dt 2 lw 2 title 'desired'",
-                                  q(runs[0].series_file), every(runs[0]), scale, q(desired[axis])));
-    for (size_t k = 0; k < runs.size(); ++k)
-      items.push_back(run_line(runs[k], k, "'t'", fmt::format("({}*column({}))", scale, q(columns[axis]))));
-    b += join_plot(items);
+                  const std::vector<std::string>& desired = {}, const std::vector<size_t>& zoom = {}) {
+  std::vector<size_t> all(runs.size());
+  for (size_t k = 0; k < runs.size(); ++k) all[k] = k;
+  const int panel_columns = zoom.empty() ? 1 : 2;
+  std::string b = kPrologue + multiplot(3, panel_columns, title + scene_title(runs));
+  for (int column = 0; column < panel_columns; ++column) {
+    const std::vector<size_t>& shown = column == 0 ? all : zoom;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (panel_columns > 1 && axis == 0)
+        b += fmt::format("set title {} noenhanced\n",
+                         q(column == 0 ? "every controller, the whole run"
+                                       : "zoomed to " + label_list(runs, zoom) + after_settling(runs[zoom[0]])));
+      else
+        b += "unset title\n";
+      // The zoomed column leaves out the start-up transient, so that its y axis fits the steady error.
+      if (column == 1 && runs[zoom[0]].settle_time > 0) b += fmt::format("set xrange [{}:*]\n", runs[zoom[0]].settle_time);
+      b += fmt::format("set ylabel {} noenhanced\n", q(ylabels[axis]));
+      b += axis == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n";
+      if (column + axis > 0) b += "unset key\n";  // the legend once, beside the first panel
+      std::vector<std::pair<const RunData*, std::string>> lines;
+      if (!desired.empty()) lines.emplace_back(&runs[0], desired[axis]);
+      for (size_t k : shown) lines.emplace_back(&runs[k], columns[axis]);
+      b += panel_yrange(lines, scale);
+      std::vector<std::string> items;
+      if (!desired.empty())
+        items.push_back(fmt::format("{} {} using 't':({}*column({})) lc rgb 'black' dt 2 lw 2 title 'desired'",
+                                    q(runs[0].series_file), every(runs[0]), scale, q(desired[axis])));
+      for (size_t k : shown)
+        items.push_back(run_line(runs[k], k, "'t'", fmt::format("({}*column({}))", scale, q(columns[axis]))));
+      b += join_plot(items);
+    }
   }
   b += "unset multiplot\n";
-  return {name, b};
+  Figure f{name, b};
+  f.width_factor = panel_columns > 1 ? 1.5 : 1;
+  return f;
 }
 
 // One row per joint (as many as the arm with the most joints has), velocity left and voltage
@@ -240,8 +314,7 @@ Figure joint_velocities_voltages(const std::vector<RunData>& runs) {
   int joints = 0;
   for (const RunData& r : runs) joints = std::max(joints, r.joints);
   std::string b = kPrologue;
-  b += fmt::format("set multiplot layout {},2 columnsfirst title {} noenhanced\n", joints,
-                   q("Joint velocities and motor voltages" + scene_title(runs)));
+  b += multiplot(joints, 2, "Joint velocities and motor voltages" + scene_title(runs));
   for (int column = 0; column < 2; ++column)
     for (int j = 1; j <= joints; ++j) {
       b += column == 0 ? fmt::format("set ylabel 'dq{}/dt (deg/s)'\n", j) : fmt::format("set ylabel 'v{} (V)'\n", j);
@@ -273,17 +346,23 @@ Figure compute_time(const std::vector<RunData>& runs) {
     const RunData& r = runs[k];
     if (!r.has_timing) continue;
     items.push_back(fmt::format("{} {} using 't':(column('compute_us')/1000) with points pt 7 ps 0.3 lc {} title {} noenhanced",
-                                q(r.timing_file), every(r.timing_rows), k + 1, q(r.label + ": compute time")));
+                                q(r.timing_file), every(r.timing_rows), k + 1, q(r.label)));
     if (r.sample_time > 0)
       items.push_back(fmt::format("{} with lines lc {} dt 2 lw 2 title {} noenhanced", 1000 * r.sample_time, k + 1,
-                                  q(fmt::format("{}: sample time ({:g} ms)", r.label, 1000 * r.sample_time))));
+                                  q(fmt::format("{}: {:g} ms sample", r.label, 1000 * r.sample_time))));
   }
   b += join_plot(items);
   return {"fig11_compute_time", b};
 }
 
+// Figures 12-13 end 2 cm of path after the first corner, as the paper's do; their titles say so.
+double corner_end(double corner_t, double speed) { return corner_t > 0 && speed > 0 ? corner_t + 0.02 / speed : -1; }
 std::string corner_range(double corner_t, double speed) {
-  return corner_t > 0 && speed > 0 ? fmt::format("set xrange [0:{}]\n", corner_t + 0.02 / speed) : "";
+  return corner_end(corner_t, speed) > 0 ? fmt::format("set xrange [0:{}]\n", corner_end(corner_t, speed)) : "";
+}
+std::string corner_title(double corner_t, double speed) {
+  return corner_end(corner_t, speed) > 0 ? fmt::format(", first {:.1f} s (2 cm past the first corner)", corner_end(corner_t, speed))
+                                         : "";
 }
 
 Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed) {
@@ -291,8 +370,8 @@ Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed)
   for (const RunData& r : runs) weights = weights || r.has("diag_q_weight") || r.has("diag_r_weight");
   std::string b = kPrologue;
   b += corner_range(corner_t, speed);
-  b += fmt::format("set multiplot layout {},1 title {} noenhanced\n", weights ? 2 : 1,
-                   q("Value of the Lyapunov function (the optimal cost)" + scene_title(runs)));
+  b += multiplot(weights ? 2 : 1, 1,
+                 "Value of the Lyapunov function (the optimal cost)" + scene_title(runs) + corner_title(corner_t, speed));
   b += "set ylabel 'V'\n";
   b += weights ? "unset xlabel\n" : "set xlabel 't (s)'\n";
   std::vector<std::string> items;
@@ -300,7 +379,7 @@ Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed)
     if (runs[k].has("diag_cost")) items.push_back(run_line(runs[k], k, "'t'", "'diag_cost'"));
   b += join_plot(items);
   if (weights) {
-    b += "set ylabel 'weight'\nset xlabel 't (s)'\n";
+    b += "set ylabel 'weight'\nset xlabel 't (s)'\nunset key\n";
     items.clear();
     for (size_t k = 0; k < runs.size(); ++k) {
       if (runs[k].has("diag_q_weight")) items.push_back(run_line(runs[k], k, "'t'", "'diag_q_weight'", "dt 1", ": Q"));
@@ -315,7 +394,8 @@ Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed)
 Figure lyapunov_difference(const std::vector<RunData>& runs, double corner_t, double speed) {
   std::string b = kPrologue;
   b += corner_range(corner_t, speed);
-  b += fmt::format("set title {} noenhanced\n", q("Difference of the Lyapunov function and its bound" + scene_title(runs)));
+  b += fmt::format("set title {} noenhanced\n", q("Difference of the Lyapunov function and its bound" + scene_title(runs) +
+                                                  corner_title(corner_t, speed)));
   b += "set xlabel 't (s)'\nset ylabel 'ΔV'\n";
   std::vector<std::string> items;
   for (size_t k = 0; k < runs.size(); ++k) {
@@ -351,9 +431,15 @@ Figure corner_xy(const std::vector<RunData>& runs, size_t corner_row, double spe
 
 // Running integral of the squared position error, written as data beside the script.
 Figure squared_error_sum(const std::vector<RunData>& runs, const std::string& out_dir, std::vector<std::string>& data_files) {
+  std::vector<double> peaks;
+  for (const RunData& r : runs) peaks.push_back(peak_error(r));
+  const std::vector<size_t> zoom = runs_to_zoom(peaks);
   std::string b = kPrologue;
-  b += fmt::format("set title {} noenhanced\n", q("Accumulated squared position error" + scene_title(runs)));
-  b += "set datafile separator whitespace\nset xlabel 't (s)'\nset ylabel '∫ |e|² dt (mm² s)'\nset key top left\n";
+  // A logarithmic axis when one run's error dwarfs another's: each curve stays readable.
+  b += fmt::format("set title {} noenhanced\n", q("Accumulated squared position error" + scene_title(runs) +
+                                                  (zoom.empty() ? "" : " (logarithmic axis)")));
+  b += "set datafile separator whitespace\nset xlabel 't (s)'\nset ylabel '∫ |e|² dt (mm² s)'\n";
+  if (!zoom.empty()) b += "set logscale y\nset format y '%g'\nset mytics 10\n";
   std::vector<std::string> items;
   for (size_t k = 0; k < runs.size(); ++k) {
     const TimeSeries& s = runs[k].series;
@@ -382,8 +468,7 @@ Figure squared_error_sum(const std::vector<RunData>& runs, const std::string& ou
 Figure diagnostics(const RunData& r, size_t k) {
   const size_t n = r.diag.size();
   std::string b = kPrologue;
-  b += fmt::format("set multiplot layout {},1 title {} noenhanced\nunset key\n", n,
-                   q(fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)));
+  b += multiplot(static_cast<int>(n), 1, fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)) + "unset key\n";
   for (size_t i = 0; i < n; ++i) {
     b += fmt::format("set ylabel {} noenhanced\n", q(r.diag[i].substr(5)));
     b += i + 1 == n ? "set xlabel 't (s)'\n" : "unset xlabel\n";
@@ -399,7 +484,12 @@ Figure diagnostics(const RunData& r, size_t k) {
   return {"diagnostics_" + stem(r.label), b, std::max(1.0, n / 3.0)};
 }
 
-// gnuplot may exit 0 after a failed write: a PNG must end with its IEND chunk, an SVG with </svg>.
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// gnuplot may exit 0 after a failed write: a PNG must end with its IEND chunk, an SVG with
+// </svg>, a PDF with %%EOF.
 bool complete_figure(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   const std::streamoff size = in ? static_cast<std::streamoff>(in.tellg()) : 0;
@@ -407,7 +497,20 @@ bool complete_figure(const std::string& path) {
   std::string tail(16, '\0');
   in.seekg(size - 16);
   in.read(tail.data(), 16);
-  return tail.find(path.size() > 4 && path.substr(path.size() - 4) == ".png" ? "IEND" : "</svg>") != std::string::npos;
+  return tail.find(ends_with(path, ".png") ? "IEND" : ends_with(path, ".pdf") ? "%%EOF" : "</svg>") != std::string::npos;
+}
+
+// cairo stamps each PDF with the time it was drawn (and ignores SOURCE_DATE_EPOCH): blanked, with
+// as many spaces, so that the file's offsets hold and the same runs give the same bytes.
+void blank_pdf_creation_date(const std::string& path) {
+  std::string pdf = read_whole_file(path);
+  const std::string key = "/CreationDate (";
+  const size_t at = pdf.find(key);
+  if (at == std::string::npos) return;
+  const size_t end = pdf.find(')', at);
+  if (end == std::string::npos) return;
+  std::fill(pdf.begin() + static_cast<std::ptrdiff_t>(at), pdf.begin() + static_cast<std::ptrdiff_t>(end) + 1, ' ');
+  write_file(path, pdf);
 }
 
 }  // namespace
@@ -421,11 +524,24 @@ double reference_speed(const TimeSeries& s) {
   return speed;
 }
 
+std::string gnuplot_script_header(const std::string& writer) {
+  return fmt::format("# Written by `{}`. Redraw with: gnuplot plots.gp (from any folder).\n"
+                     "# Every file below is named relative to this script's folder, where gnuplot goes first.\n"
+                     "if (strstrt(ARG0, '/') > 0) {{ d = ARG0; while (d[strlen(d):strlen(d)] ne '/') {{ d = d[1:strlen(d)-1] }}; cd d }}\n",
+                     writer);
+}
+
+std::vector<std::string> figure_files(const std::string& stem) { return {stem + ".png", stem + ".svg", stem + ".pdf"}; }
+
 std::string gnuplot_figure(const std::string& stem, int width, int height, const std::string& body) {
-  return fmt::format("\n# ---- {}\nset terminal pngcairo size {},{} noenhanced font 'DejaVu Sans,11'\nset output {}\n{}"
+  // pngcairo draws at 72 pixels an inch: the PDF at width/72 inches looks like the PNG.
+  return fmt::format("\n# ---- {0}\nset terminal pngcairo size {1},{2} noenhanced font 'DejaVu Sans,11'\nset output {3}\n{6}"
                      "unset output\n"
-                     "set terminal svg size {},{} dynamic noenhanced font 'DejaVu Sans,11'\nset output {}\n{}unset output\n",
-                     stem, width, height, q(stem + ".png"), body, width, height, q(stem + ".svg"), body);
+                     "set terminal svg size {1},{2} dynamic noenhanced font 'DejaVu Sans,11'\nset output {4}\n{6}unset output\n"
+                     "set terminal pdfcairo size {7:.3f}in,{8:.3f}in noenhanced font 'DejaVu Sans,11'\nset output {5}\n{6}"
+                     "unset output\n",
+                     stem, width, height, q(stem + ".png"), q(stem + ".svg"), q(stem + ".pdf"), body, width / 72.0,
+                     height / 72.0);
 }
 
 std::string gnuplot_string(const std::string& s) { return q(s); }
@@ -439,6 +555,8 @@ void run_gnuplot_script(const std::string& gnuplot, const std::string& dir, cons
   for (const std::string& f : figures)
     if (!complete_figure((fs::path(dir) / f).string()))
       throw std::runtime_error(fmt::format("gnuplot did not write {} completely (disk full?)", f));
+  for (const std::string& f : figures)
+    if (ends_with(f, ".pdf")) blank_pdf_creation_date((fs::path(dir) / f).string());
 }
 
 std::string find_plot_program(const PlotOptions& o) {
@@ -474,8 +592,11 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
   std::vector<std::string> data_files;
   std::vector<Figure> figures;
   figures.push_back(path_3d(runs));
+  std::vector<double> peaks;
+  for (const RunData& r : runs) peaks.push_back(peak_error(r));
   figures.push_back(three_axes("fig07_position_errors", "Position errors in Cartesian space", runs,
-                               {"err_x", "err_y", "err_z"}, {"e_x (mm)", "e_y (mm)", "e_z (mm)"}, 1000));
+                               {"err_x", "err_y", "err_z"}, {"e_x (mm)", "e_y (mm)", "e_z (mm)"}, 1000, {},
+                               runs_to_zoom(peaks)));
   figures.push_back(three_axes("fig08_ee_velocities", "End-effector velocities in Cartesian space", runs,
                                {"ee_vx", "ee_vy", "ee_vz"}, {"v_x (mm/s)", "v_y (mm/s)", "v_z (mm/s)"}, 1000,
                                {"ref_vx", "ref_vy", "ref_vz"}));
@@ -491,16 +612,16 @@ PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string
   for (size_t i = 0; i < figures.size(); ++i)
     if (!names.insert(figures[i].name).second) names.insert(figures[i].name += fmt::format("_{}", i));
 
-  // One script, each figure drawn twice: PNG (cairo) and SVG.
+  // One script, each figure drawn three times: PNG, SVG and PDF.
   PlotResult result;
   const fs::path final_out(staged.final_path());
-  std::string script = "# Written by `armsim plot`; redraw in this directory with: gnuplot plots.gp\n# Runs:";
-  for (const RunData& r : runs) script += " " + r.dir;
+  std::string script = gnuplot_script_header("armsim plot") + "# Runs:";
+  for (const RunData& r : runs) script += " " + fs::path(r.series_file).parent_path().string();
   script += "\n";
   for (const Figure& f : figures) {
-    script += gnuplot_figure(f.name, o.width, static_cast<int>(o.height * f.height_factor), f.body);
-    result.figures.push_back(f.name + ".png");
-    result.figures.push_back(f.name + ".svg");
+    script += gnuplot_figure(f.name, static_cast<int>(o.width * f.width_factor), static_cast<int>(o.height * f.height_factor),
+                             f.body);
+    for (const std::string& file : figure_files(f.name)) result.figures.push_back(file);
   }
   write_file(out_dir + "/plots.gp", script);
   run_gnuplot_script(gnuplot, out_dir, "plots.gp", result.figures);

@@ -1,6 +1,6 @@
 // The paper's figures (6-21) drawn by gnuplot from run directories (timeseries.csv, timing.csv,
 // summary.json as written by write_run). The gnuplot script is left in the output directory
-// beside the PNG and SVG files, so a figure can be restyled and redrawn with `gnuplot plots.gp`.
+// beside the PNG, SVG and PDF files, so a figure can be restyled and redrawn with `gnuplot plots.gp`.
 #pragma once
 
 #include <string>
@@ -15,7 +15,7 @@ struct PlotOptions {
 
 struct PlotResult {
   std::string script;                // OUT/plots.gp
-  std::vector<std::string> figures;  // every PNG and SVG written
+  std::vector<std::string> figures;  // every PNG, SVG and PDF written
 };
 
 // One figure per paper figure that the runs have data for (the Lyapunov figures need NMPC's
@@ -36,16 +36,21 @@ struct TimeSeries;
 double reference_speed(const TimeSeries& series);
 
 // Writes OUT through a Staged directory (staging.h): figures, data and plots.gp appear together
-// or not at all. The script names its files relative to OUT (run it there: cd OUT && gnuplot
-// plots.gp), so a run directory and its figures can be moved together.
+// or not at all. The script names its files relative to OUT and goes there first (gnuplot
+// OUT/plots.gp from any folder), so a run directory and its figures can be moved together.
 PlotResult plot_runs(const std::vector<std::string>& run_dirs, const std::string& out_dir,
                      const PlotOptions& options = {});
 
-// The pieces other figure writers share (league.cc): one figure drawn twice, PNG (cairo) and SVG,
-// as gnuplot commands (files STEM.png and STEM.svg, `body` independent of the terminal); a gnuplot
-// string literal; and running SCRIPT in `dir`, then checking that each of `figures` (relative to
-// dir) was written completely (gnuplot may exit 0 after a failed write). Throws runtime_error.
+// The pieces other figure writers share (league.cc, sweep_report.cc): a script's first lines
+// (who wrote it; it changes to its own folder, so `gnuplot DIR/SCRIPT` works from anywhere); one
+// figure drawn three times, PNG (cairo), SVG and PDF (cairo), as gnuplot commands (`body`
+// independent of the terminal) and the three files it writes; a gnuplot string literal; and
+// running SCRIPT in `dir`, then checking that each of `figures` (relative to dir) was written
+// completely (gnuplot may exit 0 after a failed write), and blanking the PDFs' creation dates so
+// that the same data give the same bytes. Throws runtime_error.
+std::string gnuplot_script_header(const std::string& writer);
 std::string gnuplot_figure(const std::string& stem, int width, int height, const std::string& body);
+std::vector<std::string> figure_files(const std::string& stem);
 std::string gnuplot_string(const std::string& s);
 void run_gnuplot_script(const std::string& gnuplot, const std::string& dir, const std::string& script,
                         const std::vector<std::string>& figures);

@@ -598,7 +598,7 @@ std::vector<std::string> write_sweep_report(const SweepTable& table, const std::
   write_file(out_dir + "/report.csv", csv(table, a));
   if (gnuplot.empty()) return {};
   const std::string dir = out_dir + "/figures";
-  std::string script = "# Written by `armsim sweep`; redraw in this directory with: gnuplot sweep.gp\n";
+  std::string script = gnuplot_script_header("armsim sweep");
   std::vector<std::string> figures;
   for (const Variable& v : a.variables) {
     if (!v.numeric) continue;
@@ -607,8 +607,7 @@ std::vector<std::string> write_sweep_report(const SweepTable& table, const std::
       if (f.stem.empty()) continue;
       write_file(dir + "/" + f.stem + ".dat", f.data);
       script += gnuplot_figure(f.stem, 1000, 600, f.body);
-      figures.push_back(f.stem + ".png");
-      figures.push_back(f.stem + ".svg");
+      for (const std::string& file : figure_files(f.stem)) figures.push_back(file);
     }
   }
   if (figures.empty()) return {};
