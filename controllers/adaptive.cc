@@ -106,6 +106,13 @@ std::vector<std::string> AdaptiveController::diagnostic_names() const {
   return names;
 }
 
+std::vector<std::string> AdaptiveController::diagnostic_units() const {
+  std::vector<std::string> units{"kg"};
+  units.insert(units.end(), regressor_.joints(), "N m");
+  units.push_back("flag");
+  return units;
+}
+
 void AdaptiveController::diagnostics(std::vector<double>& values) const {
   values.assign(estimate_.data(), estimate_.data() + estimate_.size());
   values.push_back(saturated_ ? 1.0 : 0.0);

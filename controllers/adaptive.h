@@ -95,6 +95,7 @@ class AdaptiveController : public Controller {
   Eigen::VectorXd compute(const MeasuredState& x) override;
   // payload_kg_est, offset1_nm .. offsetn_nm, saturated.
   std::vector<std::string> diagnostic_names() const override;
+  std::vector<std::string> diagnostic_units() const override;
   void diagnostics(std::vector<double>& values) const override;
   // payload_estimate_end_kg: the estimate at the end of the run.
   void summarise(const std::vector<double>& sample_times, const std::vector<std::vector<double>>& diagnostics,

@@ -28,6 +28,13 @@ std::vector<std::string> integral_diagnostic_names(int joints) {
   return names;
 }
 
+std::vector<std::string> integral_diagnostic_units(int joints) {
+  std::vector<std::string> units(joints, "rad");
+  units.insert(units.end(), joints, "rad s");
+  units.push_back("flag");
+  return units;
+}
+
 void integral_diagnostics(const Eigen::VectorXd& q_ref, const AntiWindupIntegral& integral, bool saturated,
                           std::vector<double>& values) {
   values.assign(q_ref.data(), q_ref.data() + q_ref.size());

@@ -35,6 +35,7 @@ class AntiWindupIntegral {
 // The per-sample diagnostics both baselines log: q_ref1..n (rad), int_e1..n (rad s), saturated
 // (1 when any voltage was clipped).
 std::vector<std::string> integral_diagnostic_names(int joints);
+std::vector<std::string> integral_diagnostic_units(int joints);
 void integral_diagnostics(const Eigen::VectorXd& q_ref, const AntiWindupIntegral& integral, bool saturated,
                           std::vector<double>& values);
 

@@ -33,6 +33,12 @@ std::vector<std::string> ComputedTorqueController::diagnostic_names() const {
   return names;
 }
 
+std::vector<std::string> ComputedTorqueController::diagnostic_units() const {
+  std::vector<std::string> units(task_.joints(), "rad");
+  units.push_back("flag");
+  return units;
+}
+
 void ComputedTorqueController::diagnostics(std::vector<double>& values) const {
   const Eigen::VectorXd& q = task_.reference().q;
   values.assign(q.data(), q.data() + q.size());

@@ -33,6 +33,10 @@ std::vector<std::string> ComputedTorqueIntegralController::diagnostic_names() co
   return integral_diagnostic_names(task_.joints());
 }
 
+std::vector<std::string> ComputedTorqueIntegralController::diagnostic_units() const {
+  return integral_diagnostic_units(task_.joints());
+}
+
 void ComputedTorqueIntegralController::diagnostics(std::vector<double>& values) const {
   integral_diagnostics(task_.reference().q, integral_, saturated_, values);
 }

@@ -48,6 +48,9 @@ class Controller {
   virtual Eigen::VectorXd compute(const MeasuredState& x) = 0;
   // Per-sample diagnostics (cost, solver status, ...) logged beside the time series.
   virtual std::vector<std::string> diagnostic_names() const { return {}; }
+  // The unit of each, in the same order ("rad", "N m", "1" for a pure number, "flag" for 0 or 1,
+  // "count"); written beside the time series and on the figures' axes. Missing ones: unknown.
+  virtual std::vector<std::string> diagnostic_units() const { return {}; }
   virtual void diagnostics(std::vector<double>& values) const { values.clear(); }
   // Figures a controller reports for a whole run from its per-sample diagnostics (`diagnostics[i]`
   // at `sample_times[i]`, in diagnostic_names() order), given the time the end-effector reached the

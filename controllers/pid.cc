@@ -32,6 +32,8 @@ std::vector<std::string> JointPidController::diagnostic_names() const {
   return integral_diagnostic_names(task_.joints());
 }
 
+std::vector<std::string> JointPidController::diagnostic_units() const { return integral_diagnostic_units(task_.joints()); }
+
 void JointPidController::diagnostics(std::vector<double>& values) const {
   integral_diagnostics(task_.reference().q, integral_, saturated_, values);
 }

@@ -32,6 +32,7 @@ class JointPidController : public Controller {
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
   std::vector<std::string> diagnostic_names() const override;
+  std::vector<std::string> diagnostic_units() const override;
   void diagnostics(std::vector<double>& values) const override;
 
  private:

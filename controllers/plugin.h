@@ -24,7 +24,7 @@
 namespace armsim {
 
 // Bumped whenever Controller, ControllerSetup or what they hold change layout.
-constexpr int kPluginAbiVersion = 1;
+constexpr int kPluginAbiVersion = 2;
 
 // Loads the plug-in at `path` once (a second load of the same file does nothing) and runs its
 // registration. InputError naming the file for a library that cannot be loaded, has no

@@ -509,8 +509,24 @@ TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
   for (std::string c; std::getline(columns, c, ',');)
     if (c.rfind("diag_", 0) == 0) diag.push_back(c.substr(5));
   ASSERT_GT(diag.size(), 8u);
+  // Each panel's axis names the column and its unit, as timeseries.columns.csv gives it.
+  std::map<std::string, std::string> units;
+  std::ifstream docs(dir + "/nmpc/timeseries.columns.csv");
+  for (std::string line; std::getline(docs, line);)
+    if (line.rfind("diag_", 0) == 0) {
+      const size_t first = line.find(','), second = line.find(',', first + 1);
+      units[line.substr(5, first - 5)] = line.substr(first + 1, second - first - 1);
+    }
+  ASSERT_EQ(units.size(), diag.size());
   const std::string svg = test::read_file(dir + "/figs/diagnostics_nmpc.svg");
-  for (const std::string& d : diag) EXPECT_NE(svg.find(">" + d + "<"), std::string::npos) << d << " has no panel";
+  for (const std::string& d : diag) {
+    ASSERT_FALSE(units[d].empty()) << d << " has no unit";
+    EXPECT_NE(svg.find(">" + d + " (" + units[d] + ")<"), std::string::npos) << d << " has no panel with its unit";
+  }
+  // As many curves as diag_* columns (gnuplot's SVG groups each curve as gnuplot_plot_N).
+  size_t curves = 0;
+  for (size_t at = svg.find("<g id=\"gnuplot_plot_"); at != std::string::npos; at = svg.find("<g id=\"gnuplot_plot_", at + 1)) ++curves;
+  EXPECT_EQ(curves, diag.size());
 }
 
 TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {

@@ -14,6 +14,9 @@
 #include "test_runtime_support.h"
 #include <armsim/render/video_encoder.h>
 #include <armsim/core/subprocess.h>
+#include <armsim/core/text.h>
+#include <armsim/controllers/controller.h>
+#include <fmt/format.h>
 
 namespace armsim {
 namespace {
@@ -27,6 +30,44 @@ TEST(RuntimeOutputs, SceneWarningsReachTheSummary) {
   const nlohmann::json j = summary_json(run_scene(s, "ctc", o));
   EXPECT_EQ(j["warnings"], nlohmann::json(s.warnings));
   EXPECT_EQ(j["complete"], true);
+}
+
+// Beside each CSV of a run, NAME.columns.csv names every column in the CSV's order with a unit
+// and a meaning: every built-in controller's diagnostics, the timing parts and the sensor columns
+// of a scene with encoders (figure8) included.
+TEST(RuntimeOutputs, EveryCsvColumnHasItsUnitBeside) {
+  const std::string dir = test::temp_dir("columns");
+  std::vector<std::string> controllers;
+  for (const ControllerEntry& c : controller_registry())
+    if (c.plugin.empty()) controllers.push_back(c.name);  // the built-in ones
+  ASSERT_GE(controllers.size(), 6u);
+  for (const std::string scene : {"rectangle", "figure8"})
+    for (const std::string& c : controllers) {
+      if (scene == "figure8" && c != "ctc") continue;
+      const std::string out = dir + "/" + scene + "_" + c;
+      const test::CommandResult r = test::run_armsim(fmt::format("run {} -c {} --duration 0.4 -q -o {}", scene, c, out));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      for (const char* csv : {"timeseries", "timing"}) {
+        std::ifstream data(out + "/" + csv + ".csv"), docs(out + "/" + csv + ".columns.csv");
+        ASSERT_TRUE(docs.good()) << out << ": no " << csv << ".columns.csv";
+        std::string header, line;
+        std::getline(data, header);
+        std::getline(docs, line);
+        EXPECT_EQ(line, "column,unit,meaning");
+        std::vector<std::string> columns = csv_fields(header), documented;
+        while (std::getline(docs, line)) {
+          const std::vector<std::string> f = csv_fields(line);
+          ASSERT_EQ(f.size(), 3u) << line;
+          EXPECT_FALSE(f[1].empty()) << c << ": " << f[0] << " has no unit";
+          EXPECT_FALSE(f[2].empty()) << c << ": " << f[0] << " has no meaning";
+          documented.push_back(f[0]);
+        }
+        EXPECT_EQ(documented, columns) << out << "/" << csv;
+      }
+      if (scene == "figure8") {
+        EXPECT_NE(test::read_file(out + "/timeseries.columns.csv").find("\nqm1,rad,"), std::string::npos);
+      }
+    }
 }
 
 TEST(RuntimeOutputs, RefusesADirectoryArmsimDidNotWrite) {
@@ -45,8 +86,8 @@ TEST(RuntimeOutputs, ReplacesItsOwnOutputWholeButNotOnceTheUserAddedAFile) {
   const test::Outcome again = test::run_in(dir, "run rectangle -c constant --duration 0.5 -q --out r");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   EXPECT_EQ(nlohmann::json::parse(test::read_file(dir + "/r/summary.json"))["controller"], "constant");
-  EXPECT_EQ(test::tree(dir), (std::vector<std::string>{"r", "r/.armsim-output", "r/summary.json", "r/timeseries.csv",
-                                                        "r/timing.csv"}));
+  EXPECT_EQ(test::tree(dir), (std::vector<std::string>{"r", "r/.armsim-output", "r/summary.json", "r/timeseries.columns.csv",
+                                                        "r/timeseries.csv", "r/timing.columns.csv", "r/timing.csv"}));
   std::ofstream(dir + "/r/analysis.py") << "# mine";
   EXPECT_EQ(test::run_in(dir, "run rectangle -c ctc --duration 0.5 -q --out r").exit_code, 2);
   EXPECT_TRUE(fs::exists(dir + "/r/analysis.py"));

@@ -39,6 +39,9 @@ std::vector<std::string> NeuralPrediction::diagnostic_names() const {
           fmt::format("nn{}_w2", last)};
 }
 
+// The one-step error is the norm of a state of angles (rad) and velocities (rad/s).
+std::vector<std::string> NeuralPrediction::diagnostic_units() const { return {"1", "count", "1", "1", "1"}; }
+
 void NeuralPrediction::diagnostics(std::vector<double>& v) const {
   const double* w = model_.weights_data(model_.joints() - 1);
   v.insert(v.end(), {one_step_error_, static_cast<double>(rejected_), w[0], w[1], w[2]});

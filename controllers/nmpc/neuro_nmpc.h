@@ -17,6 +17,7 @@ class NeuralPrediction : public PredictionModel {
   void step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) override;
   void observe(ConstVectorRef x_prev, ConstVectorRef u_prev, ConstVectorRef x_now) override;
   std::vector<std::string> diagnostic_names() const override;
+  std::vector<std::string> diagnostic_units() const override;
   void diagnostics(std::vector<double>& append_to) const override;
   const NeuralModel& model() const { return model_; }
 

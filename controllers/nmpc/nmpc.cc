@@ -492,6 +492,13 @@ std::vector<std::string> NmpcController::diagnostic_names() const {
   return names;
 }
 
+// The cost and its bound weigh squared errors in m and m/s and voltages in V: no single unit.
+std::vector<std::string> NmpcController::diagnostic_units() const {
+  std::vector<std::string> units = {"1", "1", "1", "1", "1", "code", "count", "flag", "rad/s"};
+  for (const std::string& u : model_->diagnostic_units()) units.push_back(u);
+  return units;
+}
+
 void NmpcController::diagnostics(std::vector<double>& v) const {
   v.assign({cost_, cost_ - previous_cost_, bound_, q_, r_, static_cast<double>(status_),
             static_cast<double>(evaluations_), fell_back_ ? 1.0 : 0.0, violation_});

@@ -64,6 +64,7 @@ class PredictionModel {
   // The newest measured transition x_prev --u_prev--> x_now, once per sample (adaptation).
   virtual void observe(ConstVectorRef /*x_prev*/, ConstVectorRef /*u_prev*/, ConstVectorRef /*x_now*/) {}
   virtual std::vector<std::string> diagnostic_names() const { return {}; }
+  virtual std::vector<std::string> diagnostic_units() const { return {}; }  // one per name
   virtual void diagnostics(std::vector<double>& /*append_to*/) const {}
 };
 
@@ -123,6 +124,7 @@ class NmpcController : public Controller {
   double sample_time() const override { return settings_.sample_time; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
   std::vector<std::string> diagnostic_names() const override;
+  std::vector<std::string> diagnostic_units() const override;
   // The paper's figures from the diagnostics: how often dV(k) <= 0 before and after the transition
   // (figs. 12-13) and within the bound (39), solver fallbacks, the worst predicted speed violation.
   void summarise(const std::vector<double>& sample_times, const std::vector<std::vector<double>>& diagnostics,

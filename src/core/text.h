@@ -10,6 +10,10 @@ namespace armsim {
 std::string join_names(const std::vector<std::string>& names);
 // `text` with every occurrence of `from` (not empty) replaced by `to`.
 std::string replace_all(std::string text, const std::string& from, const std::string& to);
+// RFC 4180: a field holding a comma, a quote or a line break is quoted, its quotes doubled.
+std::string csv_field(const std::string& s);
+// The fields of one CSV line written so (quotes undone).
+std::vector<std::string> csv_fields(const std::string& line);
 // The whole file as bytes; InputError "PATH: cannot read (REASON)" when it cannot be read.
 std::string read_whole_file(const std::string& path);
 

@@ -126,7 +126,8 @@ class PySetup {
 };
 
 // A Python object driving the arm through the Controller interface: sample_time (s), compute(t,
-// q, qdot) -> volts, and optionally diagnostic_names() / diagnostics(). Each call takes the GIL;
+// q, qdot) -> volts, and optionally diagnostic_names() / diagnostics() / diagnostic_units(). Each
+// call takes the GIL;
 // a Python exception travels up through the run as error_already_set and is raised again, with
 // its traceback, by the function that started the run.
 class PythonController : public Controller {
@@ -136,6 +137,7 @@ class PythonController : public Controller {
     if (!std::isfinite(sample_time_) || !(sample_time_ > 0))
       throw InputError(fmt::format("controller '{}': sample_time must be a number of seconds > 0 (got {})", name, sample_time_));
     if (py::hasattr(obj_, "diagnostic_names")) names_ = py::cast<std::vector<std::string>>(obj_.attr("diagnostic_names")());
+    if (py::hasattr(obj_, "diagnostic_units")) units_ = py::cast<std::vector<std::string>>(obj_.attr("diagnostic_units")());
   }
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override {
@@ -143,6 +145,7 @@ class PythonController : public Controller {
     return py::cast<Eigen::VectorXd>(obj_.attr("compute")(x.time, x.q, x.qdot));
   }
   std::vector<std::string> diagnostic_names() const override { return names_; }
+  std::vector<std::string> diagnostic_units() const override { return units_; }
   void diagnostics(std::vector<double>& values) const override {
     if (names_.empty()) return values.clear();
     py::gil_scoped_acquire gil;
@@ -158,7 +161,7 @@ class PythonController : public Controller {
  private:
   py::object obj_;
   double sample_time_ = 0;
-  std::vector<std::string> names_;
+  std::vector<std::string> names_, units_;
 };
 
 std::string python_name(const py::object& obj) {

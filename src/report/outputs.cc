@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <armsim/core/errors.h>
+#include <armsim/core/text.h>
 #include <armsim/core/units.h>
 #include <armsim/core/version.h>
 #include <armsim/report/metric_table.h>
@@ -66,6 +67,7 @@ void write_run(const RunResult& r, const std::string& dir) {
     csv.push_back('\n');
   }
   write_file(dir + "/timeseries.csv", fmt::to_string(csv));
+  write_file(dir + "/timeseries.columns.csv", column_docs_csv(ts.columns, ts.docs));
 
   fmt::memory_buffer timing;
   fmt::format_to(std::back_inserter(timing), "t,compute_us");
@@ -78,8 +80,25 @@ void write_run(const RunResult& r, const std::string& dir) {
     timing.push_back('\n');
   }
   write_file(dir + "/timing.csv", fmt::to_string(timing));
+  std::vector<std::string> timing_columns{"t", "compute_us"};
+  std::vector<ColumnDoc> timing_docs{{"s", "simulated time of the controller sample"},
+                                     {"us", "wall-clock time the controller took for the sample"}};
+  for (const std::string& c : r.timing_columns) {
+    timing_columns.push_back(c);
+    timing_docs.push_back({"us", "wall-clock time of the controller's own part " + c});
+  }
+  write_file(dir + "/timing.columns.csv", column_docs_csv(timing_columns, timing_docs));
   write_file(dir + "/summary.json", summary_json(r).dump(2) + "\n");
   if (!r.complete) write_file(dir + "/" + kIncompleteName, r.incomplete_reason + "\n");
+}
+
+std::string column_docs_csv(const std::vector<std::string>& columns, const std::vector<ColumnDoc>& docs) {
+  std::string out = "column,unit,meaning\n";
+  for (size_t c = 0; c < columns.size(); ++c) {
+    const ColumnDoc doc = c < docs.size() ? docs[c] : ColumnDoc{};
+    out += csv_field(columns[c]) + "," + csv_field(doc.unit) + "," + csv_field(doc.meaning) + "\n";
+  }
+  return out;
 }
 
 std::string one_line_summary(const RunResult& r) {

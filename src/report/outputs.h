@@ -15,7 +15,10 @@ nlohmann::json summary_json(const RunResult& r);
 nlohmann::json number_or_null(double v);
 // Writes DIR/timeseries.csv, DIR/timing.csv, DIR/summary.json and, for a run that ended early,
 // DIR/INCOMPLETE (creating DIR; commands pass a Staged directory). Throws as write_file does.
+// Beside each CSV, NAME.columns.csv (columns `column,unit,meaning`): what every column holds.
 void write_run(const RunResult& r, const std::string& dir);
+// The text of a NAME.columns.csv: one line per column, in the CSV's order.
+std::string column_docs_csv(const std::vector<std::string>& columns, const std::vector<ColumnDoc>& docs);
 std::string one_line_summary(const RunResult& r);
 
 // A CSV file of numbers with a header line (timeseries.csv, timing.csv) as written by write_run:

@@ -40,6 +40,7 @@ struct RunData {
   double sample_time = 0;
   double settle_time = 0;         // s: the start-up transient, left out when runs' errors are compared
   std::vector<std::string> diag;  // the diag_* columns
+  std::map<std::string, std::string> units;  // by column, from timeseries.columns.csv when it is there
   int joints = 0;                 // n: columns q1..qn, qd1..qdn and v1..vn
   bool has(const std::string& column) const { return series.column(column) >= 0; }
 };
@@ -80,6 +81,12 @@ RunData load_run(const std::string& dir) {
   if (r.series.at(r.series.rows() - 1, r.series.column("t")) <= r.settle_time) r.settle_time = 0;  // ends before settling
   for (const std::string& c : r.series.columns)
     if (c.rfind("diag_", 0) == 0) r.diag.push_back(c);
+  if (std::ifstream docs{(base / "timeseries.columns.csv").string()}) {
+    std::string line;
+    std::getline(docs, line);  // the header
+    while (std::getline(docs, line))
+      if (const std::vector<std::string> f = csv_fields(line); f.size() >= 2) r.units[f[0]] = f[1];
+  }
   if (fs::exists(r.timing_file)) {
     const TimeSeries timing = read_series_csv(r.timing_file);
     if (timing.column("t") < 0 || timing.column("compute_us") < 0)
@@ -470,7 +477,9 @@ Figure diagnostics(const RunData& r, size_t k) {
   std::string b = kPrologue;
   b += multiplot(static_cast<int>(n), 1, fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)) + "unset key\n";
   for (size_t i = 0; i < n; ++i) {
-    b += fmt::format("set ylabel {} noenhanced\n", q(r.diag[i].substr(5)));
+    const auto unit = r.units.find(r.diag[i]);
+    const bool has_unit = unit != r.units.end() && !unit->second.empty();
+    b += fmt::format("set ylabel {} noenhanced\n", q(r.diag[i].substr(5) + (has_unit ? " (" + unit->second + ")" : "")));
     b += i + 1 == n ? "set xlabel 't (s)'\n" : "unset xlabel\n";
     // A constant column (e.g. a flag never raised) gets a range of its own: gnuplot would warn.
     const int c = r.series.column(r.diag[i]);

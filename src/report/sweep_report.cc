@@ -490,12 +490,6 @@ std::string markdown(const SweepTable& t, const Analysis& a) {
   return fmt::to_string(b);
 }
 
-// RFC 4180: a field holding a comma, a quote or a line break is quoted, its quotes doubled.
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  return "\"" + replace_all(s, "\"", "\"\"") + "\"";
-}
-
 // Shortest text that reads back to the same double; empty for no value.
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
 

@@ -111,13 +111,24 @@ Scene load_validated_scene(const std::string& path, const std::vector<std::strin
 namespace {
 
 // t, then per joint q1..qn, qd1..qdn, v1..vn, then the end-effector's (Cartesian) columns.
-std::vector<std::string> base_columns(int joints) {
-  std::vector<std::string> c{"t"};
-  for (const char* prefix : {"q", "qd", "v"})
-    for (int i = 1; i <= joints; ++i) c.push_back(prefix + std::to_string(i));
-  c.insert(c.end(), {"ref_x", "ref_y", "ref_z", "ref_vx", "ref_vy", "ref_vz", "ee_x", "ee_y", "ee_z", "ee_vx", "ee_vy",
-                     "ee_vz", "err_x", "err_y", "err_z", "dp", "dv", "path_distance", "payload_kg"});
-  return c;
+void add_base_columns(int joints, TimeSeries& s) {
+  auto add = [&](std::string name, std::string unit, std::string meaning) {
+    s.columns.push_back(std::move(name));
+    s.docs.push_back({std::move(unit), std::move(meaning)});
+  };
+  add("t", "s", "simulated time");
+  for (int i = 1; i <= joints; ++i) add(fmt::format("q{}", i), "rad", fmt::format("joint {} angle", i));
+  for (int i = 1; i <= joints; ++i) add(fmt::format("qd{}", i), "rad/s", fmt::format("joint {} velocity", i));
+  for (int i = 1; i <= joints; ++i) add(fmt::format("v{}", i), "V", fmt::format("motor {} armature voltage applied", i));
+  for (const char* a : {"x", "y", "z"}) add(fmt::format("ref_{}", a), "m", fmt::format("desired end-effector {}", a));
+  for (const char* a : {"x", "y", "z"}) add(fmt::format("ref_v{}", a), "m/s", fmt::format("desired end-effector velocity {}", a));
+  for (const char* a : {"x", "y", "z"}) add(fmt::format("ee_{}", a), "m", fmt::format("end-effector {}", a));
+  for (const char* a : {"x", "y", "z"}) add(fmt::format("ee_v{}", a), "m/s", fmt::format("end-effector velocity {}", a));
+  for (const char* a : {"x", "y", "z"}) add(fmt::format("err_{}", a), "m", fmt::format("position error {} (desired - actual)", a));
+  add("dp", "m", "position error magnitude");
+  add("dv", "m/s", "velocity error magnitude");
+  add("path_distance", "m", "distance from the end-effector to the nearest point of the path");
+  add("payload_kg", "kg", "payload carried");
 }
 
 }  // namespace
@@ -234,16 +245,27 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   for (const auto& [key, value] : stepper.controller_parameters()) result.parameters[key] = value;
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
-  result.series.columns = base_columns(joints);
+  add_base_columns(joints, result.series);
   const std::vector<std::string> diag_names = controller.diagnostic_names();
+  const std::vector<std::string> diag_units = controller.diagnostic_units();
   result.timing_columns = controller.timing_names();
   std::vector<double> timing_values;
-  for (const std::string& d : diag_names) result.series.columns.push_back("diag_" + d);
+  for (size_t i = 0; i < diag_names.size(); ++i) {
+    result.series.columns.push_back("diag_" + diag_names[i]);
+    result.series.docs.push_back({i < diag_units.size() ? diag_units[i] : "", "the controller's diagnostic " + diag_names[i]});
+  }
   // Only beside non-ideal sensors, so that an ideal scene's series keeps its columns.
   const bool log_sensors = !scene.sensors.ideal();
-  if (log_sensors)
-    for (const char* prefix : {"qm", "qdm", "vc"})
-      for (int i = 1; i <= joints; ++i) result.series.columns.push_back(prefix + std::to_string(i));
+  if (log_sensors) {
+    const std::pair<const char*, ColumnDoc> sensed[] = {{"qm", {"rad", "joint {} angle, as measured"}},
+                                                        {"qdm", {"rad/s", "joint {} velocity, as measured"}},
+                                                        {"vc", {"V", "motor {} voltage the controller commanded"}}};
+    for (const auto& [prefix, doc] : sensed)
+      for (int i = 1; i <= joints; ++i) {
+        result.series.columns.push_back(prefix + std::to_string(i));
+        result.series.docs.push_back({doc.unit, fmt::format(fmt::runtime(doc.meaning), i)});
+      }
+  }
   Eigen::VectorXd qm, qdm;
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
 

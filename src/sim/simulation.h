@@ -16,9 +16,15 @@
 namespace armsim {
 
 // Columns plus row-major values: what goes into timeseries.csv.
+// What a column holds: its unit ("1" for a pure number, "" unknown) and a short meaning.
+struct ColumnDoc {
+  std::string unit, meaning;
+};
+
 struct TimeSeries {
   std::vector<std::string> columns;
   std::vector<double> values;
+  std::vector<ColumnDoc> docs;  // one per column when the simulation wrote it; empty when read back
   size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
   double at(size_t row, size_t col) const { return values[row * columns.size() + col]; }
   int column(const std::string& name) const;  // -1 if absent
@@ -44,7 +50,7 @@ struct RunResult {
   Metrics metrics;
   // Wall-clock compute time of each controller sample (varies run to run: kept apart).
   std::vector<double> sample_times, compute_us;
-  std::vector<std::string> timing_columns;  // the controller's own parts of compute_us
+  std::vector<std::string> timing_columns;  // the controller's own parts of compute_us (microseconds too)
   std::vector<double> timing_values;        // row-major, one row per sample
   // A run that ended early keeps what it logged up to then: the plant became unstable
   // (stop_signal 0) or SIGINT / SIGTERM arrived (stop_signal, e.g. SIGINT).

@@ -88,7 +88,8 @@ class Controller:
     before the run with an armsim.Setup: the task (`joint_reference(t)`, `reference(t)`), the
     nominal model (`setup.model`: kinematics, mass matrix, inverse dynamics, the motors' inverse
     model) and the voltage limit. Optional diagnostics: `diagnostic_names()` and `diagnostics()`
-    (one float each per sample: the diag_* columns). `name` defaults to the class name.
+    (one float each per sample: the diag_* columns), and `diagnostic_units()` (their units, for
+    timeseries.columns.csv and the figures). `name` defaults to the class name.
     """
 
     sample_time = 0.001
