@@ -111,7 +111,7 @@ armsim_layer(scene PUBLIC armsim_arm PRIVATE fmt::fmt OpenSSL::Crypto)
 armsim_layer(neural PUBLIC armsim_scene PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 armsim_layer(controllers PUBLIC armsim_neural PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
 armsim_layer(sim PUBLIC armsim_controllers PRIVATE fmt::fmt)
-armsim_layer(report PUBLIC armsim_sim PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers)
+armsim_layer(report PUBLIC armsim_sim PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers OpenSSL::Crypto)
 armsim_layer(render PUBLIC armsim_report PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
 target_compile_definitions(armsim_scene PUBLIC ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
 # Data lookup (src/scene/scene.cc): the source tree for binaries in this build tree, else the data

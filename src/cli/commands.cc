@@ -17,6 +17,7 @@
 #include <armsim/scene/feasibility.h>
 #include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
+#include <armsim/render/render.h>
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include <armsim/core/staging.h>
@@ -31,7 +32,8 @@ struct Options {
   std::string scene, controller = "ctc", controllers = "ctc", out, baseline;
   std::vector<std::string> overrides;
   std::optional<double> duration;
-  bool quiet = false, no_figures = false;
+  bool quiet = false, no_figures = false, video = false;
+  std::string video_layout = "side-by-side";
 } opt;
 
 int command_list() {
@@ -111,6 +113,14 @@ int command_compare() {
   std::vector<std::unique_ptr<SceneStepper>> steppers;
   for (const std::string& n : names) steppers.push_back(std::make_unique<SceneStepper>(scene, n));
   if (!opt.no_figures) find_plot_program();
+  // The video replays the runs just made (no second simulation): its options are checked now.
+  VideoOptions video;
+  video.controllers = names;
+  video.out = opt.out + "/video.mp4";
+  video.duration = duration;
+  video.quiet = opt.quiet;
+  video.frame.layout = parse_layout(opt.video_layout);
+  if (opt.video) validate_video_options(scene, video);
   Staged out(opt.out, Staged::Kind::kDirectory);
   std::vector<RunResult> runs;
   for (size_t i = 0; i < names.size(); ++i) {
@@ -129,12 +139,19 @@ int command_compare() {
       return incomplete_exit(runs.back(), opt.out);
     }
   }
+  if (opt.video) {
+    std::vector<RunRecorder> recorders;
+    for (const RunResult& r : runs) recorders.push_back(RunRecorder::from_series(r.series, r.controller + "/timeseries.csv"));
+    video.out = out.path() + "/video.mp4";
+    render_recordings(scene, recorders, video);
+  }
   size_t figure_count = 0;
-  const std::string table = write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count, opt.baseline);
+  const std::string table =
+      write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count, opt.baseline, opt.video ? "video.mp4" : "");
   const std::string figures =
       opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", figure_count, opt.out);
   out.commit("armsim compare");
-  fmt::print("{}{}", table, figures);
+  fmt::print("{}{}{}Report: {}/report.html\n", table, figures, opt.video ? fmt::format("Video: {}/video.mp4\n", opt.out) : "", opt.out);
   return 0;
 }
 
@@ -222,6 +239,12 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("--baseline", opt.baseline,
                       "Controller the others are divided by in the table's ratio columns (default: the first over "
                       "the second)");
+  compare->add_flag("--video", opt.video,
+                    "Also render OUT/video.mp4 from the runs (no second simulation; needs ffmpeg) and embed it in "
+                    "report.html");
+  compare->add_option("--video-layout", opt.video_layout, "With --video: side-by-side (a panel each) or overlay")
+      ->check(CLI::IsMember({"side-by-side", "overlay"}))
+      ->capture_default_str();
   add_plugin_option(compare);
   actions[compare] = command_compare;
 }
