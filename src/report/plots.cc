@@ -147,10 +147,23 @@ const std::string kPrologue = fmt::format(
     kDataRight + 0.01, kDataLeft, kDataRight, kDataBottom, kDataTop);
 
 // Panels in `rows` x `columns`, aligned (the same data width in every row) and leaving the
-// legend's column free; the title above.
-std::string multiplot(int rows, int columns, const std::string& title) {
+// legend's column free; the title above. `height_factor`: the figure's height over the usual, so
+// that the room above, below and between panels stays the same in pixels in a tall figure.
+struct PanelGrid {
+  int rows, columns;
+  double height_factor = 1;
+  double top() const { return 1 - (1 - kDataTop) / height_factor; }
+  double bottom() const { return kDataBottom / height_factor; }
+  double spacing() const { return 0.045 / height_factor; }
+  double row_height() const { return (top() - bottom() - (rows - 1) * spacing()) / rows; }
+  // A legend beside row `row` (0 at the top), outside the data.
+  std::string key_beside(int row) const {
+    return fmt::format("set key at screen {}, screen {} left top\n", kDataRight + 0.01, top() - row * (row_height() + spacing()));
+  }
+};
+std::string multiplot(const PanelGrid& g, const std::string& title) {
   return fmt::format("set multiplot layout {},{} columnsfirst margins {},{},{},{} spacing {},{} title {} noenhanced\n",
-                     rows, columns, kDataLeft, kDataRight, kDataBottom, kDataTop, columns > 1 ? 0.08 : 0.0, 0.045,
+                     g.rows, g.columns, kDataLeft, kDataRight, g.bottom(), g.top(), g.columns > 1 ? 0.08 : 0.0, g.spacing(),
                      q(title));
 }
 
@@ -281,7 +294,7 @@ Figure three_axes(const std::string& name, const std::string& title, const std::
   std::vector<size_t> all(runs.size());
   for (size_t k = 0; k < runs.size(); ++k) all[k] = k;
   const int panel_columns = zoom.empty() ? 1 : 2;
-  std::string b = kPrologue + multiplot(3, panel_columns, title + scene_title(runs));
+  std::string b = kPrologue + multiplot({3, panel_columns}, title + scene_title(runs));
   for (int column = 0; column < panel_columns; ++column) {
     const std::vector<size_t>& shown = column == 0 ? all : zoom;
     for (int axis = 0; axis < 3; ++axis) {
@@ -321,7 +334,9 @@ Figure joint_velocities_voltages(const std::vector<RunData>& runs) {
   int joints = 0;
   for (const RunData& r : runs) joints = std::max(joints, r.joints);
   std::string b = kPrologue;
-  b += multiplot(joints, 2, "Joint velocities and motor voltages" + scene_title(runs));
+  // The paper's three rows at 1.25 times the usual height; the same room per row for more joints.
+  const double height_factor = std::max(1.0, 1.25 * joints / 3.0);
+  b += multiplot({joints, 2, height_factor}, "Joint velocities and motor voltages" + scene_title(runs));
   for (int column = 0; column < 2; ++column)
     for (int j = 1; j <= joints; ++j) {
       b += column == 0 ? fmt::format("set ylabel 'dq{}/dt (deg/s)'\n", j) : fmt::format("set ylabel 'v{} (V)'\n", j);
@@ -340,8 +355,7 @@ Figure joint_velocities_voltages(const std::vector<RunData>& runs) {
       b += join_plot(items);
     }
   b += "unset multiplot\n";
-  // The paper's three rows at 1.25 times the usual height; the same room per row for more joints.
-  return {"fig09_joint_velocities_voltages", b, std::max(1.0, 1.25 * joints / 3.0)};
+  return {"fig09_joint_velocities_voltages", b, height_factor};
 }
 
 Figure compute_time(const std::vector<RunData>& runs) {
@@ -377,8 +391,8 @@ Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed)
   for (const RunData& r : runs) weights = weights || r.has("diag_q_weight") || r.has("diag_r_weight");
   std::string b = kPrologue;
   b += corner_range(corner_t, speed);
-  b += multiplot(weights ? 2 : 1, 1,
-                 "Value of the Lyapunov function (the optimal cost)" + scene_title(runs) + corner_title(corner_t, speed));
+  const PanelGrid grid{weights ? 2 : 1, 1};
+  b += multiplot(grid, "Value of the Lyapunov function (the optimal cost)" + scene_title(runs) + corner_title(corner_t, speed));
   b += "set ylabel 'V'\n";
   b += weights ? "unset xlabel\n" : "set xlabel 't (s)'\n";
   std::vector<std::string> items;
@@ -386,7 +400,7 @@ Figure lyapunov(const std::vector<RunData>& runs, double corner_t, double speed)
     if (runs[k].has("diag_cost")) items.push_back(run_line(runs[k], k, "'t'", "'diag_cost'"));
   b += join_plot(items);
   if (weights) {
-    b += "set ylabel 'weight'\nset xlabel 't (s)'\nunset key\n";
+    b += "set ylabel 'weight'\nset xlabel 't (s)'\n" + grid.key_beside(1);
     items.clear();
     for (size_t k = 0; k < runs.size(); ++k) {
       if (runs[k].has("diag_q_weight")) items.push_back(run_line(runs[k], k, "'t'", "'diag_q_weight'", "dt 1", ": Q"));
@@ -475,7 +489,9 @@ Figure squared_error_sum(const std::vector<RunData>& runs, const std::string& ou
 Figure diagnostics(const RunData& r, size_t k) {
   const size_t n = r.diag.size();
   std::string b = kPrologue;
-  b += multiplot(static_cast<int>(n), 1, fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)) + "unset key\n";
+  const double height_factor = std::max(1.0, n / 3.0);
+  b += multiplot({static_cast<int>(n), 1, height_factor}, fmt::format("Controller diagnostics: {} ({})", r.label, r.scene)) +
+       "unset key\n";
   for (size_t i = 0; i < n; ++i) {
     const auto unit = r.units.find(r.diag[i]);
     const bool has_unit = unit != r.units.end() && !unit->second.empty();
@@ -490,7 +506,7 @@ Figure diagnostics(const RunData& r, size_t k) {
     b += "plot " + run_line(r, k, "'t'", q(r.diag[i])) + "\n";
   }
   b += "unset multiplot\n";
-  return {"diagnostics_" + stem(r.label), b, std::max(1.0, n / 3.0)};
+  return {"diagnostics_" + stem(r.label), b, height_factor};
 }
 
 bool ends_with(const std::string& s, const std::string& tail) {
