@@ -31,6 +31,7 @@ struct RenderCli {
   std::string controllers = "ctc", out, camera = "path", gl = "osmesa", layout = "side-by-side";
   CLI::Option *controllers_option = nullptr, *set_option = nullptr;
   int width = 1280, height = 720, fps = 25;
+  double zoom_mm = 10;
   std::optional<double> duration;
   std::vector<std::string> overrides;
   bool overlay = true, high_quality = false, quiet = false;
@@ -52,6 +53,7 @@ VideoOptions video_options(const RenderCli& c) {
   o.frame.layout = parse_layout(c.layout);
   o.frame.overlay = c.overlay;
   o.frame.high_quality = c.high_quality;
+  o.frame.zoom_mm = c.zoom_mm;
   o.frame.gl = parse_gl_backend(c.gl);
   return o;
 }
@@ -152,13 +154,17 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   add_duration_option(render, rc->duration);
   rc->set_option = add_set_option(render, rc->overrides);
   std::string colours;
-  for (int i = 1; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 1 ? ", " : "", controller_colour(i).name);
+  for (int i = 0; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 0 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,
-                     fmt::format("side-by-side: one view per controller, the same camera. overlay: one view; the "
-                                 "first controller's arm drawn normally, the others' (at most {}) as see-through "
-                                 "arms in {}; each trace in its controller's colour (the first {}), named in the "
-                                 "legend", kMaxOverlaid - 1, colours, controller_colour(0).name))
+                     fmt::format("side-by-side: one view per controller, the same camera. overlay: one view; each "
+                                 "controller's arm and trace (at most {}) in its colour: {} (Okabe-Ito, colour-blind "
+                                 "safe), named in the legend", kMaxOverlaid, colours))
       ->capture_default_str();
+  render->add_option("--zoom", rc->zoom_mm,
+                     "Width (mm) of the inset around the reference showing path, traces and hands at millimetre "
+                     "scale; 0: no inset")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
   render->add_flag("--overlay,!--no-overlay", rc->overlay,
                    "Text (names, time, errors, ...) and live error plot over the picture (default on); "
                    "unrelated to --layout overlay");

@@ -2,27 +2,34 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include <armsim/arm/model.h>
 
 namespace armsim {
 namespace {
-constexpr float kPathRgba[4] = {0.25f, 0.95f, 0.45f, 0.9f};
+// Path and reference in colours no controller has: white and Okabe-Ito's yellow.
+constexpr float kPathRgba[4] = {0.92f, 0.92f, 0.92f, 0.9f};
 constexpr NamedColour kColours[kControllerColours] = {
-    {"blue", {0.15f, 0.65f, 1.0f, 1.0f}},  {"orange", {1.0f, 0.5f, 0.05f, 1.0f}},
-    {"magenta", {0.95f, 0.2f, 0.85f, 1.0f}}, {"yellow", {1.0f, 0.92f, 0.15f, 1.0f}},
-    {"white", {0.97f, 0.97f, 0.97f, 1.0f}},
+    {"blue", {0.0f, 0.447f, 0.698f, 1.0f}},          // #0072B2
+    {"orange", {0.902f, 0.624f, 0.0f, 1.0f}},        // #E69F00
+    {"bluish green", {0.0f, 0.620f, 0.451f, 1.0f}},  // #009E73
+    {"reddish purple", {0.8f, 0.475f, 0.655f, 1.0f}},  // #CC79A7
+    {"vermillion", {0.835f, 0.369f, 0.0f, 1.0f}},    // #D55E00
 };
-constexpr float kReferenceRgba[4] = {0.2f, 1.0f, 0.35f, 1.0f};
+constexpr float kReferenceRgba[4] = {0.941f, 0.894f, 0.259f, 1.0f};  // #F0E442
 constexpr double kPathWidth = 2, kTraceWidth = 3;  // pixels
-constexpr float kGhostAlpha = 0.4f;  // the overlaid arms: see-through
+constexpr float kPayloadAlpha = 0.35f;  // see-through: the arm and the path show behind it
 
-// Colours the arm geoms from scn.geoms[from] on as a see-through arm; drops invisible ones (the
-// payload sphere before it has mass). Each overlaid arm is a little larger than the last
-// (`inflate`), so arms in the same place (the waist always, arms on the path often) show as
-// tinted shells instead of flickering surfaces fighting for the same depth.
+// Colours the arm geoms from scn.geoms[from] on in the arm's colour, opaque and unshiny so the
+// picture shows the legend's colour (lighting only shades it); drops invisible ones (the payload
+// sphere before it has mass). Each arm is a little larger than the last (`inflate`), so arms in
+// the same place (the waist always, arms on the path often) show the last one's colour instead of
+// surfaces fighting for the same depth.
 void tint_arm(mjvScene& scn, int from, const float rgb[3], float inflate) {
   int kept = from;
   for (int i = from; i < scn.ngeom; ++i) {
@@ -30,12 +37,39 @@ void tint_arm(mjvScene& scn, int from, const float rgb[3], float inflate) {
     if (g.rgba[3] <= 0) continue;
     for (float& size : g.size) size *= inflate;
     std::copy(rgb, rgb + 3, g.rgba);
-    g.rgba[3] = kGhostAlpha;
-    g.emission = 0.25f;
+    g.rgba[3] = 1;
+    g.transparent = 0;
+    g.emission = 0.3f;
+    g.specular = 0;
     g.texid = -1;
     scn.geoms[kept++] = g;
   }
   scn.ngeom = kept;
+}
+
+// How far below the hand the payload sphere is drawn: far enough that, seen from a camera looking
+// down at `elevation_cos` (the horizontal part of its unit forward vector), the sphere's outline
+// stays a site radius clear of the end-effector; from steeper cameras (below 0.5) it lies behind
+// the hand. At most kMaxDropFactor * (payload radius + site radius).
+constexpr double kMaxDropFactor = 2.2;
+double payload_drop(double payload_radius, double site_radius, double elevation_cos) {
+  return 1.1 * (payload_radius + site_radius) / std::max(elevation_cos, 0.5);
+}
+
+// The payload sphere among scn.geoms[from..]: see-through and moved below the hand (payload_drop).
+void hang_payload(const mjModel* model, mjvScene& scn, int from) {
+  const int payload = mj_name2id(model, mjOBJ_GEOM, "payload"), ee = mj_name2id(model, mjOBJ_SITE, "ee");
+  if (payload < 0) return;
+  const float* f = scn.camera[0].forward;
+  const double horizontal = std::hypot(f[0], f[1]) / std::max(1e-9, std::sqrt(static_cast<double>(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])));
+  const double drop = payload_drop(model->geom_size[3 * payload], ee >= 0 ? model->site_size[3 * ee] : 0, horizontal);
+  for (int i = from; i < scn.ngeom; ++i) {
+    mjvGeom& g = scn.geoms[i];
+    if (g.objtype != mjOBJ_GEOM || g.objid != payload || g.rgba[3] <= 0) continue;  // hidden: no mass
+    g.pos[2] -= static_cast<float>(drop);
+    g.rgba[3] = kPayloadAlpha;
+    g.transparent = 1;
+  }
 }
 
 // The scratch data at an arm's pose: its joint angles, then positions only.
@@ -80,14 +114,19 @@ std::vector<mjvGeom> path_geoms(const Path& path) {
   return out;
 }
 
-mjvGeom reference_geom(const Eigen::Vector3d& position) {
-  const mjtNum size[3] = {0.007, 0.007, 0.007};
+mjvGeom marker_geom(const Eigen::Vector3d& position, double radius, const float rgba[4]) {
+  const mjtNum size[3] = {radius, radius, radius};
   const mjtNum pos[3] = {position.x(), position.y(), position.z()};
-  mjvGeom g = decor_geom(mjGEOM_SPHERE, size, pos, kReferenceRgba);
+  mjvGeom g = decor_geom(mjGEOM_SPHERE, size, pos, rgba);
   g.category = mjCAT_DECOR;
   g.emission = 0.4f;
   return g;
 }
+
+mjvGeom reference_geom(const Eigen::Vector3d& position) { return marker_geom(position, 0.007, kReferenceRgba); }
+
+const float* path_rgba() { return kPathRgba; }
+const float* reference_rgba() { return kReferenceRgba; }
 
 void add_geom(mjvScene& scn, const mjvGeom& g) {
   if (scn.ngeom < scn.maxgeom) scn.geoms[scn.ngeom++] = g;
@@ -103,6 +142,56 @@ void frame_path(const Path& path, mjvCamera& cam) {
   cam.distance = std::max(0.35, 4.2 * (hi - lo).norm());
   cam.azimuth = 155;
   cam.elevation = -25;
+}
+
+Eigen::Vector3d free_camera_forward(const mjvCamera& cam) {
+  const double az = cam.azimuth * M_PI / 180, el = cam.elevation * M_PI / 180;
+  return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+}
+
+void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect, mjvCamera& cam,
+                  double margin) {
+  // The free camera's frame as mjv_updateCamera makes it: up is forward turned 90 degrees up.
+  const Eigen::Vector3d forward = free_camera_forward(cam);
+  const double az = cam.azimuth * M_PI / 180, el = cam.elevation * M_PI / 180;
+  const Eigen::Vector3d up(-std::sin(el) * std::cos(az), -std::sin(el) * std::sin(az), std::cos(el));
+  const Eigen::Vector3d right = forward.cross(up);
+  const double tan_y = margin * std::tan(0.5 * model->vis.global.fovy * M_PI / 180), tan_x = aspect * tan_y;
+  const Eigen::Vector3d lookat(cam.lookat[0], cam.lookat[1], cam.lookat[2]);
+  // A point r from the lookat is at depth distance + r.forward: inside while |r.up| <= depth tan_y.
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d r = p - lookat;
+    const double needed = std::max(std::abs(r.dot(up)) / tan_y, std::abs(r.dot(right)) / tan_x) - r.dot(forward);
+    cam.distance = std::max(cam.distance, needed);
+  }
+}
+
+void lower_floor_below_reach(mjModel* m) {
+  // Turning about a vertical axis changes no height: the arm sinks about the anchor of the first
+  // joint (in chain order) whose axis is not vertical at the reference pose.
+  DataPtr d = make_data(m);
+  mj_kinematics(m, d.get());
+  int pivot = -1;
+  for (int j = 0; j < m->njnt && pivot < 0; ++j)
+    if (std::abs(d->xaxis[3 * j + 2]) < 1 - 1e-9) pivot = j;
+  if (pivot < 0) return;
+  const int pivot_body = m->jnt_bodyid[pivot];
+  const int payload = mj_name2id(m, mjOBJ_GEOM, "payload"), ee = mj_name2id(m, mjOBJ_SITE, "ee");
+  // The farthest any geom below the pivot reaches from its anchor: every offset down the chain
+  // stretched out in one line (a bound the arm meets when its links line up).
+  double reach = 0;
+  for (int g = 0; g < m->ngeom; ++g) {
+    double r = mju_norm3(m->geom_pos + 3 * g) + m->geom_rbound[g];
+    if (g == payload)
+      r += kMaxDropFactor * (m->geom_size[3 * g] + (ee >= 0 ? m->site_size[3 * ee] : 0));
+    int body = m->geom_bodyid[g];
+    for (; body > 0 && body != pivot_body; body = m->body_parentid[body]) r += mju_norm3(m->body_pos + 3 * body);
+    if (body == pivot_body) reach = std::max(reach, r + mju_norm3(m->jnt_pos + 3 * pivot));
+  }
+  const double lowest = d->xanchor[3 * pivot + 2] - reach;
+  for (int g = 0; g < m->ngeom; ++g)
+    if (m->geom_type[g] == mjGEOM_PLANE && m->geom_bodyid[g] == 0)
+      m->geom_pos[3 * g + 2] = std::min(m->geom_pos[3 * g + 2], lowest - 0.01);
 }
 
 Trace::Trace(double spacing) : initial_spacing_(spacing), spacing_(spacing) { set_rgba(kColours[0].rgba); }
@@ -140,12 +229,13 @@ void draw_arms(mjModel* model, mjData* data, const mjvOption& vopt, mjvCamera& c
                const std::vector<mjvGeom>& path, const Eigen::Vector3d& reference, mjvScene& scn) {
   if (arms.empty()) throw std::invalid_argument("draw_arms: no arm");
   pose_arm(model, data, arms[0]);
-  mjv_updateScene(model, data, &vopt, nullptr, &cam, mjCAT_ALL, &scn);
-  for (size_t i = 1; i < arms.size(); ++i) {
-    pose_arm(model, data, arms[i]);
+  mjv_updateScene(model, data, &vopt, nullptr, &cam, mjCAT_STATIC, &scn);  // fixed geoms, lights, camera
+  for (size_t i = 0; i < arms.size(); ++i) {
+    if (i > 0) pose_arm(model, data, arms[i]);
     const int from = scn.ngeom;
     mjv_addGeoms(model, data, &vopt, nullptr, mjCAT_DYNAMIC, &scn);
-    tint_arm(scn, from, arms[i].tint ? arms[i].tint : kColours[0].rgba, 1.0f + 0.03f * static_cast<float>(i));
+    if (arms[i].tint) tint_arm(scn, from, arms[i].tint, 1.0f + 0.03f * static_cast<float>(i));
+    hang_payload(model, scn, from);
   }
   for (const mjvGeom& g : path) add_geom(scn, g);
   for (const ArmPose& arm : arms)

@@ -14,8 +14,9 @@
 
 namespace armsim {
 
-// Colours that tell controllers apart in one view (overlay videos): the first is the trace's
-// usual blue. The name goes into the text overlay, which MuJoCo draws in one colour only.
+// Colours that tell controllers apart in one view (overlay videos): the Okabe-Ito palette, safe for
+// colour-blind readers; the first is also the trace's usual blue. The name goes into the text
+// overlay, which MuJoCo draws in one colour only.
 struct NamedColour {
   const char* name;
   float rgba[4];
@@ -31,11 +32,27 @@ mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const floa
 std::vector<mjvGeom> path_geoms(const Path& path);
 // A small sphere at the moving reference.
 mjvGeom reference_geom(const Eigen::Vector3d& position);
+// A sphere of `radius` (m) marking a point (the zoom inset's reference and hands).
+mjvGeom marker_geom(const Eigen::Vector3d& position, double radius, const float rgba[4]);
+// The colours of the path and of the reference point.
+const float* path_rgba();
+const float* reference_rgba();
 // Appends if there is room (a full scene drops decorations, never the model).
 void add_geom(mjvScene& scn, const mjvGeom& g);
 // A free camera looking at the path's centre from the outside front-right, slightly from above,
 // where the forearm hides little of it, far enough to see it all with the hand.
 void frame_path(const Path& path, mjvCamera& cam);
+// The unit vector a free camera looks along (from its azimuth and elevation, as MuJoCo's).
+Eigen::Vector3d free_camera_forward(const mjvCamera& cam);
+// Moves a free camera back (never closer) until every point is inside its view, `margin` (0..1)
+// of the half-width and half-height from the centre: a view of aspect width / height with the
+// model's vertical field of view.
+void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect, mjvCamera& cam,
+                  double margin = 0.85);
+// The drawn floor (every plane of the world body) lowered below the lowest point any geom of the
+// arm, or the payload where draw_arms shows it, can reach, so a sinking arm never passes through
+// it. For a model that is only drawn: the simulated model must keep its own.
+void lower_floor_below_reach(mjModel* drawing_model);
 
 // The end-effector's trace: a polyline of points at least `spacing` apart, thinned (every other
 // point dropped, spacing doubled) when it grows beyond `max_points`, so long runs keep a bounded
@@ -45,6 +62,7 @@ class Trace {
   static constexpr int kMaxPoints = 1500;
   explicit Trace(double spacing = 0.0005);
   void set_rgba(const float rgba[4]);
+  const float* rgba() const { return rgba_.data(); }
   void add(const Eigen::Vector3d& p);
   void clear();
   bool empty() const { return points_.empty(); }
@@ -62,21 +80,24 @@ class Trace {
 
 // One arm to draw: its joint angles (one per joint of the model, any number), payload mass (the
 // payload sphere shows when it has mass), its trace so far and where the hand is now (the trace's
-// last segment ends there), and the colour it is tinted in when it is not the first arm.
+// last segment ends there), and the colour the whole arm is drawn in.
 struct ArmPose {
   const Eigen::VectorXd* q = nullptr;
   double payload_kg = 0;
   const Trace* trace = nullptr;  // nullptr: no trace
   Eigen::Vector3d hand = Eigen::Vector3d::Zero();
-  const float* tint = nullptr;   // rgba (only rgb used); used for arms[1..]
+  const float* tint = nullptr;   // rgba (only rgb used): every moving geom and site of the arm in
+                                 // it, opaque; nullptr: the model's own colours (one arm alone)
 };
 
-// The arm drawing of the videos and the live viewer, in one scene: arms[0]'s model as is (the whole
-// model, with the camera from `cam`), every further arm's moving geoms and sites as a see-through
-// arm in its tint, each a little larger than the last; then the desired path, every arm's trace and
-// the reference point. `data` is scratch: posed with each arm's angles (kinematics only) in turn.
-// The payload mass of `model` is left at the last arm's. Throws std::invalid_argument if an arm
-// has no angles or not one per joint (model->nq).
+// The arm drawing of the videos and the live viewer, in one scene: the model's fixed geoms (with
+// the camera from `cam`), then every arm's moving geoms and sites, in its tint if it has one, each
+// a little larger than the last (arms in the same place show the last one's colour, not surfaces
+// fighting for the same depth); then the desired path, every arm's trace and the reference point.
+// The payload sphere is see-through and hangs below the hand, far enough that it never hides the
+// end-effector from this camera. `data` is scratch: posed with each arm's angles (kinematics only)
+// in turn. The payload mass of `model` is left at the last arm's. Throws std::invalid_argument if
+// an arm has no angles or not one per joint (model->nq).
 void draw_arms(mjModel* model, mjData* data, const mjvOption& vopt, mjvCamera& cam, const std::vector<ArmPose>& arms,
                const std::vector<mjvGeom>& path, const Eigen::Vector3d& reference, mjvScene& scn);
 

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <cstring>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
 #include <armsim/render/decor.h>
 #include <armsim/core/errors.h>
 #include <armsim/core/text.h>
@@ -21,13 +24,78 @@ int font_scale(int view_width, int height) {
 }
 
 // The error plot along the bottom. mjr_figure needs room for title, ticks and axis label (about
-// 120 px): only in views tall enough to keep the arm visible above it.
+// 120 px): only in views tall enough to keep the arm visible above it (else zero height).
+mjrRect plot_rect(const mjrRect& vp) {
+  return mjrRect{vp.left, vp.bottom, vp.width, vp.height < 360 ? 0 : std::max(120, vp.height * 3 / 10)};
+}
 void draw_plot(mjvFigure* figure, const mjrRect& vp, const mjrContext* con) {
-  if (vp.height < 360) return;
-  mjr_figure(mjrRect{vp.left, vp.bottom, vp.width, std::max(120, vp.height * 3 / 10)}, figure, con);
+  const mjrRect r = plot_rect(vp);
+  if (r.height > 0) mjr_figure(r, figure, con);
+}
+
+// The inset's square: at the view's right edge, above the plot (when there is one); none (zero
+// width) in views too small for it to show anything.
+mjrRect inset_rect(const mjrRect& vp, bool with_plot) {
+  const int margin = 4, bottom = margin + (with_plot ? plot_rect(vp).height : 0);
+  // Clear of the text in the view's top 30 %.
+  const int side = std::min(std::min(vp.width, vp.height) * 2 / 5, vp.height * 7 / 10 - bottom);
+  if (side < 40) return mjrRect{vp.left, vp.bottom, 0, 0};
+  return mjrRect{vp.left + vp.width - side - margin, vp.bottom + bottom, side, side};
+}
+
+// A point's place in the plot: log10 of millimetres on a log axis, clamped to the axis.
+float plotted(const ErrorAxis& axis, double error_mm) {
+  const double v = axis.log ? std::log10(std::max(error_mm, std::pow(10.0, axis.lo))) : error_mm;
+  return static_cast<float>(std::clamp(v, static_cast<double>(axis.lo), static_cast<double>(axis.hi)));
+}
+
+// A free camera looking along the normal of the plane the points lie closest to (their least
+// spread direction), from the side `toward` looks from, at the same roll as a camera of `azimuth`.
+void look_along_normal(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& toward, double azimuth,
+                       mjvCamera& cam) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : pts) cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d forward = eig.eigenvectors().col(0);  // eigenvalues ascending: the normal first
+  if (forward.dot(toward) < 0) forward = -forward;
+  cam.type = mjCAMERA_FREE;
+  cam.elevation = std::asin(std::clamp(forward.z(), -1.0, 1.0)) * 180 / M_PI;
+  cam.azimuth = std::hypot(forward.x(), forward.y()) > 1e-6 ? std::atan2(forward.y(), forward.x()) * 180 / M_PI : azimuth;
 }
 
 }  // namespace
+
+ErrorAxis fit_error_axis(const std::vector<const RunRecorder*>& runs, double t_end) {
+  const double settled = t_end > 2 ? 1.0 : 0.0;  // past the start-up transient, if the run is longer
+  double top = 0;
+  std::vector<double> steady;
+  for (const RunRecorder* run : runs)
+    for (const RecordedState& s : run->states()) {
+      if (s.t > t_end + 1e-9) break;
+      const double e = s.error_mm();
+      top = std::max(top, e);
+      if (s.t >= settled && e > 0) steady.push_back(e);
+    }
+  ErrorAxis axis;
+  if (!(top > 0)) return axis;  // no error at all: 0 to 1 mm
+  double low = top;
+  if (!steady.empty()) {
+    auto p1 = steady.begin() + static_cast<long>(steady.size() / 100);
+    std::nth_element(steady.begin(), p1, steady.end());
+    low = *p1;
+  }
+  if (top < 100 * low) {
+    axis.hi = static_cast<float>(1.1 * top);
+    return axis;
+  }
+  axis.log = true;
+  axis.hi = static_cast<float>(std::ceil(std::log10(top)));
+  axis.lo = static_cast<float>(std::max(std::floor(std::log10(low)), axis.hi - 6.0));
+  return axis;
+}
 
 Layout parse_layout(const std::string& name) {
   if (name == "side-by-side") return Layout::kSideBySide;
@@ -66,7 +134,7 @@ void validate_frame_options(const FrameOptions& o, const mjModel* model, int vie
 struct SceneRenderer::View {
   std::string label;
   const RunRecorder* run = nullptr;
-  mjvScene scn;
+  mjvScene scn, zoom_scn;
   std::unique_ptr<mjvFigure> figure;
   // The trace so far, and the recording index it has reached.
   Trace trace;
@@ -87,16 +155,21 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
   // Software GL (llvmpipe on two cores) renders 4x multisampling, shadows and floor reflections
   // at about a sixth of the plain speed: the plain look is the default.
   if (!options.high_quality) model_->vis.quality.offsamples = 0;
+
+  lower_floor_below_reach(model_.get());  // drawing only: the recordings were simulated on the plant's
   data_ = make_data(model_.get());
 
   mjv_defaultOption(&vopt_);
   mjv_defaultCamera(&camera_);
+  mjvCamera path_camera;
+  mjv_defaultCamera(&path_camera);
+  frame_path(*scene.path, path_camera);
   const int cam_id = mj_name2id(model_.get(), mjOBJ_CAMERA, options.camera.c_str());
   if (cam_id >= 0) {
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = cam_id;
   } else {
-    frame_path(*scene.path, camera_);  // "path"
+    camera_ = path_camera;  // "path"; the hand is kept in view below, once the recordings are known
   }
 
   mjr_defaultContext(&con_);
@@ -122,26 +195,71 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     v->label = src.label;
     v->run = src.run;
     mjv_defaultScene(&v->scn);
-    if (!overlaid() || i == 0) mjv_makeScene(model_.get(), &v->scn, maxgeom);
+    mjv_defaultScene(&v->zoom_scn);
+    if (!overlaid() || i == 0) {
+      mjv_makeScene(model_.get(), &v->scn, maxgeom);
+      if (options.zoom_mm > 0) mjv_makeScene(model_.get(), &v->zoom_scn, maxgeom);
+    }
     if (!options.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
+    v->zoom_scn.flags[mjRND_SHADOW] = v->zoom_scn.flags[mjRND_REFLECTION] = 0;
     if (overlaid()) v->trace.set_rgba(controller_colour(i).rgba);
     longest = std::max(longest, src.run->end_time());
     views_.push_back(std::move(v));
   }
   const double plot_t = options.plot_duration > 0 ? options.plot_duration : longest;
+
+  // Fitted once to every recording (as far as the video goes), so frames and views compare.
+  std::vector<const RunRecorder*> runs;
+  for (const auto& v : views_) runs.push_back(v->run);
+  axis_ = fit_error_axis(runs, plot_t);
+  if (axis_.log) {
+    // A tick every `step` decades, as many as the plot has room for (about 20 pixels each, past
+    // its title and axis label): the axis starts a whole number of steps below its top.
+    const int room = std::max(2, (plot_rect(viewport(0)).height - 60) / 20);
+    const int decades = static_cast<int>(axis_.hi - axis_.lo);
+    const int step = (decades + room - 2) / (room - 1);
+    axis_.lo = axis_.hi - static_cast<float>(step * ((decades + step - 1) / step));
+    log_ticks_ = (decades + step - 1) / step + 1;
+  }
+  if (cam_id < 0) {
+    // The path and every recorded hand position near it (an arm that collapses far away is not
+    // followed) inside the view.
+    std::vector<Eigen::Vector3d> keep = sample_geometry(*scene.path, 64);
+    const Eigen::Vector3d centre(camera_.lookat[0], camera_.lookat[1], camera_.lookat[2]);
+    double radius = 0;
+    for (const Eigen::Vector3d& p : keep) radius = std::max(radius, (p - centre).norm());
+    const double followed = std::max(0.25, 3 * radius);
+    for (const RunRecorder* run : runs)
+      for (const RecordedState& s : run->states())
+        if (s.t <= plot_t + 1e-9 && (s.ee - centre).norm() <= followed) keep.push_back(s.ee);
+    const mjrRect vp = viewport(0);
+    keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, camera_);
+  }
+  if (options.zoom_mm > 0) {
+    // Samples 0.2 mm apart: a corner is cut by at most 0.1 mm, a hundredth of the inset.
+    const int fine = std::clamp(static_cast<int>(std::ceil(scene.path->length() / 0.0002)), 64, 20000);
+    fine_path_ = sample_geometry(*scene.path, fine);
+    path_closed_ = scene.path->closed();
+    mjv_defaultCamera(&zoom_camera_);
+    look_along_normal(fine_path_, free_camera_forward(path_camera), path_camera.azimuth, zoom_camera_);
+    // The inset's height is zoom_mm across at the lookat.
+    zoom_camera_.distance = 0.5e-3 * options.zoom_mm / std::tan(0.5 * model_->vis.global.fovy * M_PI / 180);
+  }
+
   for (int i = 0; i < (overlaid() ? 1 : n); ++i) {
     views_[i]->figure = std::make_unique<mjvFigure>();
     mjvFigure& f = *views_[i]->figure;
     mjv_defaultFigure(&f);
-    f.flg_extend = 1;
+    f.flg_extend = 0;  // the shared axis, fixed
     f.flg_ticklabel[0] = 1;
     f.flg_ticklabel[1] = 1;
     f.gridsize[0] = 5;
-    f.gridsize[1] = 3;
+    // A log axis: ticks at whole decades, labelled 1e-2, 1e-1, ... (the plotted value is log10 mm).
+    f.gridsize[1] = axis_.log ? log_ticks_ : 3;
     f.range[0][0] = 0;
     f.range[0][1] = static_cast<float>(plot_t);
-    f.range[1][0] = 0;
-    f.range[1][1] = 1;
+    f.range[1][0] = axis_.lo;
+    f.range[1][1] = axis_.hi;
     f.figurergba[3] = 0.5f;
     f.panergba[3] = 0.5f;
     // Side by side one line; overlaid one per controller in its colour, with a legend.
@@ -152,18 +270,61 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
       std::snprintf(f.linename[line], sizeof(f.linename[line]), "%s", views_[i + line]->label.c_str());
     }
     f.flg_legend = lines > 1;
-    std::snprintf(f.title, sizeof(f.title), "position error (mm)");
+    std::snprintf(f.title, sizeof(f.title), axis_.log ? "position error (mm, log scale)" : "position error (mm)");
     std::snprintf(f.xlabel, sizeof(f.xlabel), "t (s)");
     std::snprintf(f.xformat, sizeof(f.xformat), "%%.3g");
-    std::snprintf(f.yformat, sizeof(f.yformat), "%%.3g");
+    std::snprintf(f.yformat, sizeof(f.yformat), axis_.log ? "1e%%.0f" : "%%.3g");
     std::snprintf(f.minwidth, sizeof(f.minwidth), "00.00");
   }
   readback_.resize(static_cast<size_t>(3) * width_ * height_);
 }
 
 SceneRenderer::~SceneRenderer() {
-  for (auto& v : views_) mjv_freeScene(&v->scn);
+  for (auto& v : views_) {
+    mjv_freeScene(&v->scn);
+    mjv_freeScene(&v->zoom_scn);
+  }
   mjr_freeContext(&con_);
+}
+
+mjrRect SceneRenderer::viewport(size_t i) const {
+  const int n = static_cast<int>(viewports()), k = static_cast<int>(i);
+  const int left = k * width_ / n, right = (k + 1) * width_ / n;
+  return mjrRect{left, 0, right - left, height_};
+}
+
+const SceneRenderer::View& SceneRenderer::owner_of(size_t view) const {
+  return *views_.at(overlaid() ? 0 : view);
+}
+
+ErrorAxis SceneRenderer::error_axis(size_t view) const {
+  const mjvFigure& f = *owner_of(view).figure;
+  return ErrorAxis{f.range[1][0], f.range[1][1], axis_.log};
+}
+
+mjrRect SceneRenderer::zoom_rect(size_t view) const {
+  owner_of(view);  // range check
+  const mjrRect none{0, 0, 0, 0};
+  return options_.zoom_mm > 0 ? inset_rect(viewport(overlaid() ? 0 : view), options_.overlay) : none;
+}
+
+std::optional<Eigen::Vector2d> SceneRenderer::pixel_of(const Eigen::Vector3d& world, size_t view) const {
+  const mjvScene& scn = owner_of(view).scn;
+  const mjvGLCamera cam = mjv_averageCamera(&scn.camera[0], &scn.camera[1]);
+  Eigen::Vector3f forward(cam.forward), up(cam.up);
+  const Eigen::Vector3f r = world.cast<float>() - Eigen::Vector3f(cam.pos), right = forward.cross(up);
+  const float depth = r.dot(forward);
+  if (depth <= 0) return std::nullopt;
+  // mjr_render's frustum: bottom..top at the near plane, left..right matching the viewport's aspect.
+  const mjrRect vp = viewport(overlaid() ? 0 : view);
+  const float half_height = 0.5f * (cam.frustum_top - cam.frustum_bottom);
+  const float half_width = half_height * static_cast<float>(vp.width) / static_cast<float>(vp.height);
+  const float x = r.dot(right) * cam.frustum_near / depth, y = r.dot(up) * cam.frustum_near / depth;
+  const float nx = (x - cam.frustum_center) / half_width;  // -1 .. 1 across the viewport
+  const float ny = (y - 0.5f * (cam.frustum_top + cam.frustum_bottom)) / half_height;
+  const double column = vp.left + 0.5 * (nx + 1) * vp.width;
+  const double row_from_bottom = vp.bottom + 0.5 * (ny + 1) * vp.height;
+  return Eigen::Vector2d(column, height_ - row_from_bottom);
 }
 
 std::string SceneRenderer::gl_description() const { return gl_->description(); }
@@ -182,38 +343,71 @@ void SceneRenderer::advance(size_t index, double t) {
   for (; v.next_record < states.size() && states[v.next_record].t <= t; ++v.next_record) v.trace.add(states[v.next_record].ee);
   v.traced_until = t;
 
-  // The live error plot: at most mjMAXLINEPNT points, evenly thinned. Side by side each view has
-  // its own figure; the overlay's is the first view's, with line i for view i (views advance in
-  // order, so line 0 resets the y range and the others widen it).
+  // The live error plot: at most mjMAXLINEPNT points, evenly thinned, on the shared axis. Side
+  // by side each view has its own figure; the overlay's is the first view's, with line i for view i.
   mjvFigure& f = overlaid() ? *views_[0]->figure : *v.figure;
   const int k = overlaid() ? static_cast<int>(index) : 0;
   const size_t upto = v.next_record;
   const size_t stride = std::max<size_t>(1, (upto + mjMAXLINEPNT - 2) / (mjMAXLINEPNT - 1));
   int npt = 0;
-  float ymax = k == 0 ? 1 : f.range[1][1] / 1.1f;
   for (size_t i = 0; i < upto && npt < mjMAXLINEPNT - 1; i += stride) {
-    const float e = static_cast<float>(states[i].error_mm());
     f.linedata[k][2 * npt] = static_cast<float>(states[i].t);
-    f.linedata[k][2 * npt + 1] = e;
-    ymax = std::max(ymax, e);
+    f.linedata[k][2 * npt + 1] = plotted(axis_, states[i].error_mm());
     ++npt;
   }
   f.linedata[k][2 * npt] = static_cast<float>(t);
-  f.linedata[k][2 * npt + 1] = static_cast<float>(v.now.error_mm());
-  ymax = std::max(ymax, static_cast<float>(v.now.error_mm()));
+  f.linedata[k][2 * npt + 1] = plotted(axis_, v.now.error_mm());
   f.linepnt[k] = npt + 1;
-  f.range[1][1] = 1.1f * ymax;
 }
 
-// Views [first, last) in one scene (draw_arms): the first view's model as is, the others' arms
-// tinted in their colours; the path, every view's trace, and the reference (the same for all).
+// Views [first, last) in one scene (draw_arms): overlaid, every arm in its controller's colour;
+// alone, the model's own colours; the path, every view's trace, and the reference (the same for all).
 void SceneRenderer::build_scene(mjvScene& scn, size_t first, size_t last) {
   std::vector<ArmPose> arms;
   for (size_t i = first; i < last; ++i) {
     const View& v = *views_[i];
-    arms.push_back({&v.now.q, v.now.payload_kg, &v.trace, v.now.ee, controller_colour(static_cast<int>(i)).rgba});
+    const float* tint = overlaid() ? controller_colour(static_cast<int>(i)).rgba : nullptr;
+    arms.push_back({&v.now.q, v.now.payload_kg, &v.trace, v.now.ee, tint});
   }
   draw_arms(model_.get(), data_.get(), vopt_, camera_, arms, path_geoms_, views_[first]->now.ref, scn);
+}
+
+// The inset of views [first, last) in viewport `vp`: the path, their traces and small markers at
+// the reference and each hand, at millimetre scale around the reference, without the arm (which
+// would fill it). Lit by the main scene's lights (build_scene first).
+void SceneRenderer::draw_zoom(View& owner, size_t first, size_t last, const mjrRect& vp) {
+  const mjrRect r = inset_rect(vp, options_.overlay);
+  if (r.width == 0) return;
+  mjvScene& z = owner.zoom_scn;
+  const Eigen::Vector3d centre = views_[first]->now.ref;
+  const double across = 1e-3 * options_.zoom_mm;
+  z.ngeom = 0;
+  const size_t n = fine_path_.size(), segments = path_closed_ ? n : n - 1;
+  for (size_t i = 0; i < segments; ++i) {
+    const Eigen::Vector3d &a = fine_path_[i], &b = fine_path_[(i + 1) % n];
+    if ((a - centre).norm() < across || (b - centre).norm() < across) add_geom(z, line_geom(a, b, path_rgba(), 2));
+  }
+  add_geom(z, marker_geom(centre, 0.03 * across, reference_rgba()));
+  for (size_t i = first; i < last; ++i) {
+    const View& v = *views_[i];
+    v.trace.append_to(z, v.now.ee);
+    add_geom(z, marker_geom(v.now.ee, 0.02 * across, v.trace.rgba()));
+  }
+  z.nlight = owner.scn.nlight;
+  std::copy(owner.scn.lights, owner.scn.lights + owner.scn.nlight, z.lights);
+  for (int k = 0; k < 3; ++k) zoom_camera_.lookat[k] = centre[k];
+  mjv_updateCamera(model_.get(), data_.get(), &zoom_camera_, &z);
+  // The model's near plane (a fraction of its extent) would cut the inset's millimetres off.
+  for (mjvGLCamera& c : z.camera) {
+    const float scale = static_cast<float>(0.1 * zoom_camera_.distance) / c.frustum_near;
+    c.frustum_near *= scale, c.frustum_top *= scale, c.frustum_bottom *= scale, c.frustum_center *= scale;
+  }
+  mjr_rectangle(mjrRect{r.left - 1, r.bottom - 1, r.width + 2, r.height + 2}, 0.8f, 0.8f, 0.8f, 1);  // frame
+  mjr_render(r, &z, &con_);
+  if (options_.overlay) {
+    const std::string label = fmt::format(r.width < 200 ? "{:g} mm" : "zoom: {:g} mm across", options_.zoom_mm);
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, r, label.c_str(), nullptr, &con_);
+  }
 }
 
 void SceneRenderer::draw_overlay(const View& v, const mjrRect& vp, double t) {
@@ -258,29 +452,26 @@ void SceneRenderer::draw(double t) {
   const int n = static_cast<int>(views_.size());
   for (int i = 0; i < n; ++i) advance(i, t);
   if (overlaid()) {
-    const mjrRect vp{0, 0, width_, height_};
+    const mjrRect vp = viewport(0);
     build_scene(views_[0]->scn, 0, n);
     mjr_render(vp, &views_[0]->scn, &con_);
+    if (options_.zoom_mm > 0) draw_zoom(*views_[0], 0, n, vp);
     if (options_.overlay) draw_legend(vp, t);
     return;
   }
   for (int i = 0; i < n; ++i) {
     View& v = *views_[i];
-    const int left = i * width_ / n, right = (i + 1) * width_ / n;
-    const mjrRect vp{left, 0, right - left, height_};
+    const mjrRect vp = viewport(i);
     build_scene(v.scn, i, i + 1);
     mjr_render(vp, &v.scn, &con_);
+    if (options_.zoom_mm > 0) draw_zoom(v, i, i + 1, vp);
     if (options_.overlay) draw_overlay(v, vp, t);
-    if (i > 0) mjr_rectangle(mjrRect{left - 1, 0, 2, height_}, 0.05f, 0.05f, 0.05f, 1);  // divider
+    if (i > 0) mjr_rectangle(mjrRect{vp.left - 1, 0, 2, height_}, 0.05f, 0.05f, 0.05f, 1);  // divider
   }
 }
 
 void SceneRenderer::render_only() {
-  const int n = overlaid() ? 1 : static_cast<int>(views_.size());
-  for (int i = 0; i < n; ++i) {
-    const int left = i * width_ / n, right = (i + 1) * width_ / n;
-    mjr_render(mjrRect{left, 0, right - left, height_}, &views_[i]->scn, &con_);
-  }
+  for (size_t i = 0; i < viewports(); ++i) mjr_render(viewport(i), &views_[i]->scn, &con_);
 }
 
 void SceneRenderer::read_rgb(unsigned char* rgb) {

@@ -252,6 +252,7 @@ class Drawing {
   // model and data, as the videos do.
   Drawing(const Scene& scene, const ViewerOptions& o)
       : model_(copy_model(scene.plant_model.get())), data_(make_data(model_.get())), path_(path_geoms(*scene.path)) {
+    lower_floor_below_reach(model_.get());  // drawing only: the plant simulates on its own model
     mjv_defaultOption(&vopt_);
     mjv_defaultCamera(&cam_);
     frame_path(*scene.path, cam_);

@@ -1,0 +1,255 @@
+// What the comparison videos show (issue 14 item 2), read from frames rendered off-screen with
+// SceneRenderer: the zoom inset tells controllers apart at a corner, every overlaid arm is drawn in
+// its legend's colour, the payload never covers the hand, and the error plot's axis is one for all
+// views and the whole video.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <armsim/arm/model.h>
+#include <armsim/arm/plant.h>
+#include <armsim/render/decor.h>
+#include <armsim/render/scene_renderer.h>
+#include <armsim/scene/scene.h>
+#include <armsim/sim/run_recorder.h>
+#include <armsim/sim/simulation.h>
+
+namespace armsim {
+namespace {
+
+using Rgb = std::vector<unsigned char>;
+
+// A recorded run of `controller` on the scene (the observer the videos use).
+RunRecorder record_run(const Scene& scene, const std::string& controller, double seconds) {
+  RunRecorder rec;
+  RunOptions o;
+  o.duration = seconds;
+  o.observer = rec.observer();
+  const RunResult r = run_scene(scene, controller, o);
+  EXPECT_TRUE(r.complete) << controller << ": " << r.incomplete_reason;
+  return rec;
+}
+
+// One recorded state of the scene's plant at joint angles q, carrying `payload_kg`.
+RunRecorder record_pose(const Scene& scene, const Eigen::VectorXd& q, double payload_kg = 0) {
+  Plant plant(scene.plant_model.get());
+  plant.reset(q, Eigen::VectorXd::Zero(q.size()));
+  plant.set_payload_mass(payload_kg);
+  RunRecorder rec;
+  rec.observer()(plant, scene.path->sample(0));
+  return rec;
+}
+
+Rgb frame_at(SceneRenderer& renderer, double t) {
+  renderer.draw(t);
+  Rgb rgb(static_cast<size_t>(3) * renderer.width() * renderer.height());
+  renderer.read_rgb(rgb.data());
+  return rgb;
+}
+
+// The colour at column x, row y from the top (read_rgb's rows).
+std::array<double, 3> colour_at(const Rgb& rgb, int width, int x, int y) {
+  const size_t i = 3 * (static_cast<size_t>(y) * width + x);
+  return {static_cast<double>(rgb[i]), static_cast<double>(rgb[i + 1]), static_cast<double>(rgb[i + 2])};
+}
+
+// Chromaticity: the colour with its brightness divided out, so lighting that only shades a
+// surface leaves it alone.
+std::array<double, 3> chroma(const std::array<double, 3>& c) {
+  const double sum = std::max(1e-9, c[0] + c[1] + c[2]);
+  return {c[0] / sum, c[1] / sum, c[2] / sum};
+}
+std::array<double, 3> chroma(const float rgba[4]) { return chroma({rgba[0], rgba[1], rgba[2]}); }
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+// Pixels that differ by more than `threshold` in some channel between rectangle r (OpenGL
+// coordinates, from the bottom left) of `a` and the same-sized rectangle at s of `b`.
+long differing_pixels(const Rgb& a, const mjrRect& r, const Rgb& b, const mjrRect& s, int width, int height,
+                      int threshold = 30) {
+  long n = 0;
+  for (int dy = 0; dy < r.height; ++dy)
+    for (int dx = 0; dx < r.width; ++dx) {
+      const auto ca = colour_at(a, width, r.left + dx, height - 1 - (r.bottom + dy));
+      const auto cb = colour_at(b, width, s.left + dx, height - 1 - (s.bottom + dy));
+      n += std::abs(ca[0] - cb[0]) > threshold || std::abs(ca[1] - cb[1]) > threshold ||
+           std::abs(ca[2] - cb[2]) > threshold;
+    }
+  return n;
+}
+
+// The rectangle shrunk by `by` pixels on every side (the inset's frame is drawn around it).
+mjrRect inner(const mjrRect& r, int by) { return mjrRect{r.left + by, r.bottom + by, r.width - 2 * by, r.height - 2 * by}; }
+
+// Side by side on the rectangle, nmpc and ctc at the path's second corner (t = 10 s: 10 cm along
+// u at 1 cm/s): in the zoom inset (10 mm across, centred on the reference) the two traces run
+// differently, so the insets differ; two views of one recording have identical insets, so the
+// difference is the controllers'.
+TEST(VideoFrames, ZoomInsetTellsControllersApartAtACorner) {
+  const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
+  const double corner_t = 10.0;
+  const RunRecorder nmpc = record_run(scene, "nmpc", corner_t + 0.5), ctc = record_run(scene, "ctc", corner_t + 0.5);
+  const double nmpc_mm = nmpc.at(corner_t).error_mm(), ctc_mm = ctc.at(corner_t).error_mm();
+  RecordProperty("nmpc_error_at_corner_mm", std::to_string(nmpc_mm));
+  RecordProperty("ctc_error_at_corner_mm", std::to_string(ctc_mm));
+  FrameOptions o;
+  o.width = 480, o.height = 240, o.overlay = false;  // no text: it would differ with the error anyway
+  ASSERT_GT(o.zoom_mm, 0);
+  auto inset_difference = [&](const RunRecorder& left, const RunRecorder& right) {
+    SceneRenderer renderer(scene, {{"left", &left}, {"right", &right}}, o);
+    const Rgb rgb = frame_at(renderer, corner_t);
+    const mjrRect a = renderer.zoom_rect(0), b = renderer.zoom_rect(1);
+    EXPECT_GT(a.width, 40) << "no zoom inset";
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    return differing_pixels(rgb, inner(a, 1), rgb, inner(b, 1), o.width, o.height);
+  };
+  const long between = inset_difference(nmpc, ctc), same = inset_difference(ctc, ctc);
+  RecordProperty("inset_pixels_differing", std::to_string(between));
+  EXPECT_EQ(same, 0) << "one recording, two different insets";
+  EXPECT_GT(between, 40) << "the insets of nmpc (" << nmpc_mm << " mm off) and ctc (" << ctc_mm
+                         << " mm off) look alike at the corner";
+}
+
+// Overlaid, three arms turned apart about the waist: the pixel at each arm's upper link (its
+// centre of mass, projected with the renderer's camera) has the chromaticity of that controller's
+// legend colour, nearer to it than to any other colour of the palette.
+TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
+  const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
+  const mjModel* m = scene.plant_model.get();
+  ASSERT_GE(m->njnt, 2);
+  const int arms = 3;
+  std::vector<RunRecorder> recs;
+  std::vector<Eigen::Vector3d> upper_link;  // the centre of mass of the body joint 2 moves
+  ModelPtr model = copy_model(m);
+  DataPtr data = make_data(model.get());
+  for (int i = 0; i < arms; ++i) {
+    Eigen::VectorXd q = scene.q0;
+    q[0] += 0.6 * (i - 1);  // -34, 0, +34 degrees about the waist
+    recs.push_back(record_pose(scene, q));
+    for (int k = 0; k < m->nq; ++k) data->qpos[k] = q[k];
+    mj_kinematics(model.get(), data.get());
+    const int body = m->jnt_bodyid[1];
+    upper_link.emplace_back(data->xipos[3 * body], data->xipos[3 * body + 1], data->xipos[3 * body + 2]);
+  }
+  FrameOptions o;
+  o.width = 480, o.height = 360, o.layout = Layout::kOverlay;
+  std::vector<ViewSource> views;
+  for (int i = 0; i < arms; ++i) views.push_back({"arm" + std::to_string(i), &recs[i]});
+  SceneRenderer renderer(scene, views, o);
+  const Rgb rgb = frame_at(renderer, 0);
+  for (int i = 0; i < arms; ++i) {
+    const std::optional<Eigen::Vector2d> px = renderer.pixel_of(upper_link[i], i);
+    ASSERT_TRUE(px) << "arm " << i << " behind the camera";
+    const int x = static_cast<int>(px->x()), y = static_cast<int>(px->y());
+    ASSERT_TRUE(x >= 0 && x < o.width && y >= 0 && y < o.height) << "arm " << i << " out of the frame: " << x << "," << y;
+    const std::array<double, 3> seen = chroma(colour_at(rgb, o.width, x, y));
+    int nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < kControllerColours; ++c) {
+      const double d = distance(seen, chroma(controller_colour(c).rgba));
+      if (d < best) best = d, nearest = c;
+    }
+    const auto raw = colour_at(rgb, o.width, x, y);
+    EXPECT_EQ(nearest, i) << "arm " << i << " (legend: " << controller_colour(i).name << ") looks "
+                          << controller_colour(nearest).name << ": rgb " << raw[0] << " " << raw[1] << " " << raw[2];
+    EXPECT_LT(distance(seen, chroma(controller_colour(i).rgba)), 0.08)
+        << "arm " << i << ": rgb " << raw[0] << " " << raw[1] << " " << raw[2] << " is not " << controller_colour(i).name;
+  }
+}
+
+// The circle scene loads 8 kg at 25 s. A state of the run after that, drawn with and without the
+// payload from every camera: the payload shows (the frames differ), but the end-effector's pixel
+// and its neighbours are the same in both, and not the payload's colour.
+TEST(VideoFrames, PayloadNeverCoversTheHand) {
+  const Scene scene = load_validated_scene(resolve_scene_path("circle"));
+  const RunRecorder run = record_run(scene, "ctc", 25.3);
+  const RecordedState& last = run.states().back();
+  ASSERT_GT(last.payload_kg, 0) << "no payload at " << last.t << " s";
+  const RunRecorder loaded = record_pose(scene, last.q, last.payload_kg), empty = record_pose(scene, last.q, 0);
+  const mjModel* m = scene.plant_model.get();
+  const int payload_geom = mj_name2id(m, mjOBJ_GEOM, "payload");
+  ASSERT_GE(payload_geom, 0);
+  const std::array<double, 3> payload_chroma = chroma(m->geom_rgba + 4 * payload_geom);
+
+  for (const std::string& camera : camera_choices(m)) {
+    FrameOptions o;
+    o.width = 320, o.height = 240, o.overlay = false, o.camera = camera;
+    auto frame = [&](const RunRecorder& pose, Eigen::Vector2d& hand_pixel) {
+      SceneRenderer renderer(scene, {{"arm", &pose}}, o);
+      const Rgb rgb = frame_at(renderer, 0);
+      const std::optional<Eigen::Vector2d> px = renderer.pixel_of(pose.states()[0].ee, 0);
+      EXPECT_TRUE(px) << camera << ": the hand is behind the camera";
+      hand_pixel = px.value_or(Eigen::Vector2d(-1, -1));
+      return rgb;
+    };
+    Eigen::Vector2d hand, hand_empty;
+    const Rgb with_payload = frame(loaded, hand), without = frame(empty, hand_empty);
+    ASSERT_LT((hand - hand_empty).norm(), 1e-9) << camera;
+    const mjrRect all{0, 0, o.width, o.height};
+    EXPECT_GT(differing_pixels(with_payload, all, without, all, o.width, o.height), 50) << camera << ": no payload drawn";
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int x = static_cast<int>(hand.x()) + dx, y = static_cast<int>(hand.y()) + dy;
+        ASSERT_TRUE(x >= 0 && x < o.width && y >= 0 && y < o.height) << camera << ": the hand is out of the frame";
+        const auto a = colour_at(with_payload, o.width, x, y), b = colour_at(without, o.width, x, y);
+        EXPECT_LE(std::max({std::abs(a[0] - b[0]), std::abs(a[1] - b[1]), std::abs(a[2] - b[2])}), 12)
+            << camera << ": the payload changes the hand's pixel (" << dx << "," << dy << ")";
+        if (dx == 0 && dy == 0) {
+          EXPECT_GT(distance(chroma(a), payload_chroma), 0.1)
+              << camera << ": the hand's pixel has the payload's colour: " << a[0] << " " << a[1] << " " << a[2];
+        }
+      }
+  }
+}
+
+// Side by side, ctc and constant on the rectangle (their errors span decades): every view's plot
+// has the same axis, the same in every frame, covering the largest error; a log axis that reaches
+// down below each controller's median error after the first second (steady errors are not flat
+// on the bottom of the plot).
+TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
+  const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
+  const double seconds = 4;
+  const RunRecorder ctc = record_run(scene, "ctc", seconds), constant = record_run(scene, "constant", seconds);
+  FrameOptions o;
+  o.width = 640, o.height = 360, o.zoom_mm = 0;  // tall enough for the plot
+  SceneRenderer renderer(scene, {{"ctc", &ctc}, {"constant", &constant}}, o);
+  double top = 0;
+  std::vector<double> medians;
+  for (const RunRecorder* r : {&ctc, &constant}) {
+    std::vector<double> steady;
+    for (const RecordedState& s : r->states()) {
+      top = std::max(top, s.error_mm());
+      if (s.t >= 1) steady.push_back(s.error_mm());
+    }
+    std::nth_element(steady.begin(), steady.begin() + steady.size() / 2, steady.end());
+    medians.push_back(steady[steady.size() / 2]);
+  }
+  const double low = *std::min_element(medians.begin(), medians.end());
+  RecordProperty("largest_error_mm", std::to_string(top));
+  RecordProperty("median_errors_after_1s_mm", std::to_string(medians[0]) + ", " + std::to_string(medians[1]));
+  const ErrorAxis first = renderer.error_axis(0);
+  RecordProperty("axis", std::to_string(first.lo) + " .. " + std::to_string(first.hi) + (first.log ? " (log10 mm)" : " mm"));
+  for (double t : {0.0, 0.5, 2.0, seconds - 0.1}) {
+    frame_at(renderer, t);
+    for (size_t v = 0; v < 2; ++v) {
+      const ErrorAxis a = renderer.error_axis(v);
+      EXPECT_EQ(a.lo, first.lo) << "view " << v << " at " << t << " s";
+      EXPECT_EQ(a.hi, first.hi) << "view " << v << " at " << t << " s";
+      EXPECT_EQ(a.log, first.log);
+    }
+  }
+  ASSERT_GT(top, 100 * low) << "the errors do not span decades here";
+  EXPECT_TRUE(first.log) << "errors from " << low << " to " << top << " mm on a linear axis";
+  EXPECT_GE(std::pow(10.0, first.hi), top);
+  for (double median : medians) EXPECT_LT(std::pow(10.0, first.lo), median) << "axis from 1e" << first.lo << " mm";
+}
+
+}  // namespace
+}  // namespace armsim
