@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/run_recorder.h>
 #include <armsim/sim/simulation.h>
+#include "support.h"
 
 namespace armsim {
 namespace {
@@ -140,6 +142,7 @@ TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   }
   FrameOptions o;
   o.width = 480, o.height = 360, o.layout = Layout::kOverlay;
+  o.overlay = false;  // the legend's box would darken the arms under it
   std::vector<ViewSource> views;
   for (int i = 0; i < arms; ++i) views.push_back({"arm" + std::to_string(i), &recs[i]});
   SceneRenderer renderer(scene, views, o);
@@ -249,6 +252,42 @@ TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
   EXPECT_TRUE(first.log) << "errors from " << low << " to " << top << " mm on a linear axis";
   EXPECT_GE(std::pow(10.0, first.hi), top);
   for (double median : medians) EXPECT_LT(std::pow(10.0, first.lo), median) << "axis from 1e" << first.lo << " mm";
+}
+
+// The drawn floor is below every geom of every shipped arm in 3000 random poses within the joint
+// ranges (an arm that sinks stays above it), and lowering it leaves the model it was copied from
+// alone.
+TEST(VideoFrames, DrawnFloorIsBelowEveryPose) {
+  for (const char* file : {"models/arm3.xml", "models/puma560.xml", "models/planar2.xml"}) {
+    const ModelPtr simulated = load_arm_model(test::source_path(file));
+    ModelPtr drawn = copy_model(simulated.get());
+    lower_floor_below_reach(drawn.get());
+    double floor = std::numeric_limits<double>::infinity();
+    for (int g = 0; g < drawn->ngeom; ++g)
+      if (drawn->geom_type[g] == mjGEOM_PLANE) {
+        floor = std::min(floor, drawn->geom_pos[3 * g + 2]);
+        EXPECT_LE(drawn->geom_pos[3 * g + 2], simulated->geom_pos[3 * g + 2]) << file;
+      }
+    ASSERT_TRUE(std::isfinite(floor)) << file << ": no floor";
+    DataPtr data = make_data(drawn.get());
+    std::mt19937 rng(11);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int pose = 0; pose < 3000; ++pose) {
+      for (int j = 0; j < drawn->njnt; ++j) {
+        std::uniform_real_distribution<double> angle(drawn->jnt_range[2 * j], drawn->jnt_range[2 * j + 1]);
+        data->qpos[drawn->jnt_qposadr[j]] = angle(rng);
+      }
+      mj_kinematics(drawn.get(), data.get());
+      for (int g = 0; g < drawn->ngeom; ++g)
+        if (drawn->geom_type[g] != mjGEOM_PLANE) lowest = std::min(lowest, data->geom_xpos[3 * g + 2] - drawn->geom_rbound[g]);
+    }
+    RecordProperty(std::string(file) + "_floor_m", std::to_string(floor));
+    RecordProperty(std::string(file) + "_lowest_sampled_m", std::to_string(lowest));
+    EXPECT_LT(floor, lowest) << file;
+    // The simulated model's own floor is untouched.
+    const ModelPtr again = load_arm_model(test::source_path(file));
+    for (int g = 0; g < again->ngeom; ++g) EXPECT_EQ(simulated->geom_pos[3 * g + 2], again->geom_pos[3 * g + 2]) << file;
+  }
 }
 
 }  // namespace
