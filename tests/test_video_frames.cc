@@ -254,6 +254,43 @@ TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
   for (double median : medians) EXPECT_LT(std::pow(10.0, first.lo), median) << "axis from 1e" << first.lo << " mm";
 }
 
+// The "path" camera keeps the hand in view for the whole run: five narrow side-by-side views
+// (96 x 360 pixels each, the three controllers' runs and two again) of each shipped arm's circle
+// and the rectangle, every recorded hand
+// position of each controller within 15 cm of the path drawn inside its view. (An arm that
+// collapses farther away is not followed: ctc under the circle's 8 kg payload sinks 48 cm.)
+class PathCamera : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PathCamera, KeepsEveryHandInView) {
+  const Scene scene = load_validated_scene(resolve_scene_path(GetParam()));
+  const std::vector<std::string> controllers = {"ctc", "pid", "nmpc"};
+  std::vector<RunRecorder> runs;
+  for (const std::string& c : controllers) runs.push_back(record_run(scene, c, scene.duration));
+  FrameOptions o;
+  o.width = 480, o.height = 360;
+  const int n = 5;
+  std::vector<ViewSource> views;
+  for (size_t i = 0; i < n; ++i) views.push_back({controllers[i % runs.size()], &runs[i % runs.size()]});
+  SceneRenderer renderer(scene, views, o);
+  renderer.draw(0);  // the camera does not move: one frame places every point
+  const int view_width = o.width / n;
+  for (size_t i = 0; i < n; ++i) {
+    const RunRecorder& run = *views[i].run;
+    long outside = 0, near = 0;
+    for (const RecordedState& s : run.states()) {
+      if (scene.path->distance(s.ee) > 0.15) continue;
+      ++near;
+      const std::optional<Eigen::Vector2d> px = renderer.pixel_of(s.ee, i);
+      const double column = px ? px->x() - static_cast<double>(i) * view_width : -1;
+      outside += !px || column < 0 || column >= view_width || px->y() < 0 || px->y() >= o.height;
+    }
+    EXPECT_GT(near, static_cast<long>(run.states().size() / 3)) << views[i].label;
+    EXPECT_EQ(outside, 0) << views[i].label << ": " << outside << " of " << near << " hand positions outside the view";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ShippedScenes, PathCamera, ::testing::Values("rectangle", "circle", "puma_circle", "planar_circle"));
+
 // The drawn floor is below every geom of every shipped arm in 3000 random poses within the joint
 // ranges (an arm that sinks stays above it), and lowering it leaves the model it was copied from
 // alone.

@@ -104,8 +104,8 @@ mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const floa
   return g;
 }
 
-std::vector<mjvGeom> path_geoms(const Path& path) {
-  const int n = std::clamp(static_cast<int>(path.length() / 0.002), 64, 600);
+std::vector<mjvGeom> path_geoms(const Path& path, double spacing, int max_points) {
+  const int n = std::clamp(static_cast<int>(path.length() / spacing), 64, std::max(64, max_points));
   const std::vector<Eigen::Vector3d> pts = sample_geometry(path, n);
   std::vector<mjvGeom> out;
   // A closed path's last point joins its first; an open one ends at its last point.
@@ -125,7 +125,6 @@ mjvGeom marker_geom(const Eigen::Vector3d& position, double radius, const float 
 
 mjvGeom reference_geom(const Eigen::Vector3d& position) { return marker_geom(position, 0.007, kReferenceRgba); }
 
-const float* path_rgba() { return kPathRgba; }
 const float* reference_rgba() { return kReferenceRgba; }
 
 void add_geom(mjvScene& scn, const mjvGeom& g) {

@@ -26,16 +26,15 @@ const NamedColour& controller_colour(int i);  // i in [0, kControllerColours)
 
 // One line segment from a to b, `width` pixels wide.
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width);
-// One lap of the path as line segments about 2 mm long (64 to 600 sampled points): a closed
-// path's last point joins its first (as many segments as points), an open path's does not (one
-// fewer).
-std::vector<mjvGeom> path_geoms(const Path& path);
+// One lap of the path as line segments about `spacing` long (64 to `max_points` sampled points): a
+// closed path's last point joins its first (as many segments as points), an open path's does not
+// (one fewer).
+std::vector<mjvGeom> path_geoms(const Path& path, double spacing = 0.002, int max_points = 600);
 // A small sphere at the moving reference.
 mjvGeom reference_geom(const Eigen::Vector3d& position);
 // A sphere of `radius` (m) marking a point (the zoom inset's reference and hands).
 mjvGeom marker_geom(const Eigen::Vector3d& position, double radius, const float rgba[4]);
-// The colours of the path and of the reference point.
-const float* path_rgba();
+// The colour of the reference point.
 const float* reference_rgba();
 // Appends if there is room (a full scene drops decorations, never the model).
 void add_geom(mjvScene& scn, const mjvGeom& g);

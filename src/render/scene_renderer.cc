@@ -236,12 +236,11 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, camera_);
   }
   if (options.zoom_mm > 0) {
-    // Samples 0.2 mm apart: a corner is cut by at most 0.1 mm, a hundredth of the inset.
-    const int fine = std::clamp(static_cast<int>(std::ceil(scene.path->length() / 0.0002)), 64, 20000);
-    fine_path_ = sample_geometry(*scene.path, fine);
-    path_closed_ = scene.path->closed();
+    // Segments 0.2 mm long: a corner is cut by at most 0.1 mm, a hundredth of the inset.
+    fine_path_geoms_ = path_geoms(*scene.path, 0.0002, 20000);
     mjv_defaultCamera(&zoom_camera_);
-    look_along_normal(fine_path_, free_camera_forward(path_camera), path_camera.azimuth, zoom_camera_);
+    look_along_normal(sample_geometry(*scene.path, 256), free_camera_forward(path_camera), path_camera.azimuth,
+                      zoom_camera_);
     // The inset's height is zoom_mm across at the lookat.
     zoom_camera_.distance = 0.5e-3 * options.zoom_mm / std::tan(0.5 * model_->vis.global.fovy * M_PI / 180);
   }
@@ -382,11 +381,8 @@ void SceneRenderer::draw_zoom(View& owner, size_t first, size_t last, const mjrR
   const Eigen::Vector3d centre = views_[first]->now.ref;
   const double across = 1e-3 * options_.zoom_mm;
   z.ngeom = 0;
-  const size_t n = fine_path_.size(), segments = path_closed_ ? n : n - 1;
-  for (size_t i = 0; i < segments; ++i) {
-    const Eigen::Vector3d &a = fine_path_[i], &b = fine_path_[(i + 1) % n];
-    if ((a - centre).norm() < across || (b - centre).norm() < across) add_geom(z, line_geom(a, b, path_rgba(), 2));
-  }
+  for (const mjvGeom& g : fine_path_geoms_)  // the segments near the centre (g.pos is on each)
+    if ((Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]) - centre).norm() < across) add_geom(z, g);
   add_geom(z, marker_geom(centre, 0.03 * across, reference_rgba()));
   for (size_t i = first; i < last; ++i) {
     const View& v = *views_[i];

@@ -120,10 +120,9 @@ class SceneRenderer {
   std::vector<mjvGeom> path_geoms_;  // the desired path: the same in every view and frame
   ErrorAxis axis_;
   int log_ticks_ = 0;  // on a log axis
-  // The zoom inset: the path sampled finely enough for millimetres, and a camera looking along
+  // The zoom inset: the path in segments short enough for millimetres, and a camera looking along
   // the path's plane's normal (lookat moved to the reference each frame).
-  std::vector<Eigen::Vector3d> fine_path_;
-  bool path_closed_ = true;
+  std::vector<mjvGeom> fine_path_geoms_;
   mjvCamera zoom_camera_;
   std::vector<std::unique_ptr<View>> views_;
   std::vector<unsigned char> readback_;
