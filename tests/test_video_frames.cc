@@ -2,6 +2,7 @@
 // SceneRenderer: the zoom inset tells controllers apart at a corner, every overlaid arm is drawn in
 // its legend's colour, the payload never covers the hand, and the error plot's axis is one for all
 // views and the whole video.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -119,51 +120,72 @@ TEST(VideoFrames, ZoomInsetTellsControllersApartAtACorner) {
                          << " mm off) look alike at the corner";
 }
 
-// Overlaid, three arms turned apart about the waist: the pixel at each arm's upper link (its
-// centre of mass, projected with the renderer's camera) has the chromaticity of that controller's
-// legend colour, nearer to it than to any other colour of the palette.
+// The palette colour nearest to a seen colour by chromaticity, and how near.
+std::pair<int, double> nearest_controller_colour(const std::array<double, 3>& seen) {
+  std::pair<int, double> best{-1, std::numeric_limits<double>::infinity()};
+  for (int c = 0; c < kControllerColours; ++c) {
+    const double d = distance(chroma(seen), chroma(controller_colour(c).rgba));
+    if (d < best.second) best = {c, d};
+  }
+  return best;
+}
+
+// Points on the axes of an arm's moving geoms at joint angles q (capsules and cylinders along
+// their length, others at their centre), for sampling the arm's pixels.
+std::vector<Eigen::Vector3d> arm_points(mjModel* model, mjData* data, const Eigen::VectorXd& q) {
+  for (int k = 0; k < model->nq; ++k) data->qpos[k] = q[k];
+  mj_kinematics(model, data);
+  std::vector<Eigen::Vector3d> points;
+  for (int g = 0; g < model->ngeom; ++g) {
+    if (model->geom_bodyid[g] == 0 || model->geom_rgba[4 * g + 3] <= 0) continue;  // fixed, or hidden (payload)
+    const Eigen::Vector3d centre(data->geom_xpos + 3 * g);
+    const Eigen::Vector3d axis(data->geom_xmat[9 * g + 2], data->geom_xmat[9 * g + 5], data->geom_xmat[9 * g + 8]);
+    const bool long_geom = model->geom_type[g] == mjGEOM_CAPSULE || model->geom_type[g] == mjGEOM_CYLINDER;
+    for (double f = -0.8; f <= 0.81; f += 0.2) points.push_back(centre + (long_geom ? f * model->geom_size[3 * g + 1] : 0) * axis);
+  }
+  return points;
+}
+
+// Overlaid, five arms (the most the overlay draws) turned 23 degrees apart about the waist: points
+// on each arm's links, projected with the renderer's camera, show that controller's legend colour
+// (chromaticity within 0.08, nearer to it than to any other colour of the palette) wherever no
+// other arm is in front: at least five of each arm's 27.
 TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
-  const mjModel* m = scene.plant_model.get();
-  ASSERT_GE(m->njnt, 2);
-  const int arms = 3;
+  const int arms = kMaxOverlaid;
   std::vector<RunRecorder> recs;
-  std::vector<Eigen::Vector3d> upper_link;  // the centre of mass of the body joint 2 moves
-  ModelPtr model = copy_model(m);
+  std::vector<std::vector<Eigen::Vector3d>> points;
+  ModelPtr model = copy_model(scene.plant_model.get());
   DataPtr data = make_data(model.get());
   for (int i = 0; i < arms; ++i) {
     Eigen::VectorXd q = scene.q0;
-    q[0] += 0.6 * (i - 1);  // -34, 0, +34 degrees about the waist
+    q[0] += 0.4 * (i - (arms - 1) / 2.0);
     recs.push_back(record_pose(scene, q));
-    for (int k = 0; k < m->nq; ++k) data->qpos[k] = q[k];
-    mj_kinematics(model.get(), data.get());
-    const int body = m->jnt_bodyid[1];
-    upper_link.emplace_back(data->xipos[3 * body], data->xipos[3 * body + 1], data->xipos[3 * body + 2]);
+    points.push_back(arm_points(model.get(), data.get(), q));
   }
   FrameOptions o;
   o.width = 480, o.height = 360, o.layout = Layout::kOverlay;
+  o.camera = "oblique";  // from where no arm hides another altogether
   o.overlay = false;  // the legend's box would darken the arms under it
   std::vector<ViewSource> views;
   for (int i = 0; i < arms; ++i) views.push_back({"arm" + std::to_string(i), &recs[i]});
   SceneRenderer renderer(scene, views, o);
   const Rgb rgb = frame_at(renderer, 0);
   for (int i = 0; i < arms; ++i) {
-    const std::optional<Eigen::Vector2d> px = renderer.pixel_of(upper_link[i], i);
-    ASSERT_TRUE(px) << "arm " << i << " behind the camera";
-    const int x = static_cast<int>(px->x()), y = static_cast<int>(px->y());
-    ASSERT_TRUE(x >= 0 && x < o.width && y >= 0 && y < o.height) << "arm " << i << " out of the frame: " << x << "," << y;
-    const std::array<double, 3> seen = chroma(colour_at(rgb, o.width, x, y));
-    int nearest = -1;
-    double best = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < kControllerColours; ++c) {
-      const double d = distance(seen, chroma(controller_colour(c).rgba));
-      if (d < best) best = d, nearest = c;
+    int matching = 0, in_frame = 0;
+    std::string seen_colours;
+    for (const Eigen::Vector3d& p : points[i]) {
+      const std::optional<Eigen::Vector2d> px = renderer.pixel_of(p, i);
+      if (!px || px->x() < 0 || px->x() >= o.width || px->y() < 0 || px->y() >= o.height) continue;
+      ++in_frame;
+      const auto seen = colour_at(rgb, o.width, static_cast<int>(px->x()), static_cast<int>(px->y()));
+      const auto [nearest, how_near] = nearest_controller_colour(seen);
+      matching += nearest == i && how_near < 0.08;
+      seen_colours += fmt::format(" ({} {} {})", seen[0], seen[1], seen[2]);
     }
-    const auto raw = colour_at(rgb, o.width, x, y);
-    EXPECT_EQ(nearest, i) << "arm " << i << " (legend: " << controller_colour(i).name << ") looks "
-                          << controller_colour(nearest).name << ": rgb " << raw[0] << " " << raw[1] << " " << raw[2];
-    EXPECT_LT(distance(seen, chroma(controller_colour(i).rgba)), 0.08)
-        << "arm " << i << ": rgb " << raw[0] << " " << raw[1] << " " << raw[2] << " is not " << controller_colour(i).name;
+    RecordProperty(fmt::format("arm{}_points_in_its_colour", i), fmt::format("{} of {}", matching, in_frame));
+    EXPECT_GE(matching, 5) << "arm " << i << " (legend: " << controller_colour(i).name << "): " << matching << " of "
+                           << in_frame << " points in its colour; seen" << seen_colours;
   }
 }
 
