@@ -276,6 +276,21 @@ TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
   for (double median : medians) EXPECT_LT(std::pow(10.0, first.lo), median) << "axis from 1e" << first.lo << " mm";
 }
 
+// A zoom inset of a negative, too large or undefined width is refused, naming --zoom.
+TEST(VideoFrames, BadZoomWidthsAreRefused) {
+  const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
+  for (double mm : {-1.0, kMaxZoomMm * 2, std::nan("")}) {
+    FrameOptions o;
+    o.zoom_mm = mm;
+    EXPECT_NE(test::input_error_of([&] { validate_frame_options(o, scene.plant_model.get(), 2); }).find("--zoom"),
+              std::string::npos)
+        << mm;
+  }
+  FrameOptions none;
+  none.zoom_mm = 0;
+  EXPECT_NO_THROW(validate_frame_options(none, scene.plant_model.get(), 2));
+}
+
 // The "path" camera keeps the hand in view for the whole run: five narrow side-by-side views
 // (96 x 360 pixels each, the three controllers' runs and two again) of each shipped arm's circle
 // and the rectangle, every recorded hand

@@ -164,7 +164,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
                      "Width (mm) of the inset around the reference showing path, traces and hands at millimetre "
                      "scale; 0: no inset")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1000.0));
+      ->type_name("MM");
   render->add_flag("--overlay,!--no-overlay", rc->overlay,
                    "Text (names, time, errors, ...) and live error plot over the picture (default on); "
                    "unrelated to --layout overlay");

@@ -125,6 +125,8 @@ void validate_frame_options(const FrameOptions& o, const mjModel* model, int vie
   if (o.layout == Layout::kSideBySide && o.width / views < 16)
     throw InputError(fmt::format("--width {}: too narrow for {} side-by-side views (at least 16 pixels each)",
                                  o.width, views));
+  if (!(o.zoom_mm >= 0 && o.zoom_mm <= kMaxZoomMm))
+    throw InputError(fmt::format("--zoom {}: must be between 0 (no inset) and {} mm", o.zoom_mm, kMaxZoomMm));
   const std::vector<std::string> cams = camera_choices(model);
   if (std::find(cams.begin(), cams.end(), o.camera) == cams.end()) {
     throw InputError(fmt::format("--camera: the model has no camera '{}' (known: {})", o.camera, join_names(cams)));

@@ -49,11 +49,14 @@ struct FrameOptions {
 // offwidth x offheight (1920 x 1080 for arm3.xml) is not a limit.
 constexpr int kMaxFrameWidth = 3840, kMaxFrameHeight = 2160;
 
+// Widest zoom inset (mm): wider, the main view shows as much.
+constexpr double kMaxZoomMm = 1000;
+
 // Most controllers one overlay view can tell apart: one colour each.
 constexpr int kMaxOverlaid = kControllerColours;
 
-// Checks size, camera and the number of views before any work is done; InputError naming the
-// option otherwise.
+// Checks size, zoom, camera and the number of views before any work is done; InputError naming
+// the option otherwise.
 void validate_frame_options(const FrameOptions& options, const mjModel* model, int views);
 // The camera names accepted by FrameOptions::camera for this model.
 std::vector<std::string> camera_choices(const mjModel* model);
