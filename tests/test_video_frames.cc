@@ -2,6 +2,7 @@
 // SceneRenderer: the zoom inset tells controllers apart at a corner, every overlaid arm is drawn in
 // its legend's colour, the payload never covers the hand, and the error plot's axis is one for all
 // views and the whole video.
+#include "support.h"
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -20,7 +21,6 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/run_recorder.h>
 #include <armsim/sim/simulation.h>
-#include "support.h"
 
 namespace armsim {
 namespace {
@@ -88,7 +88,9 @@ long differing_pixels(const Rgb& a, const mjrRect& r, const Rgb& b, const mjrRec
 }
 
 // The rectangle shrunk by `by` pixels on every side (the inset's frame is drawn around it).
-mjrRect inner(const mjrRect& r, int by) { return mjrRect{r.left + by, r.bottom + by, r.width - 2 * by, r.height - 2 * by}; }
+mjrRect inner(const mjrRect& r, int by) {
+  return mjrRect{r.left + by, r.bottom + by, r.width - 2 * by, r.height - 2 * by};
+}
 
 // Side by side on the rectangle, nmpc and ctc at the path's second corner (t = 10 s: 10 cm along
 // u at 1 cm/s): in the zoom inset (10 mm across, centred on the reference) the two traces run
@@ -141,7 +143,8 @@ std::vector<Eigen::Vector3d> arm_points(mjModel* model, mjData* data, const Eige
     const Eigen::Vector3d centre(data->geom_xpos + 3 * g);
     const Eigen::Vector3d axis(data->geom_xmat[9 * g + 2], data->geom_xmat[9 * g + 5], data->geom_xmat[9 * g + 8]);
     const bool long_geom = model->geom_type[g] == mjGEOM_CAPSULE || model->geom_type[g] == mjGEOM_CYLINDER;
-    for (double f = -0.8; f <= 0.81; f += 0.2) points.push_back(centre + (long_geom ? f * model->geom_size[3 * g + 1] : 0) * axis);
+    for (double f = -0.8; f <= 0.81; f += 0.2)
+      points.push_back(centre + (long_geom ? f * model->geom_size[3 * g + 1] : 0) * axis);
   }
   return points;
 }
@@ -166,7 +169,7 @@ TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   FrameOptions o;
   o.width = 480, o.height = 360, o.layout = Layout::kOverlay;
   o.camera = "oblique";  // from where no arm hides another altogether
-  o.overlay = false;  // the legend's box would darken the arms under it
+  o.overlay = false;     // the legend's box would darken the arms under it
   std::vector<ViewSource> views;
   for (int i = 0; i < arms; ++i) views.push_back({"arm" + std::to_string(i), &recs[i]});
   SceneRenderer renderer(scene, views, o);
@@ -218,7 +221,8 @@ TEST(VideoFrames, PayloadNeverCoversTheHand) {
     const Rgb with_payload = frame(loaded, hand), without = frame(empty, hand_empty);
     ASSERT_LT((hand - hand_empty).norm(), 1e-9) << camera;
     const mjrRect all{0, 0, o.width, o.height};
-    EXPECT_GT(differing_pixels(with_payload, all, without, all, o.width, o.height), 50) << camera << ": no payload drawn";
+    EXPECT_GT(differing_pixels(with_payload, all, without, all, o.width, o.height), 50)
+        << camera << ": no payload drawn";
     for (int dy = -2; dy <= 2; ++dy)
       for (int dx = -2; dx <= 2; ++dx) {
         const int x = static_cast<int>(hand.x()) + dx, y = static_cast<int>(hand.y()) + dy;
@@ -260,7 +264,8 @@ TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
   RecordProperty("largest_error_mm", std::to_string(top));
   RecordProperty("median_errors_after_1s_mm", std::to_string(medians[0]) + ", " + std::to_string(medians[1]));
   const ErrorAxis first = renderer.error_axis(0);
-  RecordProperty("axis", std::to_string(first.lo) + " .. " + std::to_string(first.hi) + (first.log ? " (log10 mm)" : " mm"));
+  RecordProperty("axis",
+                 std::to_string(first.lo) + " .. " + std::to_string(first.hi) + (first.log ? " (log10 mm)" : " mm"));
   for (double t : {0.0, 0.5, 2.0, seconds - 0.1}) {
     frame_at(renderer, t);
     for (size_t v = 0; v < 2; ++v) {
@@ -326,7 +331,8 @@ TEST_P(PathCamera, KeepsEveryHandInView) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedScenes, PathCamera, ::testing::Values("rectangle", "circle", "puma_circle", "planar_circle"));
+INSTANTIATE_TEST_SUITE_P(ShippedScenes, PathCamera,
+                         ::testing::Values("rectangle", "circle", "puma_circle", "planar_circle"));
 
 // The drawn floor is below every geom of every shipped arm in 3000 random poses within the joint
 // ranges (an arm that sinks stays above it), and lowering it leaves the model it was copied from
@@ -353,14 +359,16 @@ TEST(VideoFrames, DrawnFloorIsBelowEveryPose) {
       }
       mj_kinematics(drawn.get(), data.get());
       for (int g = 0; g < drawn->ngeom; ++g)
-        if (drawn->geom_type[g] != mjGEOM_PLANE) lowest = std::min(lowest, data->geom_xpos[3 * g + 2] - drawn->geom_rbound[g]);
+        if (drawn->geom_type[g] != mjGEOM_PLANE)
+          lowest = std::min(lowest, data->geom_xpos[3 * g + 2] - drawn->geom_rbound[g]);
     }
     RecordProperty(std::string(file) + "_floor_m", std::to_string(floor));
     RecordProperty(std::string(file) + "_lowest_sampled_m", std::to_string(lowest));
     EXPECT_LT(floor, lowest) << file;
     // The simulated model's own floor is untouched.
     const ModelPtr again = load_arm_model(test::source_path(file));
-    for (int g = 0; g < again->ngeom; ++g) EXPECT_EQ(simulated->geom_pos[3 * g + 2], again->geom_pos[3 * g + 2]) << file;
+    for (int g = 0; g < again->ngeom; ++g)
+      EXPECT_EQ(simulated->geom_pos[3 * g + 2], again->geom_pos[3 * g + 2]) << file;
   }
 }
 

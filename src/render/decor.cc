@@ -60,8 +60,8 @@ double payload_drop(double payload_radius, double site_radius, double elevation_
 void hang_payload(const mjModel* model, mjvScene& scn, int from) {
   const int payload = mj_name2id(model, mjOBJ_GEOM, "payload"), ee = mj_name2id(model, mjOBJ_SITE, "ee");
   if (payload < 0) return;
-  const float* f = scn.camera[0].forward;
-  const double horizontal = std::hypot(f[0], f[1]) / std::max(1e-9, std::sqrt(static_cast<double>(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])));
+  const Eigen::Vector3d forward = Eigen::Vector3f(scn.camera[0].forward).cast<double>().normalized();
+  const double horizontal = std::hypot(forward.x(), forward.y());
   const double drop = payload_drop(model->geom_size[3 * payload], ee >= 0 ? model->site_size[3 * ee] : 0, horizontal);
   for (int i = from; i < scn.ngeom; ++i) {
     mjvGeom& g = scn.geoms[i];

@@ -63,7 +63,8 @@ void look_along_normal(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vec
   if (forward.dot(toward) < 0) forward = -forward;
   cam.type = mjCAMERA_FREE;
   cam.elevation = std::asin(std::clamp(forward.z(), -1.0, 1.0)) * 180 / M_PI;
-  cam.azimuth = std::hypot(forward.x(), forward.y()) > 1e-6 ? std::atan2(forward.y(), forward.x()) * 180 / M_PI : azimuth;
+  const bool vertical = std::hypot(forward.x(), forward.y()) < 1e-6;
+  cam.azimuth = vertical ? azimuth : std::atan2(forward.y(), forward.x()) * 180 / M_PI;
 }
 
 }  // namespace
