@@ -296,10 +296,10 @@ TEST(VideoFrames, BadZoomWidthsAreRefused) {
   EXPECT_NO_THROW(validate_frame_options(none, scene.plant_model.get(), 2));
 }
 
-// The "path" camera keeps the hand in view for the whole run: five narrow side-by-side views
-// (96 x 360 pixels each, the three controllers' runs and two again) of each shipped arm's circle
-// and the rectangle, every recorded hand
-// position of each controller within 15 cm of the path drawn inside its view. (An arm that
+// The "path" camera keeps the hand in view for the whole run, clear of the zoom inset: five narrow
+// side-by-side views (96 x 360 pixels each, the three controllers' runs and two again) and two
+// views with insets, of each shipped arm's circle and the rectangle, every recorded hand
+// position of each controller within 15 cm of the path drawn inside its view, not under the inset. (An arm that
 // collapses farther away is not followed: ctc under the circle's 8 kg payload sinks 48 cm.)
 class PathCamera : public ::testing::TestWithParam<std::string> {};
 
@@ -308,26 +308,35 @@ TEST_P(PathCamera, KeepsEveryHandInView) {
   const std::vector<std::string> controllers = {"ctc", "pid", "nmpc"};
   std::vector<RunRecorder> runs;
   for (const std::string& c : controllers) runs.push_back(record_run(scene, c, scene.duration));
-  FrameOptions o;
-  o.width = 480, o.height = 360;
-  const int n = 5;
-  std::vector<ViewSource> views;
-  for (size_t i = 0; i < n; ++i) views.push_back({controllers[i % runs.size()], &runs[i % runs.size()]});
-  SceneRenderer renderer(scene, views, o);
-  renderer.draw(0);  // the camera does not move: one frame places every point
-  const int view_width = o.width / n;
-  for (size_t i = 0; i < n; ++i) {
-    const RunRecorder& run = *views[i].run;
-    long outside = 0, near = 0;
-    for (const RecordedState& s : run.states()) {
-      if (scene.path->distance(s.ee) > 0.15) continue;
-      ++near;
-      const std::optional<Eigen::Vector2d> px = renderer.pixel_of(s.ee, i);
-      const double column = px ? px->x() - static_cast<double>(i) * view_width : -1;
-      outside += !px || column < 0 || column >= view_width || px->y() < 0 || px->y() >= o.height;
+  // Five views too narrow for an inset; two views, each with one.
+  for (const int n : {5, 2}) {
+    FrameOptions o;
+    o.width = n == 5 ? 480 : 640, o.height = 360;
+    std::vector<ViewSource> views;
+    for (int i = 0; i < n; ++i) views.push_back({controllers[i % runs.size()], &runs[i % runs.size()]});
+    SceneRenderer renderer(scene, views, o);
+    renderer.draw(0);  // the camera does not move: one frame places every point
+    const int view_width = o.width / n;
+    for (int i = 0; i < n; ++i) {
+      const RunRecorder& run = *views[i].run;
+      const mjrRect inset = renderer.zoom_rect(i);
+      EXPECT_EQ(inset.width > 0, n == 2) << n << " views";
+      long outside = 0, under_inset = 0, near = 0;
+      for (const RecordedState& s : run.states()) {
+        if (scene.path->distance(s.ee) > 0.15) continue;
+        ++near;
+        const std::optional<Eigen::Vector2d> px = renderer.pixel_of(s.ee, i);
+        const double column = px ? px->x() - static_cast<double>(i) * view_width : -1;
+        outside += !px || column < 0 || column >= view_width || px->y() < 0 || px->y() >= o.height;
+        under_inset += px && px->x() >= inset.left && px->x() < inset.left + inset.width &&
+                       o.height - px->y() >= inset.bottom && o.height - px->y() < inset.bottom + inset.height;
+      }
+      EXPECT_GT(near, static_cast<long>(run.states().size() / 3)) << views[i].label;
+      EXPECT_EQ(outside, 0) << n << " views, " << views[i].label << ": " << outside << " of " << near
+                            << " hand positions outside the view";
+      EXPECT_EQ(under_inset, 0) << n << " views, " << views[i].label << ": " << under_inset << " of " << near
+                                << " hand positions under the zoom inset";
     }
-    EXPECT_GT(near, static_cast<long>(run.states().size() / 3)) << views[i].label;
-    EXPECT_EQ(outside, 0) << views[i].label << ": " << outside << " of " << near << " hand positions outside the view";
   }
 }
 

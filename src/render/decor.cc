@@ -148,21 +148,30 @@ Eigen::Vector3d free_camera_forward(const mjvCamera& cam) {
   return Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
 }
 
-void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect, mjvCamera& cam,
-                  double margin) {
+void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect,
+                  double right_reserved, mjvCamera& cam) {
   // The free camera's frame as mjv_updateCamera makes it: up is forward turned 90 degrees up.
   const Eigen::Vector3d forward = free_camera_forward(cam);
   const double az = cam.azimuth * M_PI / 180, el = cam.elevation * M_PI / 180;
   const Eigen::Vector3d up(-std::sin(el) * std::cos(az), -std::sin(el) * std::sin(az), std::cos(el));
   const Eigen::Vector3d right = forward.cross(up);
-  const double tan_y = margin * std::tan(0.5 * model->vis.global.fovy * M_PI / 180), tan_x = aspect * tan_y;
+  const double tan_y = std::tan(0.5 * model->vis.global.fovy * M_PI / 180), tan_x = aspect * tan_y;
+  // The window points must fall in, in normalised view coordinates (-1 .. 1 across): x in
+  // [-margin, margin - 2 right_reserved], |y| <= margin; its horizontal centre and half-width.
+  const double margin = 0.85, centre_x = -right_reserved, half_x = margin - right_reserved;
   const Eigen::Vector3d lookat(cam.lookat[0], cam.lookat[1], cam.lookat[2]);
-  // A point r from the lookat is at depth distance + r.forward: inside while |r.up| <= depth tan_y.
+  // A point r from the lookat is at depth z = distance + r.forward. With the lookat moved right by
+  // -centre_x distance tan_x (the window's centre on it), the point is inside while
+  // |r.right - centre_x tan_x r.forward| <= half_x tan_x z and |r.up| <= margin tan_y z.
   for (const Eigen::Vector3d& p : points) {
     const Eigen::Vector3d r = p - lookat;
-    const double needed = std::max(std::abs(r.dot(up)) / tan_y, std::abs(r.dot(right)) / tan_x) - r.dot(forward);
+    const double depth = r.dot(forward);
+    const double needed = std::max(std::abs(r.dot(up)) / (margin * tan_y),
+                                   std::abs(r.dot(right) - centre_x * tan_x * depth) / (half_x * tan_x)) - depth;
     cam.distance = std::max(cam.distance, needed);
   }
+  const Eigen::Vector3d moved = lookat - right * (centre_x * cam.distance * tan_x);
+  for (int k = 0; k < 3; ++k) cam.lookat[k] = moved[k];
 }
 
 void lower_floor_below_reach(mjModel* m) {

@@ -43,11 +43,12 @@ void add_geom(mjvScene& scn, const mjvGeom& g);
 void frame_path(const Path& path, mjvCamera& cam);
 // The unit vector a free camera looks along (from its azimuth and elevation, as MuJoCo's).
 Eigen::Vector3d free_camera_forward(const mjvCamera& cam);
-// Moves a free camera back (never closer) until every point is inside its view, `margin` (0..1)
-// of the half-width and half-height from the centre: a view of aspect width / height with the
-// model's vertical field of view.
-void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect, mjvCamera& cam,
-                  double margin = 0.85);
+// Moves a free camera back (never closer) until every point is inside its view, 85 % of the
+// half-width and half-height from the centre, and clear of the view's right `right_reserved`
+// (a fraction of its width, for an inset: the camera pans right so the points sit left of it). A
+// view of aspect width / height with the model's vertical field of view.
+void keep_in_view(const mjModel* model, const std::vector<Eigen::Vector3d>& points, double aspect,
+                  double right_reserved, mjvCamera& cam);
 // The drawn floor (every plane of the world body) lowered below the lowest point any geom of the
 // arm, or the payload where draw_arms shows it, can reach, so a sinking arm never passes through
 // it. For a model that is only drawn: the simulated model must keep its own.

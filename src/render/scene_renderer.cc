@@ -235,8 +235,10 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     for (const RunRecorder* run : runs)
       for (const RecordedState& s : run->states())
         if (s.t <= plot_t + 1e-9 && (s.ee - centre).norm() <= followed) keep.push_back(s.ee);
-    const mjrRect vp = viewport(0);
-    keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, camera_);
+    // Clear of the zoom inset's column at the right.
+    const mjrRect vp = viewport(0), inset = options.zoom_mm > 0 ? inset_rect(vp, options.overlay) : mjrRect{0, 0, 0, 0};
+    const double reserved = inset.width > 0 ? static_cast<double>(vp.left + vp.width - inset.left) / vp.width : 0;
+    keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, reserved, camera_);
   }
   if (options.zoom_mm > 0) {
     // Segments 0.2 mm long: a corner is cut by at most 0.1 mm, a hundredth of the inset.
