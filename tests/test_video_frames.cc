@@ -192,12 +192,15 @@ TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   }
 }
 
-// The circle scene loads 8 kg at 25 s. A state of the run after that, drawn with and without the
-// payload from every camera: the payload shows (the frames differ), but the end-effector's pixel
-// and its neighbours are the same in both, and not the payload's colour.
-TEST(VideoFrames, PayloadNeverCoversTheHand) {
-  const Scene scene = load_validated_scene(resolve_scene_path("circle"));
-  const RunRecorder run = record_run(scene, "ctc", 25.3);
+// The scenes with a payload event (the circle loads 8 kg at 25 s, the PUMA's 2 kg at 13 s, the
+// planar arm's 1 kg at 10 s): the last state of a pid run, drawn with and without the payload from
+// every camera: the payload shows (the frames differ), but the end-effector's pixel and its
+// neighbours are the same in both, and not the payload's colour.
+class Payload : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Payload, NeverCoversTheHand) {
+  const Scene scene = load_validated_scene(resolve_scene_path(GetParam()));
+  const RunRecorder run = record_run(scene, "pid", scene.duration);
   const RecordedState& last = run.states().back();
   ASSERT_GT(last.payload_kg, 0) << "no payload at " << last.t << " s";
   const RunRecorder loaded = record_pose(scene, last.q, last.payload_kg), empty = record_pose(scene, last.q, 0);
@@ -237,6 +240,8 @@ TEST(VideoFrames, PayloadNeverCoversTheHand) {
       }
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(VideoScenes, Payload, ::testing::Values("circle", "puma_circle", "planar_circle"));
 
 // Side by side, ctc and constant on the rectangle (their errors span decades): every view's plot
 // has the same axis, the same in every frame, covering the largest error; a log axis that reaches
@@ -340,7 +345,7 @@ TEST_P(PathCamera, KeepsEveryHandInView) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(ShippedScenes, PathCamera,
+INSTANTIATE_TEST_SUITE_P(VideoScenes, PathCamera,
                          ::testing::Values("rectangle", "circle", "puma_circle", "planar_circle"));
 
 // The drawn floor is below every geom of every shipped arm in 3000 random poses within the joint
