@@ -72,6 +72,14 @@ void hang_payload(const mjModel* model, mjvScene& scn, int from) {
   }
 }
 
+// The distance from p to the segment from a to b.
+double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double s = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
 // The scratch data at an arm's pose: its joint angles, then positions only.
 void pose_arm(mjModel* model, mjData* data, const ArmPose& arm) {
   if (!arm.q || arm.q->size() != model->nq)
@@ -266,8 +274,11 @@ std::string format_voltages(const Eigen::VectorXd& volts, int& lines, int per_li
   return out + " V";
 }
 
-void Trace::append_to(mjvScene& scn, const Eigen::Vector3d& hand) const {
-  for (const mjvGeom& g : geoms_) add_geom(scn, g);
+void Trace::append_to(mjvScene& scn, const Eigen::Vector3d& hand, const Eigen::Vector3d* centre,
+                      double radius) const {
+  // geoms_[k] joins points_[k] to points_[k + 1].
+  for (size_t k = 0; k < geoms_.size(); ++k)
+    if (!centre || segment_distance(*centre, points_[k], points_[k + 1]) < radius) add_geom(scn, geoms_[k]);
   if (!points_.empty()) add_geom(scn, line_geom(points_.back(), hand, rgba_.data(), kTraceWidth));
 }
 

@@ -67,8 +67,10 @@ class Trace {
   void clear();
   bool empty() const { return points_.empty(); }
   const Eigen::Vector3d& last() const { return points_.back(); }
-  // The trace's segments, then one to `hand` (so the line reaches the end-effector).
-  void append_to(mjvScene& scn, const Eigen::Vector3d& hand) const;
+  // The trace's segments, then one to `hand` (so the line reaches the end-effector); only those
+  // passing within `radius` of `centre` if given (a zoomed view draws no more than it shows).
+  void append_to(mjvScene& scn, const Eigen::Vector3d& hand, const Eigen::Vector3d* centre = nullptr,
+                 double radius = 0) const;
 
  private:
   void rebuild();

@@ -386,12 +386,12 @@ void SceneRenderer::draw_zoom(View& owner, size_t first, size_t last, const mjrR
   const Eigen::Vector3d centre = views_[first]->now.ref;
   const double across = 1e-3 * options_.zoom_mm;
   z.ngeom = 0;
-  for (const mjvGeom& g : fine_path_geoms_)  // the segments near the centre (g.pos is on each)
+  for (const mjvGeom& g : fine_path_geoms_)  // the segments near the centre (g.pos: one end)
     if ((Eigen::Vector3d(g.pos[0], g.pos[1], g.pos[2]) - centre).norm() < across) add_geom(z, g);
   add_geom(z, marker_geom(centre, 0.03 * across, reference_rgba()));
   for (size_t i = first; i < last; ++i) {
     const View& v = *views_[i];
-    v.trace.append_to(z, v.now.ee);
+    v.trace.append_to(z, v.now.ee, &centre, across);
     add_geom(z, marker_geom(v.now.ee, 0.02 * across, v.trace.rgba()));
   }
   z.nlight = owner.scn.nlight;
