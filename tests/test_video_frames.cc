@@ -286,7 +286,8 @@ TEST(VideoFrames, OneErrorAxisForAllViewsAndFrames) {
   for (double median : medians) EXPECT_LT(std::pow(10.0, first.lo), median) << "axis from 1e" << first.lo << " mm";
 }
 
-// A zoom inset of a negative, too large or undefined width is refused, naming --zoom.
+// A zoom inset of a negative, too large or undefined width is refused, naming --zoom (the command:
+// exit 2).
 TEST(VideoFrames, BadZoomWidthsAreRefused) {
   const Scene scene = load_validated_scene(resolve_scene_path("rectangle"));
   for (double mm : {-1.0, kMaxZoomMm * 2, std::nan("")}) {
@@ -299,6 +300,10 @@ TEST(VideoFrames, BadZoomWidthsAreRefused) {
   FrameOptions none;
   none.zoom_mm = 0;
   EXPECT_NO_THROW(validate_frame_options(none, scene.plant_model.get(), 2));
+  const std::string out = test::temp_dir("bad_zoom") + "/v.mp4";
+  const test::CommandResult r = test::run_armsim("render rectangle --duration 0.2 -q --zoom -1 --out " + out);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--zoom"), std::string::npos) << r.output;
 }
 
 // The "path" camera keeps the hand in view for the whole run, clear of the zoom inset: five narrow
