@@ -14,13 +14,6 @@ namespace armsim {
 namespace {
 // Path and reference in colours no controller has: white and Okabe-Ito's yellow.
 constexpr float kPathRgba[4] = {0.92f, 0.92f, 0.92f, 0.9f};
-constexpr NamedColour kColours[kControllerColours] = {
-    {"blue", {0.0f, 0.447f, 0.698f, 1.0f}},          // #0072B2
-    {"orange", {0.902f, 0.624f, 0.0f, 1.0f}},        // #E69F00
-    {"bluish green", {0.0f, 0.620f, 0.451f, 1.0f}},  // #009E73
-    {"reddish purple", {0.8f, 0.475f, 0.655f, 1.0f}},  // #CC79A7
-    {"vermillion", {0.835f, 0.369f, 0.0f, 1.0f}},    // #D55E00
-};
 constexpr float kReferenceRgba[4] = {0.941f, 0.894f, 0.259f, 1.0f};  // #F0E442
 constexpr double kPathWidth = 2, kTraceWidth = 3;  // pixels
 constexpr float kPayloadAlpha = 0.35f;  // see-through: the arm and the path show behind it
@@ -93,7 +86,6 @@ void pose_arm(mjModel* model, mjData* data, const ArmPose& arm) {
 }
 }  // namespace
 
-const NamedColour& controller_colour(int i) { return kColours[std::clamp(i, 0, kControllerColours - 1)]; }
 
 // mjv_initGeom (MuJoCo 2.2.2) leaves camdist, modelrbound and transparent unset, and
 // mjr_render reads `transparent`: start from a zeroed geom and set it from the colour.
@@ -210,7 +202,7 @@ void lower_floor_below_reach(mjModel* m) {
       m->geom_pos[3 * g + 2] = std::min(m->geom_pos[3 * g + 2], lowest - 0.01);
 }
 
-Trace::Trace(double spacing) : initial_spacing_(spacing), spacing_(spacing) { set_rgba(kColours[0].rgba); }
+Trace::Trace(double spacing) : initial_spacing_(spacing), spacing_(spacing) { set_rgba(controller_colour(0).rgba); }
 
 void Trace::set_rgba(const float rgba[4]) {
   std::copy(rgba, rgba + 4, rgba_.begin());

@@ -10,19 +10,13 @@
 #include <string>
 #include <vector>
 
+#include <armsim/report/palette.h>
 #include <armsim/task/path.h>
 
 namespace armsim {
 
-// Colours that tell controllers apart in one view (overlay videos): the Okabe-Ito palette, safe for
-// colour-blind readers; the first is also the trace's usual blue. The name goes into the text
-// overlay, which MuJoCo draws in one colour only.
-struct NamedColour {
-  const char* name;
-  float rgba[4];
-};
-constexpr int kControllerColours = 5;
-const NamedColour& controller_colour(int i);  // i in [0, kControllerColours)
+// Controllers' colours (overlay videos): report/palette.h, the figures' too; the first is also the
+// trace's usual blue.
 
 // One line segment from a to b, `width` pixels wide.
 mjvGeom line_geom(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const float rgba[4], double width);

@@ -18,6 +18,7 @@
 
 #include <armsim/core/errors.h>
 #include <armsim/report/outputs.h>
+#include <armsim/report/palette.h>
 #include <armsim/sim/simulation.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/subprocess.h>
@@ -135,6 +136,14 @@ struct Figure {
 
 // The data area ends at kDataRight (screen fraction); the legend stands right of it, outside the
 // data, in every figure and in the first panel of a multiplot only.
+// Line type k + 1 is controller k's colour (palette.h), as in the videos.
+std::string controller_line_types() {
+  std::string out;
+  for (int k = 0; k < kControllerColours; ++k)
+    out += fmt::format("set linetype {} lc rgb '{}'\n", k + 1, hex_colour(controller_colour(k)));
+  return out + fmt::format("set linetype cycle {}\n", kControllerColours);
+}
+
 constexpr double kDataLeft = 0.09, kDataRight = 0.76, kDataBottom = 0.08, kDataTop = 0.91;
 const std::string kPrologue = fmt::format(
     "reset\n"
@@ -144,7 +153,7 @@ const std::string kPrologue = fmt::format(
     "set lmargin at screen {1}\nset rmargin at screen {2}\nset bmargin at screen {3}\nset tmargin at screen {4}\n"
     "set style data lines\n"
     "set autoscale xfix\n",
-    kDataRight + 0.01, kDataLeft, kDataRight, kDataBottom, kDataTop);
+    kDataRight + 0.01, kDataLeft, kDataRight, kDataBottom, kDataTop) + controller_line_types();
 
 // Panels in `rows` x `columns`, aligned (the same data width in every row) and leaving the
 // legend's column free; the title above. `height_factor`: the figure's height over the usual, so

@@ -1,0 +1,20 @@
+// The controllers' colours, in order, in every picture: the figures' line types and the videos'
+// overlaid arms, traces and plot lines. The Okabe-Ito palette, told apart by readers with the
+// common colour-vision deficiencies.
+#pragma once
+
+#include <string>
+
+namespace armsim {
+
+// The name goes into the videos' text overlay, which MuJoCo draws in one colour only.
+struct NamedColour {
+  const char* name;
+  float rgba[4];
+};
+constexpr int kControllerColours = 5;
+const NamedColour& controller_colour(int i);  // i in [0, kControllerColours)
+// "#0072B2": the colour as gnuplot and HTML name it.
+std::string hex_colour(const NamedColour& colour);
+
+}  // namespace armsim
