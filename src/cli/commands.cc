@@ -239,12 +239,13 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   compare->add_option("--baseline", opt.baseline,
                       "Controller the others are divided by in the table's ratio columns (default: the first over "
                       "the second)");
-  compare->add_flag("--video", opt.video,
-                    "Also render OUT/video.mp4 from the runs (no second simulation; needs ffmpeg) and embed it in "
-                    "report.html");
+  CLI::Option* video = compare->add_flag("--video", opt.video,
+                                         "Also render OUT/video.mp4 from the runs (no second simulation; needs ffmpeg) "
+                                         "and embed it in report.html");
   compare->add_option("--video-layout", opt.video_layout, "With --video: side-by-side (a panel each) or overlay")
       ->check(CLI::IsMember({"side-by-side", "overlay"}))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(video);
   add_plugin_option(compare);
   actions[compare] = command_compare;
 }
