@@ -10,6 +10,8 @@ namespace armsim {
 std::string join_names(const std::vector<std::string>& names);
 // `text` with every occurrence of `from` (not empty) replaced by `to`.
 std::string replace_all(std::string text, const std::string& from, const std::string& to);
+// Whether `s` ends with `suffix` (a file's extension, say).
+bool ends_with(const std::string& s, const std::string& suffix);
 // RFC 4180: a field holding a comma, a quote or a line break is quoted, its quotes doubled.
 std::string csv_field(const std::string& s);
 // The fields of one CSV line written so (quotes undone).

@@ -18,15 +18,12 @@
 #include <armsim/render/video_encoder.h>
 #include <armsim/core/subprocess.h>
 #include <armsim/core/progress.h>
+#include <armsim/core/text.h>
 
 namespace armsim {
 namespace fs = std::filesystem;
 
 namespace {
-
-bool ends_with(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

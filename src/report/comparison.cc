@@ -131,7 +131,7 @@ std::string write_comparison(const Scene& scene, const std::vector<RunResult>& r
   if (figure_count) *figure_count = drawn.size();
   ReportContent report{table, run_dirs, {}, video};
   for (const std::string& f : drawn)
-    if (f.size() > 4 && f.compare(f.size() - 4, 4, ".png") == 0)
+    if (ends_with(f, ".png"))
       report.figures.push_back("figures/" + std::filesystem::path(f).filename().string());
   write_report_html(dir, report);
   return markdown;

@@ -518,10 +518,6 @@ Figure diagnostics(const RunData& r, size_t k) {
   return {"diagnostics_" + stem(r.label), b, height_factor};
 }
 
-bool ends_with(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 // gnuplot may exit 0 after a failed write: a PNG must end with its IEND chunk, an SVG with
 // </svg>, a PDF with %%EOF.
 bool complete_figure(const std::string& path) {
