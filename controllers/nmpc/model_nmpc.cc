@@ -16,10 +16,20 @@ bool same_bits(const Eigen::VectorXd& a, ConstVectorRef b) {
 
 using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
+// rhs = S^-1 rhs column by column, S symmetric positive definite (overwritten by its Cholesky
+// factor): MuJoCo's dense Cholesky, which for a few joints costs a fraction of Eigen's blocked
+// matrix solves.
+void cholesky_solve_in_place(Eigen::MatrixXd& S, Eigen::Ref<Eigen::MatrixXd> rhs) {
+  const int n = static_cast<int>(S.rows());
+  if (mju_cholFactor(S.data(), n, mjMINVAL) < n)
+    throw std::runtime_error("MujocoPrediction: the inertia is not positive definite");
+  for (Eigen::Index c = 0; c < rhs.cols(); ++c) mju_cholSolve(rhs.col(c).data(), S.data(), rhs.col(c).data(), n);
+}
+
 }  // namespace
 
 MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, double timestep)
-    : model_(copy_model(nominal)), n_(nominal->nu) {
+    : model_(copy_model(nominal)), rne_(nominal), n_(nominal->nu) {
   mjModel* m = model_.get();
   if (m->nq != n_ || m->nv != n_)
     throw std::invalid_argument(fmt::format("MujocoPrediction: the model has {} actuators but nq = {} and nv = {} "
@@ -67,14 +77,15 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
     for (Substep& s : e.substeps) {
       for (Eigen::VectorXd* v : {&s.q, &s.v, &s.a, &s.w}) v->resize(n);
       s.M.resize(n, n);
+      s.cdof.resize(6 * n);
+      s.cinert.resize(10 * m->nbody);
     }
   }
-  for (Eigen::VectorXd* v : {&q_, &v_, &v_next_, &a_, &w_, &t1_, &t2_, &f_, &e2_, &fp_, &e2p_}) v->resize(n);
+  for (Eigen::VectorXd* v : {&q_, &v_, &v_next_, &f_, &e2_}) v->resize(n);
   damping_.resize(n);
   for (int j = 0; j < n; ++j) damping_[j] = m->dof_damping[j];
-  for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cv_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_, &dFq_, &dwv_, &dwq_}) M->resize(n, n);
-  for (Eigen::MatrixXd* M : {&G_, &dFu_, &dwu_}) M->resize(n, m->nu);
-  Ak_.resize(nx, nx), tmpA_.resize(nx, nx), Bk_.resize(nx, n), tmpB_.resize(nx, n);
+  for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cv_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_}) M->resize(n, n);
+  G_.resize(n, m->nu), dw_.resize(n, nx + m->nu), chain_a_.resize(n, nx), chain_b_.resize(n, m->nu);
   // Joint transmissions: the actuator moments (the gears) do not depend on the state.
   mj_forward(m, data_.get());
   for (int i = 0; i < m->nu; ++i)
@@ -114,6 +125,9 @@ void MujocoPrediction::capture(const Eigen::VectorXd& q, const Eigen::VectorXd& 
   v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
   s.w = (v_next_ - v) / m->opt.timestep;
   mj_fullM(m, s.M.data(), d->qM);  // symmetric: row- or column-major alike
+  // mj_step's kinematics are still those of (q, v): what the derivatives of RNE need.
+  s.cdof = Eigen::Map<const Eigen::VectorXd>(d->cdof, 6 * n);
+  s.cinert = Eigen::Map<const Eigen::VectorXd>(d->cinert, 10 * m->nbody);
 
   rows_.clear();
   for (int i = 0; i < d->nefc; ++i) {
@@ -156,27 +170,6 @@ void MujocoPrediction::derive(Entry& e) {
   e.has_jacobians = true;
 }
 
-void MujocoPrediction::rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out) {
-  mjData* d = data_.get();
-  Eigen::Map<Eigen::VectorXd>(d->qvel, n_) = qvel;
-  if (qacc) Eigen::Map<Eigen::VectorXd>(d->qacc, n_) = *qacc;
-  mj_comVel(model_.get(), d);
-  mj_rne(model_.get(), d, qacc ? 1 : 0, out.data());
-}
-
-// F = rne(v, w) = M w + c(v) + g, with constraint rows E2 = rne(v, a), and if asked the bias
-// c(v) + g: all at the same velocities, so one mj_comVel serves them.
-void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2,
-                                 Eigen::VectorXd* bias) {
-  mjData* d = data_.get();
-  rne(v, &w_, f);
-  if (with_e2) {
-    Eigen::Map<Eigen::VectorXd>(d->qacc, n_) = a_;
-    mj_rne(model_.get(), d, 1, e2.data());
-  }
-  if (bias) mj_rne(model_.get(), d, 0, bias->data());
-}
-
 // One Euler substep (MuJoCo 2.2.2's mj_Euler with joint damping B = diag(dof_damping)): with
 // H = M + dt B,  w = H^-1 M a,  v' = v + dt w,  q' = q + dt v', where a is the constrained forward
 // acceleration (M a = qfrc_smooth + qfrc_constraint, qfrc_smooth = tau(u) - c(q, v) - g(q) - B v).
@@ -187,87 +180,53 @@ void MujocoPrediction::rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::
 // K = M + J_Q' D_Q J_Q, so M da = P d(...) with P = M K^-1 (P = I without such rows). Hence
 //   d/du: P G (G = actuator moment x gain: the force is affine in ctrl)
 //   d/dv: P (-B - dc/dv + J_Q' D_Q daref_Q/dv)
-//   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq   (F, E2 of rne_terms, with a, v, w held)
-// d/dq and dc/dv by forward differences (truncation ~1e-7 relative, rounding ~1e-9); the rest is
-// exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their impedance from
+//   d/dq: -dF/dq + (I - P) dE2/dq + P J_Q' D_Q daref_Q/dq
+// with F = M w + c(v) + g and E2 = M a + c(v) + g at a, v, w held: RNE torques, whose derivatives
+// in q (and dc/dv) come exactly from the kinematics the step left (arm/rne_derivatives.h). All of
+// it is exact. Joint-friction rows have constant J, D and aref(v) (MuJoCo builds their impedance from
 // dof_invweight0); joint-limit rows add aref's dependence on the distance to the stop (its
 // impedance's small dependence on that distance is left out).
 void MujocoPrediction::linearise(const Substep& s, Entry& e) {
-  const mjModel* m = model_.get();
-  mjData* d = data_.get();
-  const int n = n_;
-  const double dt = m->opt.timestep;
-  const Eigen::VectorXd& q = s.q;
-  const Eigen::VectorXd& v = s.v;
-  a_ = s.a;
-  w_ = s.w;
-  // The kinematics at q, as the step had them.
-  Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
-  mj_kinematics(m, d);
-  mj_comPos(m, d);
-  H_ = s.M;
-  H_.diagonal() += dt * damping_;
-  lu_h_.compute(H_);
-
+  const int n = n_, nu = static_cast<int>(G_.cols());
+  const double dt = model_->opt.timestep;
   const int nq = static_cast<int>(s.DQ.size());
-  const bool with_e2 = nq > 0;
-  rne_terms(v, with_e2, f_, e2_, &t2_);
-  // dc/dv at v by forward differences: column j is 2 Gamma(v, e_j) + hv Gamma(e_j, e_j).
-  const double hv = 1e-7 * std::max(1.0, v.lpNorm<Eigen::Infinity>());
-  for (int j = 0; j < n; ++j) {
-    vel_ = v;
-    vel_[j] += hv;
-    rne(vel_, nullptr, t1_);
-    Cv_.col(j) = (t1_ - t2_) / hv;
-  }
+  // dF/dq and dc/dv (F = M w + c(v) + g), and with constraint rows dE2/dq (E2 = M a + c(v) + g).
+  rne_.compute(s.cdof.data(), s.cinert.data(), s.v, s.w, f_, &dFdq_, &Cv_);
+  if (nq > 0) rne_.compute(s.cdof.data(), s.cinert.data(), s.v, s.a, e2_, &dE2dq_, nullptr);
+  // The right-hand sides of dw = H^-1 [...] side by side, [d/dq | d/dv | d/du], solved at once.
+  auto dq = dw_.leftCols(n), dv = dw_.middleCols(n, n), du = dw_.rightCols(nu);
   dFv_ = -Cv_;
   dFv_.diagonal() -= damping_;
   if (nq > 0) {
-    K_ = s.M + s.JQ.transpose() * s.DQ.asDiagonal() * s.JQ;
-    lu_k_.compute(K_);
-    P_ = lu_k_.solve(s.M).transpose();  // M K^-1, M and K symmetric
-    dFv_ += s.JQ.transpose() * s.DQ.asDiagonal() * s.dAref;
+    K_ = s.M;
+    K_.noalias() += s.JQ.transpose() * s.DQ.asDiagonal() * s.JQ;
+    P_ = s.M;
+    cholesky_solve_in_place(K_, P_);
+    P_.transposeInPlace();  // M K^-1, M and K symmetric
+    dFv_.noalias() += s.JQ.transpose() * s.DQ.asDiagonal() * s.dAref;
     dConsdq_ = -s.JQ.transpose() * (s.DQ.cwiseProduct(s.darefpos)).asDiagonal() * s.JQ;  // d/dq of the rows' force term
-  }
-
-  // d/dq.
-  const double h = 1e-7;
-  for (int j = 0; j < n; ++j) {
-    Eigen::Map<Eigen::VectorXd>(d->qpos, n) = q;
-    d->qpos[j] += h;
-    mj_kinematics(m, d);
-    mj_comPos(m, d);
-    rne_terms(v, with_e2, fp_, e2p_);
-    dFdq_.col(j) = (fp_ - f_) / h;
-    if (with_e2) dE2dq_.col(j) = (e2p_ - e2_) / h;
-  }
-
-  if (nq > 0) {
-    dFu_.noalias() = P_ * G_;
-    dFq_ = dE2dq_ - dFdq_;
-    dFq_.noalias() -= P_ * (dE2dq_ + dConsdq_);
-    dwv_ = P_ * dFv_;
-    dFv_ = dwv_;
+    dq = dE2dq_ - dFdq_;
+    dq.noalias() -= P_ * (dE2dq_ + dConsdq_);
+    dv.noalias() = P_ * dFv_;
+    du.noalias() = P_ * G_;
   } else {
-    dFu_ = G_;
-    dFq_ = -dFdq_;
+    dq = -dFdq_;
+    dv = dFv_;
+    du = G_;
   }
-  dwu_ = lu_h_.solve(dFu_);
-  dwv_ = lu_h_.solve(dFv_);
-  dwq_ = lu_h_.solve(dFq_);
+  H_ = s.M;
+  H_.diagonal() += dt * damping_;
+  cholesky_solve_in_place(H_, dw_);
 
-  // x' = (q + dt v', v'), v' = v + dt w.
-  const auto I = Eigen::MatrixXd::Identity(n, n);
-  Ak_.bottomLeftCorner(n, n) = dt * dwq_;
-  Ak_.bottomRightCorner(n, n) = I + dt * dwv_;
-  Ak_.topLeftCorner(n, n) = I + dt * Ak_.bottomLeftCorner(n, n);
-  Ak_.topRightCorner(n, n) = dt * Ak_.bottomRightCorner(n, n);
-  Bk_.bottomRows(n) = dt * dwu_;
-  Bk_.topRows(n) = dt * Bk_.bottomRows(n);
-  tmpA_.noalias() = Ak_ * e.A;
-  e.A = tmpA_;
-  tmpB_.noalias() = Ak_ * e.B;
-  e.B = tmpB_ + Bk_;
+  // x' = (q + dt v', v'), v' = v + dt w: the new speed rows are the old ones plus dt dw (along the
+  // chain so far), the new position rows the old ones plus dt times the new speed rows.
+  chain_a_.noalias() = dw_.leftCols(2 * n) * e.A;
+  e.A.bottomRows(n) += dt * chain_a_;
+  e.A.topRows(n) += dt * e.A.bottomRows(n);
+  chain_b_ = du;
+  chain_b_.noalias() += dw_.leftCols(2 * n) * e.B;
+  e.B.bottomRows(n) += dt * chain_b_;
+  e.B.topRows(n) += dt * e.B.bottomRows(n);
 }
 
 void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) {

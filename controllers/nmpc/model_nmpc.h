@@ -4,10 +4,10 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <vector>
 
 #include <armsim/arm/model.h>
+#include <armsim/arm/rne_derivatives.h>
 #include <armsim/controllers/nmpc/nmpc.h>
 
 namespace armsim {
@@ -23,7 +23,8 @@ namespace armsim {
 // A and B are the exact linearisations of each substep along it, chained
 // (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input part from the actuator gain, the velocity
 // part from the damping, the constraint rows in their quadratic zone and forward differences of
-// the Coriolis forces, the position part by forward differences of RNE terms (see model_nmpc.cc).
+// the Coriolis forces' exact derivative, the position part from RNE's exact derivatives in q
+// (arm/rne_derivatives.h, at the kinematics each mj_step leaves; see model_nmpc.cc).
 // The last kCacheSize roll-outs are kept, keyed on the exact bits of (x, u), with what each
 // substep's linearisation needs (copied from mjData after its mj_step, a few n x n matrices):
 // the solver asks for the cost of the solution it has evaluated, and for the gradient at the
@@ -44,6 +45,7 @@ class MujocoPrediction : public PredictionModel {
   struct Substep {
     Eigen::VectorXd q, v, a, w;  // state, constrained acceleration, implicit acceleration (n)
     Eigen::MatrixXd M;           // inertia (n x n)
+    Eigen::VectorXd cdof, cinert;  // mjData's com-based dof axes (6 n) and body inertias (10 nbody)
     // The constraint rows in their quadratic zone: Jacobian, D, daref/dqvel, daref/dq (diagonal).
     Eigen::MatrixXd JQ, dAref;
     Eigen::VectorXd DQ, darefpos;
@@ -62,25 +64,21 @@ class MujocoPrediction : public PredictionModel {
   // e.A, e.B from e.substeps: the substeps' Jacobians, chained.
   void derive(Entry& e);
   void linearise(const Substep& s, Entry& e);
-  // out = M(q) qacc + c(q, qvel) + g(q) (qacc null: zero) at the kinematics in data_.
-  void rne(const Eigen::VectorXd& qvel, const Eigen::VectorXd* qacc, Eigen::VectorXd& out);
-  // At the kinematics in data_: F = M w + c(v) + g, if with_e2 E2 = M a + c(v) + g, and if bias is
-  // non-null c(v) + g.
-  void rne_terms(const Eigen::VectorXd& v, bool with_e2, Eigen::VectorXd& f, Eigen::VectorXd& e2,
-                 Eigen::VectorXd* bias = nullptr);
 
   ModelPtr model_;
   DataPtr data_;
+  RneDerivatives rne_;
   int substeps_;
   int n_;
   std::vector<Entry> cache_;
   int cache_next_ = 0;
   // Substep scratch (allocated once).
   Eigen::VectorXd damping_;  // dof_damping, the motors' included (n)
-  Eigen::VectorXd q_, v_, v_next_, a_, w_, t1_, t2_, f_, e2_, fp_, e2p_, aref0_, vel_;
-  Eigen::MatrixXd H_, K_, P_, G_, Cv_, dFdq_, dE2dq_, dConsdq_, dFu_, dFv_, dFq_, dwu_, dwv_, dwq_, Ak_, Bk_, tmpA_, tmpB_;
+  Eigen::VectorXd q_, v_, v_next_, f_, e2_, aref0_;
+  Eigen::MatrixXd H_, K_, P_, G_, Cv_, dFdq_, dE2dq_, dConsdq_, dFv_;
+  Eigen::MatrixXd dw_;                // d w / d (q, v, u): n x (2n + nu)
+  Eigen::MatrixXd chain_a_, chain_b_;  // dw along the chain so far: n x 2n, n x nu
   std::vector<int> rows_;
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_h_, lu_k_;
 };
 
 std::unique_ptr<Controller> make_model_nmpc(const ControllerSetup& setup);
