@@ -61,7 +61,7 @@ RneDerivatives::RneDerivatives(const mjModel* m) : nv_(m->nv), nbody_(m->nbody) 
     }
   world_acc_.setZero();
   if (!(m->opt.disableflags & mjDSBL_GRAVITY)) world_acc_.tail<3>() = -Eigen::Map<const Vec3>(m->opt.gravity);
-  for (auto* v : {&cvel_, &cacc_, &momentum_, &force_, &subtree_force_, &dforce_}) v->assign(nbody_, Vec6::Zero());
+  for (auto* v : {&cvel_, &cacc_, &momentum_, &force_, &subtree_force_, &dforce_, &dforce_v_}) v->assign(nbody_, Vec6::Zero());
   vel_before_.assign(nv_, Vec6::Zero());
   acc_before_.assign(nv_, Vec6::Zero());
 }
@@ -94,10 +94,9 @@ void RneDerivatives::compute(const mjtNum* cdof, const mjtNum* cinert, const Eig
     if (parent_[b]) subtree_force_[parent_[b]] += subtree_force_[b];
   for (int k = 0; k < nv_; ++k) tau[k] = ConstVec6Map(cdof + 6 * k).dot(subtree_force_[dof_body_[k]]);
 
-  for (int j = 0; j < nv_; ++j) {
-    if (dtau_dq) tangent(j, true, cdof, cinert, dtau_dq->col(j));
-    if (dtau_dv) tangent(j, false, cdof, cinert, dtau_dv->col(j));
-  }
+  if (dtau_dq || dtau_dv)
+    for (int j = 0; j < nv_; ++j)
+      tangent(j, cdof, cinert, dtau_dq ? dtau_dq->col(j).data() : nullptr, dtau_dv ? dtau_dv->col(j).data() : nullptr);
 }
 
 // Direction j, root body r (dof j's), V0 and A0 the velocity and acceleration before dof j.
@@ -107,37 +106,40 @@ void RneDerivatives::compute(const mjtNum* cdof, const mjtNum* cinert, const Eig
 // A dof that turns as well gets d tau_k = cdof_k . (sum of R below it) (its S x terms cancel);
 // the others above it get cdof_k . (S x* F_r + sum of R below r).
 // Speed: d cvel_b = S,  d cacc_b = S x cvel_b - 2 S x V0,  d f_b = I_b d cacc_b + S x* h_b + cvel_b x* I_b S.
-void RneDerivatives::tangent(int j, bool position, const mjtNum* cdof, const mjtNum* cinert, Eigen::Ref<Eigen::VectorXd> dtau) {
+void RneDerivatives::tangent(int j, const mjtNum* cdof, const mjtNum* cinert, double* dq, double* dv) {
   const int root = dof_body_[j];
   const std::vector<char>& below = in_subtree_[root];
   const ConstVec6Map S(cdof + 6 * j);
   const Vec6& V0 = vel_before_[j];
   const Vec6 u = cross_motion(S, V0);
-  const Vec6 alpha = position ? cross_motion(S, acc_before_[j]) : Vec6(-2 * u);
+  const Vec6 alpha = cross_motion(S, acc_before_[j]) - cross_motion(u, V0);  // the per-body u x (-V0) folded in
   for (int b = root; b < nbody_; ++b) {
     if (!below[b]) continue;
     const mjtNum* I = cinert + 10 * b;
     const Vec6& vel = cvel_[b];
-    if (position)
-      dforce_[b] = -inertia_times(I, alpha + cross_motion(u, vel - V0)) - cross_force(u, momentum_[b]) -
-                   cross_force(vel, inertia_times(I, u));
-    else
-      dforce_[b] = inertia_times(I, cross_motion(S, vel) + alpha) + cross_force(S, momentum_[b]) +
-                   cross_force(vel, inertia_times(I, Vec6(S)));
+    const Vec6& h = momentum_[b];
+    if (dq) dforce_[b] = -inertia_times(I, alpha + cross_motion(u, vel)) - cross_force(u, h) - cross_force(vel, inertia_times(I, u));
+    if (dv) dforce_v_[b] = inertia_times(I, cross_motion(S, vel) - 2 * u) + cross_force(S, h) + cross_force(vel, inertia_times(I, Vec6(S)));
   }
-  for (int b = nbody_ - 1; b > root; --b)
-    if (below[b]) dforce_[parent_[b]] += dforce_[b];
-  Vec6 top = dforce_[root];
-  if (position) top += cross_force(S, subtree_force_[root]);
+  for (int b = nbody_ - 1; b > root; --b) {
+    if (!below[b]) continue;
+    if (dq) dforce_[parent_[b]] += dforce_[b];
+    if (dv) dforce_v_[parent_[b]] += dforce_v_[b];
+  }
+  const Vec6 top = dforce_[root] + cross_force(S, subtree_force_[root]);
   for (int k = 0; k < nv_; ++k) {
     const int b = dof_body_[k];
     const ConstVec6Map s(cdof + 6 * k);
-    if (below[b] && (b != root || k > j || !position))
-      dtau[k] = s.dot(dforce_[b]);
-    else if (in_subtree_[b][root])  // an ancestor of the moved subtree, or dof j and those before it in root
-      dtau[k] = s.dot(top);
-    else
-      dtau[k] = 0;
+    if (below[b]) {
+      if (dq) dq[k] = b != root || k > j ? s.dot(dforce_[b]) : s.dot(top);
+      if (dv) dv[k] = s.dot(dforce_v_[b]);
+    } else if (in_subtree_[b][root]) {  // above the subtree
+      if (dq) dq[k] = s.dot(top);
+      if (dv) dv[k] = s.dot(dforce_v_[root]);
+    } else {
+      if (dq) dq[k] = 0;
+      if (dv) dv[k] = 0;
+    }
   }
 }
 

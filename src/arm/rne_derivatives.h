@@ -44,9 +44,9 @@ class RneDerivatives {
 
  private:
   using Vec6 = Eigen::Matrix<double, 6, 1>;
-  // d tau / d q_j (position) or d tau / d v_j from the base pass, in closed form over the subtree
-  // that dof j carries (see the .cc).
-  void tangent(int j, bool position, const mjtNum* cdof, const mjtNum* cinert, Eigen::Ref<Eigen::VectorXd> dtau);
+  // Column j of d tau / d q and of d tau / d v (each when non-null, nv entries) from the base
+  // pass, in closed form over the subtree that dof j carries (see the .cc).
+  void tangent(int j, const mjtNum* cdof, const mjtNum* cinert, double* dq, double* dv);
 
   int nv_, nbody_;
   std::vector<int> parent_, dof_body_, body_dofadr_, body_dofnum_;
@@ -55,7 +55,7 @@ class RneDerivatives {
   // Base pass (per body): velocity, acceleration, h = I cvel, the body's force and its subtree's;
   // per dof: the running velocity and acceleration before it.
   std::vector<Vec6> cvel_, cacc_, momentum_, force_, subtree_force_, vel_before_, acc_before_;
-  std::vector<Vec6> dforce_;  // tangent scratch (per body)
+  std::vector<Vec6> dforce_, dforce_v_;  // tangent scratch (per body): sums of d f below, for q_j and v_j
 };
 
 }  // namespace armsim
