@@ -412,9 +412,9 @@ TEST(Nmpc2Joint, CostGradientMatchesFiniteDifferences) {
     Eigen::VectorXd U(nmpc.decision_variables());
     for (Eigen::Index i = 0; i < U.size(); ++i) U[i] = volts(rng);
     nmpc.set_weights(trial % 3 == 0 ? 0.0 : 30.0, trial % 3 == 1 ? 0.0 : 30.0);
-    // The oracle's own Jacobians are forward differences (1e-4 V, 1e-6 rad): the analytic
-    // gradient is as good as those, not to rounding.
-    nonzero += check_cost_gradient(nmpc, x0, U, 1e-5, 2e-3, fmt::format("trial {}", trial));
+    // The oracle's Jacobians are exact (arm/rne_derivatives.h): the analytic gradient agrees
+    // with central differences to their truncation (before, with forward differences inside, to 2e-3).
+    nonzero += check_cost_gradient(nmpc, x0, U, 1e-5, 1e-6, fmt::format("trial {}", trial));
   }
   EXPECT_GT(nonzero, 6);
 }
@@ -434,7 +434,7 @@ TEST(Nmpc2Joint, SpeedConstraintJacobianMatchesFiniteDifferences) {
     up[i] += h;
     um[i] -= h;
     const Eigen::VectorXd fd = (nmpc.predicted_speeds(x0, up, nullptr) - nmpc.predicted_speeds(x0, um, nullptr)) / (2 * h);
-    EXPECT_LT((jac.col(i) - fd).norm(), 2e-3 * (1 + fd.norm())) << "column " << i;
+    EXPECT_LT((jac.col(i) - fd).norm(), 1e-6 * (1 + fd.norm())) << "column " << i;
   }
   EXPECT_GT(jac.norm(), 0);
 }

@@ -22,9 +22,9 @@ namespace armsim {
 // error.) x_next is that roll-out of mj_step calls.
 // A and B are the exact linearisations of each substep along it, chained
 // (A = A_K..A_1, B = sum_k A_K..A_{k+1} B_k): the input part from the actuator gain, the velocity
-// part from the damping, the constraint rows in their quadratic zone and forward differences of
-// the Coriolis forces' exact derivative, the position part from RNE's exact derivatives in q
-// (arm/rne_derivatives.h, at the kinematics each mj_step leaves; see model_nmpc.cc).
+// part from the damping, the constraint rows in their quadratic zone and the exact derivative of
+// the Coriolis forces, the position part from RNE's exact derivatives in q (arm/rne_derivatives.h,
+// at the kinematics each mj_step leaves; see model_nmpc.cc).
 // The last kCacheSize roll-outs are kept, keyed on the exact bits of (x, u), with what each
 // substep's linearisation needs (copied from mjData after its mj_step, a few n x n matrices):
 // the solver asks for the cost of the solution it has evaluated, and for the gradient at the
