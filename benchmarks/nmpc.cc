@@ -8,9 +8,11 @@
 //     was 48 us on this machine; target: not slower than 1.1 x 48 us. Also the older targets of
 //     issue 4 (median <= 100 us, p99 <= 1 ms, whole scene >= 100x faster than real time).
 //  3. nmpc-plus on the rectangle (Np 5, Nc 2): median <= 100 us, p99 <= 1 ms (issue 11).
-//  4. nmpc-model (the NMPC on the nominal MuJoCo model) on the circle, per sample: for information
-//     (a sweep runs it 200+ times). Median on this machine: 88 ms with A and B by finite
-//     differences of whole roll-outs, 25 ms with the substeps' linearisations (model_nmpc.h).
+//  4. nmpc-model (the NMPC on the nominal MuJoCo model) on the circle, per sample (a sweep runs it
+//     200+ times): median at least 10x below the 88 ms it took with A and B by finite differences
+//     of whole roll-outs (issue 12), so <= 8.8 ms. Medians on this machine since: 25 ms with the
+//     substeps' linearisations chained, 16.5-17 ms with Euler on the motors' damping, and now
+//     with the exact derivatives of RNE (arm/rne_derivatives.h; README, "Speed").
 //
 // The targets are on the wall clock (as `armsim run` reports it). Each sample's CPU time (this
 // thread's) is printed beside it for information: on a shared machine the wall clock also counts
@@ -39,6 +41,7 @@ namespace {
 using namespace armsim;
 
 constexpr int kRepetitions = 5;
+constexpr double kOracleBaselineUs = 88000;  // nmpc-model per sample, circle, at issue 12's start
 
 using bench::scene;
 
@@ -152,7 +155,7 @@ BENCHMARK_CAPTURE(BM_NmpcScene, rectangle, "rectangle", "nmpc")->Unit(benchmark:
 BENCHMARK_CAPTURE(BM_NmpcScene, circle, "circle", "nmpc")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 // nmpc-plus (issue 11) at the same horizons: median <= 100 us, p99 <= 1 ms per sample.
 BENCHMARK_CAPTURE(BM_NmpcScene, rectangle_plus, "rectangle", "nmpc-plus")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
-// nmpc-model on the circle (Np 4, Nc 2): per-sample cost, for information.
+// nmpc-model on the circle (Np 4, Nc 2): per-sample median <= 8.8 ms (10x below 88 ms).
 BENCHMARK_CAPTURE(BM_NmpcScene, circle_model, "circle", "nmpc-model")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 
 // The same scenes stepped by hand, for this thread's CPU time of each controller sample (the
@@ -237,9 +240,11 @@ int main(int argc, char** argv) {
   }
   {
     const Collected& c = collected("circle/nmpc-model");
-    if (!c.medians.empty())
-      fmt::print("{:<48} {:>9.1f} us / {:.1f} us (median / p99 over {} whole runs; information)\n",
-                 "circle, nmpc-model: per-sample compute", median(c.medians), median(c.p99s), c.medians.size());
+    if (!c.medians.empty()) {
+      fmt::print("Paper arm, scene circle, `nmpc-model`; medians over {} whole runs (p99 {:.1f} us):\n", c.medians.size(),
+                 median(c.p99s));
+      report("nmpc-model, circle: sample median (us)", median(c.medians), "us", kOracleBaselineUs / 10, true);
+    }
   }
   for (const char* name : {"rectangle", "circle"}) {
     const Collected& c = collected(std::string(name) + "/nmpc");

@@ -126,7 +126,7 @@ void RneDerivatives::tangent(int j, const mjtNum* cdof, const mjtNum* cinert, do
     if (dq) dforce_[parent_[b]] += dforce_[b];
     if (dv) dforce_v_[parent_[b]] += dforce_v_[b];
   }
-  const Vec6 top = dforce_[root] + cross_force(S, subtree_force_[root]);
+  const Vec6 top = dq ? Vec6(dforce_[root] + cross_force(S, subtree_force_[root])) : Vec6::Zero();  // d F above r
   for (int k = 0; k < nv_; ++k) {
     const int b = dof_body_[k];
     const ConstVec6Map s(cdof + 6 * k);
