@@ -16,12 +16,32 @@ option(ARMSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 set(ARMSIM_SANITIZE "" CACHE STRING
   "Sanitizers for the library, the command, the tests and the fuzz targets, e.g. address,undefined")
 option(ARMSIM_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+option(ARMSIM_FAST_BUILD "Precompiled headers and unity groups for the test suite (a faster build from scratch)" ON)
 option(ARMSIM_BUILD_PYTHON "Build the Python module (pybind11, for Debian's /usr/bin/python3)" ON)
 
 # -Wall -Wextra on everything we compile; -Werror only on request, so a newer compiler's new
 # warnings do not break a user's build.
 function(armsim_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${ARMSIM_WERROR}>:-Werror>)
+endfunction()
+
+# Unity groups (UNITY_BUILD_MODE GROUP) for a target, with ARMSIM_FAST_BUILD: each argument after
+# the folder is one group, the names of its files there, compiled as one translation unit. Files
+# whose anonymous namespaces define the same name (helpers, test fixtures) must sit in different
+# groups: together they would not compile, or, worse, a call could pick the other file's overload.
+# A source in no group is compiled alone.
+function(armsim_unity_groups target dir)
+  if(NOT ARMSIM_FAST_BUILD)
+    return()
+  endif()
+  set(index 0)
+  foreach(group ${ARGN})
+    math(EXPR index "${index} + 1")
+    separate_arguments(files UNIX_COMMAND "${group}")
+    list(TRANSFORM files PREPEND "${dir}/")
+    set_source_files_properties(${files} PROPERTIES UNITY_GROUP ${target}_${index})
+  endforeach()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endfunction()
 
 if(ARMSIM_SANITIZE)
@@ -144,6 +164,11 @@ add_executable(armsim ${ARMSIM_CLI_SOURCES})
 target_link_libraries(armsim PRIVATE armsim_lib CLI11::CLI11 fmt::fmt)
 set_target_properties(armsim PROPERTIES ENABLE_EXPORTS ON)
 armsim_warnings(armsim)
+# Every command file includes CLI11 (header only), by far the longest part of each under ASan: two
+# unity groups (bench_commands and league_commands each have their own all_controllers).
+armsim_unity_groups(armsim ${PROJECT_SOURCE_DIR}/src/cli
+  "bench_commands.cc commands.cc main.cc render_commands.cc"
+  "league_commands.cc sweep_commands.cc train_commands.cc")
 
 # The plug-in example (examples/cpp/), built here too so the tests load it from the build tree.
 add_library(armsim_example_plugin MODULE ${PROJECT_SOURCE_DIR}/examples/cpp/gravity_pd.cc)
@@ -182,6 +207,29 @@ if(ARMSIM_BUILD_TESTS)
     ARMSIM_EXAMPLE_PLUGIN="$<TARGET_FILE:armsim_example_plugin>")
   set_target_properties(armsim_tests PROPERTIES ENABLE_EXPORTS ON)  # the tests load plug-ins too
   armsim_warnings(armsim_tests)
+  # Build speed (the suite is most of the build, in the release and the ASan tree alike): every
+  # test file parses gtest, Eigen, MuJoCo, fmt, nlohmann json and toml++, so these come from one
+  # precompiled header, and the files are compiled in unity groups of about five, so that the
+  # headers' inline code is compiled once a group, not once a file. Names the files' anonymous
+  # namespaces share today, so that their files sit in different groups: shipped, Case, run,
+  # run_in, kScene, kPi, scene_text, test_state, have_gnuplot, record_pose, differing_pixels.
+  # test_neural_no_alloc.cc (it interposes malloc) and any new file are compiled alone.
+  if(ARMSIM_FAST_BUILD)
+    target_precompile_headers(armsim_tests PRIVATE
+      <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <mujoco/mujoco.h> <fmt/format.h>
+      <nlohmann/json.hpp> <toml++/toml.h>
+      <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <random> <regex> <set>
+      <sstream> <string> <vector>)
+  endif()
+  armsim_unity_groups(armsim_tests ${PROJECT_SOURCE_DIR}/tests
+    "test_neural_model.cc test_open_paths_display.cc test_plugin.cc test_sweep_report.cc"
+    "test_dynamics.cc test_league.cc test_own_arm.cc test_reproduction.cc test_training_pipeline.cc"
+    "test_bad_inputs.cc test_excitation.cc test_sensors.cc test_simulation.cc support.cc"
+    "test_model_prediction.cc test_neural_training.cc test_render.cc test_report.cc test_sweep.cc"
+    "test_adaptive.cc test_chain_kinematics.cc test_kinematics.cc test_runtime_outputs.cc test_runtime_unstable.cc"
+    "test_baselines.cc test_bench.cc test_cli.cc test_motor.cc test_path.cc test_runtime_support.cc"
+    "test_figures.cc test_lm.cc test_nmpc.cc test_paths_more.cc test_scene.cc"
+    "test_determinism.cc test_overrides.cc test_plant_errors.cc test_runtime_signals.cc test_video_frames.cc")
   add_dependencies(armsim_tests armsim armsim_example_plugin)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
