@@ -75,13 +75,13 @@ MujocoPrediction::MujocoPrediction(const mjModel* nominal, double sample_time, d
     e.A.resize(nx, nx), e.B.resize(nx, n);
     e.substeps.resize(substeps_);
     for (Substep& s : e.substeps) {
-      for (Eigen::VectorXd* v : {&s.q, &s.v, &s.a, &s.w}) v->resize(n);
+      for (Eigen::VectorXd* v : {&s.v, &s.a, &s.w}) v->resize(n);
       s.M.resize(n, n);
       s.cdof.resize(6 * n);
       s.cinert.resize(10 * m->nbody);
     }
   }
-  for (Eigen::VectorXd* v : {&q_, &v_, &v_next_, &f_, &e2_}) v->resize(n);
+  for (Eigen::VectorXd* v : {&v_, &v_next_, &f_, &e2_}) v->resize(n);
   damping_.resize(n);
   for (int j = 0; j < n; ++j) damping_[j] = m->dof_damping[j];
   for (Eigen::MatrixXd* M : {&H_, &K_, &P_, &Cv_, &dFdq_, &dE2dq_, &dConsdq_, &dFv_}) M->resize(n, n);
@@ -105,21 +105,19 @@ void MujocoPrediction::simulate(ConstVectorRef x, ConstVectorRef u, Entry& e) {
   Eigen::Map<Eigen::VectorXd>(d->qvel, n) = x.tail(n);
   Eigen::Map<Eigen::VectorXd>(d->ctrl, n) = u;
   for (int k = 0; k < substeps_; ++k) {
-    q_ = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
     v_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
     mj_step(model_.get(), d);
-    capture(q_, v_, e.substeps[k]);
+    capture(v_, e.substeps[k]);
   }
   e.x_next.head(n) = Eigen::Map<const Eigen::VectorXd>(d->qpos, n);
   e.x_next.tail(n) = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);
   e.has_jacobians = false;
 }
 
-void MujocoPrediction::capture(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Substep& s) {
+void MujocoPrediction::capture(const Eigen::VectorXd& v, Substep& s) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   const int n = n_;
-  s.q = q;
   s.v = v;
   s.a = Eigen::Map<const Eigen::VectorXd>(d->qacc, n);
   v_next_ = Eigen::Map<const Eigen::VectorXd>(d->qvel, n);

@@ -43,7 +43,7 @@ class MujocoPrediction : public PredictionModel {
  private:
   // What a substep's linearisation needs from its mj_step (the pre-step quantities).
   struct Substep {
-    Eigen::VectorXd q, v, a, w;  // state, constrained acceleration, implicit acceleration (n)
+    Eigen::VectorXd v, a, w;  // speed, constrained acceleration, implicit acceleration (n)
     Eigen::MatrixXd M;           // inertia (n x n)
     Eigen::VectorXd cdof, cinert;  // mjData's com-based dof axes (6 n) and body inertias (10 nbody)
     // The constraint rows in their quadratic zone: Jacobian, D, daref/dqvel, daref/dq (diagonal).
@@ -58,9 +58,9 @@ class MujocoPrediction : public PredictionModel {
   };
   // x (2n), u (n) -> e.x_next and e.substeps.
   void simulate(ConstVectorRef x, ConstVectorRef u, Entry& e);
-  // Right after the mj_step from (q, v): keeps what linearise needs. Leaves the state of the
+  // Right after the mj_step from speeds v: keeps what linearise needs. Leaves the state of the
   // roll-out (qpos, qvel, qacc, warm start) as the step left it.
-  void capture(const Eigen::VectorXd& q, const Eigen::VectorXd& v, Substep& s);
+  void capture(const Eigen::VectorXd& v, Substep& s);
   // e.A, e.B from e.substeps: the substeps' Jacobians, chained.
   void derive(Entry& e);
   void linearise(const Substep& s, Entry& e);
@@ -74,7 +74,7 @@ class MujocoPrediction : public PredictionModel {
   int cache_next_ = 0;
   // Substep scratch (allocated once).
   Eigen::VectorXd damping_;  // dof_damping, the motors' included (n)
-  Eigen::VectorXd q_, v_, v_next_, f_, e2_, aref0_;
+  Eigen::VectorXd v_, v_next_, f_, e2_, aref0_;
   Eigen::MatrixXd H_, K_, P_, G_, Cv_, dFdq_, dE2dq_, dConsdq_, dFv_;
   Eigen::MatrixXd dw_;                // d w / d (q, v, u): n x (2n + nu)
   Eigen::MatrixXd chain_a_, chain_b_;  // dw along the chain so far: n x 2n, n x nu
