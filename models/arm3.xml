@@ -2,7 +2,7 @@
   armsim: the 3-DOF waist/shoulder/elbow arm of Farrokhi & Mazdarani (tables 2-4),
   driven by armature-controlled DC servomotors through gearboxes.
 
-  Geometry (DH table 2, read as d1 = l1, a2 = l2, a3 = l3; see README "Readings of the paper"):
+  Geometry (DH table 2, read as d1 = l1, a2 = l2, a3 = l3; see docs/paper-readings.md):
     waist axis = world z; shoulder at height l1 = 0.1 m; upper arm l2 = 0.418 m; forearm l3 = 0.165 m.
     q2 is measured up from the horizontal plane, q3 relative to the upper arm; both axes are -y of
     the rotating waist frame so that positive angles raise the arm, as in the DH convention.
