@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -18,6 +19,11 @@
 
 namespace armsim::test {
 namespace fs = std::filesystem;
+
+bool tools_required() {
+  const char* v = std::getenv("ARMSIM_REQUIRE_TOOLS");
+  return v && std::string(v) == "1";
+}
 
 std::string temp_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

@@ -26,6 +26,16 @@ constexpr bool kAddressSanitizer = false;
 constexpr bool kAddressSanitizer = false;
 #endif
 
+// A test that needs an outside tool (gnuplot, ffmpeg, xvfb-run, EGL, chromium, Slurm) skips where
+// it is missing, unless ARMSIM_REQUIRE_TOOLS=1 (.ci/run sets it): then the missing tool fails the
+// test, so that CI cannot pass by skipping. Use as a statement in a test's body.
+bool tools_required();
+#define ARMSIM_SKIP_WITHOUT(available, why)                                                        \
+  if (!(available)) {                                                                               \
+    if (::armsim::test::tools_required()) FAIL() << (why) << " (and ARMSIM_REQUIRE_TOOLS=1)";        \
+    GTEST_SKIP() << (why);                                                                          \
+  }
+
 inline std::string source_path(const std::string& relative) { return std::string(ARMSIM_SOURCE_DIR) + "/" + relative; }
 inline std::string arm_model_path() { return source_path("models/arm3.xml"); }
 

@@ -52,7 +52,7 @@ std::string quoted(const std::string& s) { return "'" + s + "'"; }
 bool have_ffmpeg() { return !find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(); }
 
 #define REQUIRE_FFMPEG() \
-  if (!have_ffmpeg()) GTEST_SKIP() << "ffmpeg/ffprobe not installed (Debian package ffmpeg): video tests skipped"
+  ARMSIM_SKIP_WITHOUT(have_ffmpeg(), "ffmpeg/ffprobe not installed (Debian package ffmpeg): video tests skipped")
 
 // Everything in `dir` whose name ends in .mp4 or .partial.
 std::vector<std::string> video_files(const std::string& dir) {
@@ -274,7 +274,7 @@ TEST(RenderCommand, EglBackendRendersTheSameClip) {
   REQUIRE_FFMPEG();
   const std::string dir = test::temp_dir("egl");
   const test::CommandResult r = test::run_armsim(clip_args(dir + "/egl.mp4") + " --gl egl");
-  if (r.exit_code == 1 && r.output.find("EGL") != std::string::npos) GTEST_SKIP() << "no usable EGL here:\n" << r.output;
+  ARMSIM_SKIP_WITHOUT(!(r.exit_code == 1 && r.output.find("EGL") != std::string::npos), "no usable EGL here:\n" + r.output);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Shell probe = shell("ffprobe -v error -select_streams v:0 -count_frames -show_entries stream=nb_read_frames "
                             "-of csv=p=0 " + quoted(dir + "/egl.mp4"));
@@ -496,7 +496,7 @@ void make_runs(const std::string& dir) {
 
 // The diagnostics figure has a panel for every diag_* column (nmpc logs 14), each named on its axis.
 TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
-  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_diag");
   ASSERT_EQ(test::run_armsim("run rectangle -c nmpc --duration 1 -q --out " + dir + "/nmpc").exit_code, 0);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc --out " + dir + "/figs");
@@ -530,7 +530,7 @@ TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
 }
 
 TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
-  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot");
   make_runs(dir);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc " + dir + "/ctc --out " + dir + "/figs");
@@ -556,7 +556,7 @@ TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
 // The joint figure (fig09) of a 2-joint (planar) and a 6-joint (PUMA 560) run, alone and
 // together: one row of velocity and voltage per joint, as many rows as the arm has joints.
 TEST(PlotCommand, JointFiguresForTwoAndSixJoints) {
-  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_joints");
   ASSERT_EQ(test::run_armsim("run planar_circle -c ctc --duration 2 -q -o " + dir + "/planar").exit_code, 0);
   ASSERT_EQ(test::run_armsim("run puma_rectangle -c ctc --duration 2 -q -o " + dir + "/puma").exit_code, 0);
@@ -597,7 +597,7 @@ TEST(PlotCommand, JointFiguresForTwoAndSixJoints) {
 }
 
 TEST(PlotCommand, SmoothPathHasNoCornerFigure) {
-  if (!have_gnuplot()) GTEST_SKIP() << "gnuplot not installed (Debian package gnuplot-nox)";
+  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_circle");
   ASSERT_EQ(test::run_armsim("run circle -c ctc --duration 3 -q -o " + dir + "/ctc").exit_code, 0);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/ctc --out " + dir + "/figs");
@@ -631,7 +631,7 @@ TEST(PlotCommand, BadRunDirectoriesExitWithTwo) {
 // ---- armsim view (needs an X server: Xvfb through xvfb-run)
 
 TEST(ViewCommand, OpensRunsScriptedKeysAndCloses) {
-  if (find_executable("xvfb-run").empty()) GTEST_SKIP() << "xvfb-run not installed (Debian package xvfb)";
+  ARMSIM_SKIP_WITHOUT(!find_executable("xvfb-run").empty(), "xvfb-run not installed (Debian package xvfb)");
   // Every key once (speed, payload, next controller, pause, step, resume, reset, help), then close.
   const Shell r = shell(std::string("xvfb-run -a -s '-screen 0 800x600x24' ") + ARMSIM_BINARY +
                         " view rectangle --width 640 --height 480 --frames 40 "
@@ -641,7 +641,7 @@ TEST(ViewCommand, OpensRunsScriptedKeysAndCloses) {
 
 // The viewer on the arms of 6 and 2 joints (the same keys).
 TEST(ViewCommand, OpensArmsOfSixAndTwoJoints) {
-  if (find_executable("xvfb-run").empty()) GTEST_SKIP() << "xvfb-run not installed (Debian package xvfb)";
+  ARMSIM_SKIP_WITHOUT(!find_executable("xvfb-run").empty(), "xvfb-run not installed (Debian package xvfb)");
   // Under ASan, Mesa's X driver leaves two 56-byte blocks from a library it has already unloaded
   // (LeakSanitizer cannot name it, so no suppression can match): the viewer's own memory is
   // checked by OpensRunsScriptedKeysAndCloses there, these arms in the normal build.

@@ -176,7 +176,7 @@ TEST(RuntimeOutputs, FullDiskDuringPlotLeavesNothing) {
 }
 
 TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
-  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const std::string dir = test::temp_dir("cwd");
   // 20 KiB: less than the 2-second clip; ffmpeg may still exit 0 ("Error writing trailer").
   const test::Outcome r = test::run_in(
@@ -186,7 +186,7 @@ TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
 }
 
 TEST(RuntimeOutputs, VideoIsCheckedAndRenamedOnlyWhenComplete) {
-  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const std::string dir = test::temp_dir("cwd");
   const test::Outcome r =
       test::run_in(dir, "render rectangle --controllers ctc --duration 1 --width 160 --height 120 -q --out clip.mp4");

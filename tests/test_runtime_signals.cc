@@ -38,7 +38,7 @@ TEST_P(RuntimeSignals, DuringCompareTheRunsSoFarAreKeptAndMarkedIncomplete) {
 }
 
 TEST_P(RuntimeSignals, DuringRenderNothingIsLeft) {
-  if (find_executable("ffmpeg").empty() || find_executable("ffprobe").empty()) GTEST_SKIP() << "no ffmpeg";
+  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const int sig = GetParam();
   const std::string dir = test::temp_dir("cwd");
   // The whole rectangle (900 frames): several seconds of rendering and encoding.

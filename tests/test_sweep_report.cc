@@ -368,7 +368,7 @@ TEST(SweepReport, FiguresPerNumericVariableAndMainMetric) {
   try {
     gnuplot = find_plot_program();
   } catch (const std::exception& e) {
-    GTEST_SKIP() << e.what();
+    ARMSIM_SKIP_WITHOUT(false, std::string(e.what()));
   }
   const SweepTable t = small_sweep();
   const std::string dir = test::temp_dir("sweep_figures");

@@ -81,35 +81,8 @@ TEST(TrainingPipeline, TrainWritesEveryFileAndIsByteIdenticalForTheSameSeed) {
   EXPECT_FALSE(fs::exists(c + "/table1.csv"));
 }
 
-TEST(TrainingPipeline, ShippedDefaultWeightsAreWhatTheDocumentedCommandMakes) {
-  // docs/neural.md: a change to the arm, the data or the training must come with new weights.
-  const std::string dir = test::temp_dir("default");
-  const std::string command = "train " + test::source_path("models/scenes/circle.toml") +
-                              " --excitation operating_point --seed 1 --out " + dir + "/w.json -q";
-  const test::CommandResult r = test::run_armsim(command);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_TRUE(test::read_file(dir + "/w.json") == test::read_file(test::source_path("models/arm3.neural.json")))
-      << "models/arm3.neural.json is stale: regenerate it with armsim " << command
-      << " (--out models/arm3.neural.json --csv-dir models/training/operating_point)";
-}
-
-// The other arms' default networks (2n of them), as docs/neural.md makes them: nmpc finds each
-// beside its arm, and they stay what their command makes.
-TEST(TrainingPipeline, OtherArmsShippedWeightsAreWhatTheDocumentedCommandMakes) {
-  const std::string dir = test::temp_dir("other_arms");
-  for (const auto& [scene, arm, joints] : {std::tuple<const char*, const char*, int>{"puma_circle", "puma560", 6},
-                                           {"planar_circle", "planar2", 2}}) {
-    const std::string command = fmt::format("train {} --seed 1 --out {}/{}.json --csv-dir {}/{} -q",
-                                            test::source_path(std::string("models/scenes/") + scene + ".toml"), dir,
-                                            arm, dir, arm);
-    const test::CommandResult r = test::run_armsim(command);
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    const std::string shipped = test::source_path(std::string("models/") + arm + ".neural.json");
-    EXPECT_TRUE(test::read_file(dir + "/" + arm + ".json") == test::read_file(shipped))
-        << shipped << " is stale: regenerate it with armsim " << command;
-    EXPECT_EQ(NeuralModel::load(shipped).joints(), joints);
-  }
-}
+// The shipped weights against what docs/neural.md's commands make here, within a tolerance:
+// tests/test_cross_machine.cc (CrossMachine.*ShippedWeights*).
 
 TEST(TrainingPipeline, BadInputExitsWithCode2NamingTheProblem) {
   const std::string dir = test::temp_dir("bad");

@@ -39,6 +39,16 @@ def available():
     return os.access(CHROMIUM, os.X_OK) and os.access(CHROMEDRIVER, os.X_OK)
 
 
+def skip_unless_available():
+    """A pytest mark: skip without the browser, but fail under ARMSIM_REQUIRE_TOOLS=1 (CI), which
+    must not pass by skipping."""
+    import pytest
+    why = "needs Debian's chromium and chromium-driver (scripts/setup installs them)"
+    if os.environ.get("ARMSIM_REQUIRE_TOOLS") == "1" and not available():
+        raise RuntimeError(why + " (and ARMSIM_REQUIRE_TOOLS=1)")
+    return pytest.mark.skipif(not available(), reason=why)
+
+
 def _free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

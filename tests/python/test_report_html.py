@@ -8,8 +8,7 @@ import pytest
 
 import headless
 
-pytestmark = pytest.mark.skipif(not headless.available(),
-                                reason="needs Debian's chromium and chromium-driver (scripts/setup installs them)")
+pytestmark = headless.skip_unless_available()
 
 
 @pytest.fixture(scope="module")

@@ -367,6 +367,8 @@ on_signal() {
 missing_packages() {
   say "skipped: slurmctld, slurmd, munged, sinfo, squeue, scancel or user munge missing" \
     "(Debian: apt-get install slurmctld slurmd slurm-client munge)"
+  # CI (ARMSIM_REQUIRE_TOOLS=1) must not pass by skipping.
+  [ "${ARMSIM_REQUIRE_TOOLS:-0}" = 1 ] && { say "ARMSIM_REQUIRE_TOOLS=1: a missing tool fails"; exit 1; }
   exit 77
 }
 
