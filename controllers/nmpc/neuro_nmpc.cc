@@ -20,14 +20,7 @@ void NeuralPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next
 
 void NeuralPrediction::observe(ConstVectorRef x_prev, ConstVectorRef u_prev, ConstVectorRef x_now) {
   model_.predict_into(x_prev, u_prev, predicted_);
-  // The norm of a 6-vector sums in another order at fixed size than at dynamic size: on the
-  // paper's arm take the fixed-size one, which the logged diagnostic has always been.
-  if (predicted_.size() == 6)
-    one_step_error_ = (Eigen::Map<const Eigen::Matrix<double, 6, 1>>(x_now.data()) -
-                       Eigen::Map<const Eigen::Matrix<double, 6, 1>>(predicted_.data()))
-                          .norm();
-  else
-    one_step_error_ = (x_now - predicted_).norm();
+  one_step_error_ = (x_now - predicted_).norm();
   rejected_ = adapt_ ? trainer_.update(model_, x_prev, u_prev, x_now) : 0;
 }
 

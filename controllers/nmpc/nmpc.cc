@@ -38,60 +38,13 @@ double elapsed_us(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - since).count();
 }
 
-// fixed3: the products of the stage cost and of the gradient through the roll-out, which Eigen
-// rounds differently in its fixed-size kernels and in its dynamic ones (e.g. Matrix3d * Vector3d
-// sums rows 0-1 as (a0 + a1) + a2 but row 2 as a0 + (a1 + a2); a 1x6 * 6xK product sums each
-// column as a tree of 2-wide packets, the dynamic kernel left to right). On the paper's arm
-// (n = 3) they run on fixed-size maps of the same storage, so the results are the bytes the
-// former fixed-size code gave (without them the rectangle's voltages differ from t = 1.2 s
-// on); for any other n, on the dynamic kernels. The roll-out's A S_j (6x6 times 6 x 3Nc) agrees
-// bit for bit between the two (checked on random data) but is faster on the fixed-size kernel.
-namespace fixed3 {
+// The roll-out's sensitivity update A S_j, the NMPC's largest product, on the arms whose state
+// size is known at compile time (the paper's arm, the PUMA): about twice as fast as Eigen's
+// dynamic gemm at these sizes.
+namespace sensitivity {
 
-using Matrix3Map = Eigen::Map<const Eigen::Matrix3d>;
-using Vector3Map = Eigen::Map<const Eigen::Vector3d>;
-
-// out = M x for M 3 x n (contiguous columns, e.g. a block of columns of a Matrix3Xd), x n.
-void mat_vec(const Eigen::Matrix3Xd& storage, Eigen::Index first_col, Eigen::Index n, ConstVectorRef x,
-             Eigen::Vector3d& out) {
-  const double* m = storage.data() + 3 * first_col;
-  if (n == 3)
-    out.noalias() = Matrix3Map(m) * Vector3Map(x.data());
-  else
-    out.noalias() = Eigen::Map<const Eigen::Matrix3Xd>(m, 3, n) * x;
-}
-
-// out += c v^T M (out 1 x n, v 3, M 3 x n); evaluated as the original (c v^T) M.
-void add_scaled_row_mat(double c, const Eigen::Vector3d& v, const Eigen::Matrix3Xd& M, double* out) {
-  const Eigen::Index n = M.cols();
-  if (n == 3)
-    Eigen::Map<Eigen::RowVector3d>(out) += c * v.transpose() * Matrix3Map(M.data());
-  else
-    Eigen::Map<Eigen::RowVectorXd>(out, n).noalias() += c * v.transpose() * M;
-}
-
-// out += w M (out 1 x n, w 1 x 3, M 3 x n).
-void add_row_mat(const Eigen::RowVector3d& w, const Eigen::Matrix3Xd& M, double* out) {
-  const Eigen::Index n = M.cols();
-  if (n == 3)
-    Eigen::Map<Eigen::RowVector3d>(out) += w * Matrix3Map(M.data());
-  else
-    Eigen::Map<Eigen::RowVectorXd>(out, n).noalias() += w * M;
-}
-
-// out += (g S)^T (g 1 x 2n, S 2n x m).
-void add_row_times(const Eigen::RowVectorXd& g, const Eigen::MatrixXd& S, Eigen::VectorXd& out) {
-  if (g.size() == 6)
-    out.noalias() += (Eigen::Map<const Eigen::Matrix<double, 1, 6>>(g.data()) *
-                      Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic>>(S.data(), 6, S.cols()))
-                         .transpose();
-  else
-    out.noalias() += (g * S).transpose();
-}
-
-// out's first m columns = A times S's (R x R times R x m) for R known at compile time: each entry
-// summed over k in order from 0, as the blocked (gemm) kernel does on 12 x 12 (bit for bit,
-// checked on random data), in registers and without gemm's packing; about twice as fast.
+// out's first m columns = A times S's (R x R times R x m) for R known at compile time, in
+// registers and without gemm's packing.
 template <int R>
 void mul_fixed(const double* A, const double* S, Eigen::Index m, double* out) {
   for (Eigen::Index j = 0; j < m; ++j) {
@@ -107,9 +60,7 @@ void mul_fixed(const double* A, const double* S, Eigen::Index m, double* out) {
 }
 
 // out = A S (A 2n x 2n, S and out 2n x n Nc), of which only the first m columns of S may be
-// non-zero. The other columns of out are left as they are on the fixed-size paths (the paper's
-// arm, the PUMA); the dynamic product takes all columns, because gemm's sums depend on the width
-// of the block for some sizes.
+// non-zero: the other columns of out are left as they are (zero, as allocated).
 void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::Index m, Eigen::MatrixXd& out) {
   switch (A.rows()) {
     case 6: {
@@ -119,11 +70,11 @@ void mul_into(const Eigen::MatrixXd& A, const Eigen::MatrixXd& S, Eigen::Index m
       return;
     }
     case 12: return mul_fixed<12>(A.data(), S.data(), m, out.data());
-    default: out.noalias() = A * S;
+    default: out.leftCols(m).noalias() = A * S.leftCols(m);
   }
 }
 
-}  // namespace fixed3
+}  // namespace sensitivity
 
 nlopt::algorithm algorithm_named(const TableReader& r, const std::string& name) {
   if (name == "slsqp") return nlopt::LD_SLSQP;
@@ -262,9 +213,7 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
     p = kinematics_->position(q);
   }
   const Eigen::Vector3d dp_vec = p - ref.position;
-  Eigen::Vector3d v;
-  fixed3::mat_vec(J_, 0, n, qd, v);
-  const Eigen::Vector3d dv_vec = v - ref.velocity;
+  const Eigen::Vector3d dv_vec = J_ * qd - ref.velocity;
   const double dp = dp_vec.norm(), dv = dv_vec.norm();
   const Normalised fp = normalise(dp, settings_.dp_min, settings_.dp_max);
   const Normalised fv = normalise(dv, settings_.dv_min, settings_.dv_max);
@@ -274,17 +223,14 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
   if (!gradient) return cost;
   Eigen::RowVectorXd& g = *gradient;
   g.setZero();
-  if (q_ > 0 && fp.slope > 0 && dp > 1e-12) fixed3::add_scaled_row_mat(q_ * fp.slope / dp, dp_vec, J_, g.data());
+  if (q_ > 0 && fp.slope > 0 && dp > 1e-12) g.head(n).noalias() += (q_ * fp.slope / dp) * dp_vec.transpose() * J_;
   if (r_ > 0 && fv.slope > 0 && dv > 1e-12) {
     // v = J(q) qd: dv/dq has columns dJ/dq_k qd, dv/dqd = J.
     if (!have_partials) kinematics_->jacobian_partials(q, dJ_);
-    for (int k = 0; k < n; ++k) {
-      fixed3::mat_vec(dJ_, k * n, n, qd, v);
-      dv_dq_.col(k) = v;
-    }
+    for (int k = 0; k < n; ++k) dv_dq_.col(k).noalias() = dJ_.middleCols(k * n, n) * qd;
     const Eigen::RowVector3d w = r_ * fv.slope / dv * dv_vec.transpose();
-    fixed3::add_row_mat(w, dv_dq_, g.data());
-    fixed3::add_row_mat(w, J_, g.data() + n);
+    g.head(n).noalias() += w * dv_dq_;
+    g.segment(n, n).noalias() += w * J_;
   }
   // d/dq of wp |q - q_rest|^2.
   if (wp > 0) g.head(n) += (2 * wp) * (q - rest_q_).transpose();
@@ -302,7 +248,7 @@ void NmpcController::rollout(ConstVectorRef x0, const Eigen::VectorXd& U, bool w
     if (with_sensitivities) {
       // S_j depends on the first min(j, Nc) moves only: its other columns are zero (as allocated)
       // and A S_j needs only the first ones (none for S_0 = 0).
-      if (j > 0) fixed3::mul_into(A_, sensitivities_[j], n * std::min(j, nc), sensitivities_[j + 1]);
+      if (j > 0) sensitivity::mul_into(A_, sensitivities_[j], n * std::min(j, nc), sensitivities_[j + 1]);
       auto move = sensitivities_[j + 1].middleCols(n * block, n);  // d x_{j+1} / d u_block
       if (j < nc)
         move = B_;  // u_j's first appearance: A S_j has zeros there
@@ -328,7 +274,7 @@ double NmpcController::plan_cost(ConstVectorRef x0, double t0, const Eigen::Vect
   double cost = 0;
   for (int j = 1; j <= settings_.prediction_horizon; ++j) {
     cost += stage_cost(states_[j], references_[j], gradient ? &stage_gradient_ : nullptr);
-    if (gradient) fixed3::add_row_times(stage_gradient_, sensitivities_[j], *gradient);
+    if (gradient) gradient->noalias() += (stage_gradient_ * sensitivities_[j]).transpose();
   }
   return cost;
 }

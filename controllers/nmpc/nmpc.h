@@ -27,12 +27,6 @@
 // The prediction model is pluggable: the paper's 2n neural networks with on-line LM (`nmpc`), or
 // the controller's nominal MuJoCo model (`nmpc-model`, an oracle that separates the networks'
 // error from the optimiser's).
-//
-// Bit-identity on the paper's arm: sizes are read at run time, but the few products and norms
-// whose rounding Eigen's fixed-size kernels would order differently from the dynamic ones
-// (3x3 matrix times vector, the 1x6 stage gradient times the 6 x 3Nc sensitivities, the norm of a
-// 6-vector) go through fixed-size maps when n = 3 (see nmpc.cc, `fixed3`), so that the paper's
-// scenes give the same bytes as the former fixed-size 3-joint code.
 #pragma once
 
 #include <Eigen/Core>

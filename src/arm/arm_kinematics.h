@@ -60,7 +60,7 @@ class ArmKinematics {
   void check_size(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) const;
 };
 
-// The paper's arm: ArmGeometry's closed forms, bit for bit what the scenes have always used.
+// The paper's arm: ArmGeometry's closed forms, a fast path checked against the chain (1e-9).
 std::shared_ptr<const ArmKinematics> make_closed_form_kinematics(const ArmGeometry& g, const IkSettings& ik);
 // Any arm: the closed form if `m` is the paper's waist/shoulder/elbow arm (its bodies are named
 // so and the closed form agrees with the chain to 1e-9 at test postures), else the chain.

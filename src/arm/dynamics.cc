@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/LU>
 #include <Eigen/QR>
 #include <algorithm>
 #include <stdexcept>
@@ -19,18 +18,7 @@ JointReference joint_reference(const ArmKinematics& k, const PathSample& ref, co
   }
   JointReference out;
   out.q = *q;
-  if (k.joints() == 3) {  // fixed-size, as the paper's scenes have always computed it
-    const Eigen::Matrix3d J = k.jacobian(out.q);
-    const Eigen::PartialPivLU<Eigen::Matrix3d> lu(J);
-    const Eigen::Vector3d qdot = lu.solve(ref.velocity);
-    const Eigen::Matrix3d Jdot = k.jacobian_derivative(out.q, qdot);
-    // Solved into fixed-size vectors: a dynamic destination takes another triangular-solve kernel,
-    // which rounds differently.
-    const Eigen::Vector3d qddot = lu.solve(ref.acceleration - Jdot * qdot);
-    out.qdot = qdot;
-    out.qddot = qddot;
-    return out;
-  }
+  // The minimum-norm joint rates (the exact ones where J is square and regular).
   const Eigen::CompleteOrthogonalDecomposition<Eigen::Matrix3Xd> J(k.jacobian(out.q));
   out.qdot = J.solve(ref.velocity);
   out.qddot = J.solve(ref.acceleration - k.jacobian_derivative(out.q, out.qdot) * out.qdot);

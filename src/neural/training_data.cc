@@ -124,9 +124,8 @@ TrainingTrajectory generate_training_trajectory(const Scene& scene, const Traini
   const bool paper = settings.excitation == TrainingSettings::Excitation::kPaper;
   PathHoldingExcitation around_path(scene, settings, m);
   Plant plant(m);
-  // x * pi / 180, not x * kDegree: the shipped weights are regenerated from this bit for bit.
   const int n = m->nu;
-  plant.reset(paper ? Eigen::VectorXd(settings.initial_q_deg * M_PI / 180) : around_path.reference(0),
+  plant.reset(paper ? Eigen::VectorXd(settings.initial_q_deg * kDegree) : around_path.reference(0),
               Eigen::VectorXd::Zero(n));
   const long per_sample = std::lround(settings.sample_time / plant.timestep());
   const long samples = std::lround(settings.duration / settings.sample_time);
