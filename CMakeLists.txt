@@ -197,8 +197,11 @@ endif()
 if(ARMSIM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
-  file(GLOB ARMSIM_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cc)
+  # The tests (tests/*.cc) and their shared helpers (tests/support/: "support.h" and the others
+  # are included by name).
+  file(GLOB ARMSIM_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/*.cc ${PROJECT_SOURCE_DIR}/tests/support/*.cc)
   add_executable(armsim_tests ${ARMSIM_TEST_SOURCES})
+  target_include_directories(armsim_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(armsim_tests PRIVATE armsim_lib GTest::gtest GTest::gtest_main fmt::fmt
     nlohmann_json::nlohmann_json)
   target_compile_definitions(armsim_tests PRIVATE
@@ -209,27 +212,22 @@ if(ARMSIM_BUILD_TESTS)
   armsim_warnings(armsim_tests)
   # Build speed (the suite is most of the build, in the release and the ASan tree alike): every
   # test file parses gtest, Eigen, MuJoCo, fmt, nlohmann json and toml++, so these come from one
-  # precompiled header, and the files are compiled in unity groups of about five, so that the
-  # headers' inline code is compiled once a group, not once a file. Names the files' anonymous
-  # namespaces share today, so that their files sit in different groups: shipped, Case, run,
-  # run_in, kScene, kPi, scene_text, test_state, have_gnuplot, record_pose, differing_pixels.
-  # test_neural_no_alloc.cc (it interposes malloc) and any new file are compiled alone.
+  # precompiled header, and CMake compiles the files in unity batches of six, so that the headers'
+  # inline code is compiled once a batch, not once a file. Two test files in one batch must not
+  # define the same name at file scope: CTest unity.names (tests/support/check_unity_names.py)
+  # fails on any such pair. test_neural_no_alloc.cc interposes malloc: it is compiled alone.
   if(ARMSIM_FAST_BUILD)
     target_precompile_headers(armsim_tests PRIVATE
       <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <mujoco/mujoco.h> <fmt/format.h>
       <nlohmann/json.hpp> <toml++/toml.h>
       <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <random> <regex> <set>
       <sstream> <string> <vector>)
+    set_target_properties(armsim_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
+    set_source_files_properties(${PROJECT_SOURCE_DIR}/tests/test_neural_no_alloc.cc PROPERTIES
+      SKIP_UNITY_BUILD_INCLUSION ON)
   endif()
-  armsim_unity_groups(armsim_tests ${PROJECT_SOURCE_DIR}/tests
-    "test_neural_model.cc test_open_paths_display.cc test_plugin.cc test_sweep_report.cc"
-    "test_dynamics.cc test_league.cc test_own_arm.cc test_reproduction.cc test_training_pipeline.cc"
-    "test_bad_inputs.cc test_excitation.cc test_sensors.cc test_simulation.cc support.cc"
-    "test_model_prediction.cc test_neural_training.cc test_render.cc test_report.cc test_sweep.cc"
-    "test_adaptive.cc test_chain_kinematics.cc test_kinematics.cc test_runtime_outputs.cc test_runtime_unstable.cc"
-    "test_baselines.cc test_bench.cc test_cli.cc test_motor.cc test_path.cc test_runtime_support.cc"
-    "test_figures.cc test_lm.cc test_nmpc.cc test_paths_more.cc test_scene.cc"
-    "test_determinism.cc test_overrides.cc test_plant_errors.cc test_runtime_signals.cc test_video_frames.cc")
+  add_test(NAME unity.names COMMAND $<IF:$<BOOL:${Python_EXECUTABLE}>,${Python_EXECUTABLE},/usr/bin/python3>
+    ${PROJECT_SOURCE_DIR}/tests/support/check_unity_names.py --self-test ${PROJECT_SOURCE_DIR}/tests)
   add_dependencies(armsim_tests armsim armsim_example_plugin)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)

@@ -140,10 +140,8 @@ TEST(CoriolisProduct, DiagonalIsRneVelocityProductAndDMdtMinusTwoCIsSkew) {
   }
 }
 
-Scene shipped(const std::string& name) { return load_validated_scene(test::source_path("models/scenes/" + name + ".toml")); }
-
 TEST(AdaptiveController, CircleLearnsThe8KgPayloadAndIsBackWithin5MmIn5S) {
-  const RunResult r = run_scene(shipped("circle"), "adaptive");
+  const RunResult r = run_scene(test::shipped_scene("circle"), "adaptive");
   ASSERT_TRUE(r.complete) << r.incomplete_reason;
   const int t = r.series.column("t"), dp = r.series.column("dp"), mass = r.series.column("diag_payload_kg_est");
   ASSERT_GE(mass, 0);
@@ -165,7 +163,7 @@ TEST(AdaptiveController, CircleLearnsThe8KgPayloadAndIsBackWithin5MmIn5S) {
 }
 
 TEST(AdaptiveController, RunsThePumaWithSixJoints) {
-  const Scene s = shipped("puma_circle");
+  const Scene s = test::shipped_scene("puma_circle");
   ASSERT_EQ(s.kinematics->joints(), 6);
   const RunResult r = run_scene(s, "adaptive");
   ASSERT_TRUE(r.complete) << r.incomplete_reason;

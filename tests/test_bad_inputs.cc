@@ -39,7 +39,7 @@ using Clock = std::chrono::steady_clock;
 
 // Fixed, neutral names inside a case's directory: paths in messages must not be able to satisfy
 // a "names the field" check by accident (the directory itself is just c<N>).
-constexpr const char* kScene = "scene.toml";
+constexpr const char* kSceneFile = "scene.toml";
 constexpr const char* kModel = "arm3.xml";
 constexpr const char* kWeights = "weights.json";
 constexpr const char* kOut = "armsim_out";
@@ -279,7 +279,7 @@ void remove_key(toml::table& doc, const std::string& key) {
 
 // The shipped scene, made to run from the case's directory: the model and the network weights
 // are the copies beside it.
-std::string scene_text(const toml::table& row) {
+std::string row_scene_text(const toml::table& row) {
   const std::string base = *row["base"].value<std::string>();
   std::string text = read_all(test::source_path("models/scenes/" + base + ".toml"));
   if (text.find("model = \"../arm3.xml\"") != std::string::npos) {
@@ -333,7 +333,7 @@ void build_case_dir(const fs::path& dir, const toml::table& row) {
   apply_replacements(model, row, "mjcf_replace");
   write_all(dir / kModel, model);
   write_all(dir / kWeights, weights_text(row));
-  if (row.contains("base")) write_all(dir / kScene, scene_text(row));
+  if (row.contains("base")) write_all(dir / kSceneFile, row_scene_text(row));
   if (const toml::array* d = row["dirs"].as_array())
     for (const toml::node& n : *d) fs::create_directories(dir / *n.value<std::string>());
   // Last, so that a row can also overwrite scene.toml or the copies.
@@ -373,7 +373,7 @@ std::string substitute(std::string s, const std::map<std::string, std::string>& 
 // Runs `command` with /bin/sh in `dir`, in its own process group, stdout and stderr through
 // pipes (which `ulimit -f` does not limit). SIGINT goes to the group, as a terminal's Ctrl-C does;
 // SIGTERM to the process only, as `kill` does.
-Outcome run_in(const fs::path& dir, const std::string& command, const std::string& signal_name, double after_s,
+Outcome run_row_in(const fs::path& dir, const std::string& command, const std::string& signal_name, double after_s,
                long ulimit_blocks, double timeout_s) {
   int out_pipe[2], err_pipe[2];
   if (pipe2(out_pipe, O_CLOEXEC) != 0 || pipe2(err_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe failed");
@@ -485,7 +485,7 @@ TEST_P(BadInput, IsRejectedCleanly) {
     FAIL() << "tests/bad_inputs/" << c.table << ".toml case '" << c.id << "' cannot be built: " << e.what();
   }
   const std::map<std::string, std::string> vars = {
-      {"{dir}", dir.string()}, {"{scene}", kScene}, {"{out}", kOut}, {"{model}", kModel}, {"{weights}", kWeights},
+      {"{dir}", dir.string()}, {"{scene}", kSceneFile}, {"{out}", kOut}, {"{model}", kModel}, {"{weights}", kWeights},
       {"{source}", test::source_path("")}};
   const std::string args_template = *row["args"].value<std::string>();
   // The output path: the argument word that holds {out} (so `--out {out}.mp4` watches the video).
@@ -502,7 +502,7 @@ TEST_P(BadInput, IsRejectedCleanly) {
   const std::string args = substitute(args_template, vars);
   const auto before = snapshot(dir);
   const std::string sig = row["signal"].value_or(std::string());
-  const Outcome o = run_in(dir, "exec " + std::string(ARMSIM_BINARY) + " " + args, sig, row["after_s"].value_or(0.0),
+  const Outcome o = run_row_in(dir, "exec " + std::string(ARMSIM_BINARY) + " " + args, sig, row["after_s"].value_or(0.0),
                            row["ulimit_f"].value_or(int64_t{0}), row["timeout_s"].value_or(30.0));
   ASSERT_FALSE(o.timed_out) << "case " << c.id << ": did not finish within the timeout (killed): armsim " << args
                             << "\n  stderr: " << o.err.substr(0, 2000);

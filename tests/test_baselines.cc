@@ -19,8 +19,6 @@
 namespace armsim {
 namespace {
 
-Scene shipped(const std::string& name) { return load_validated_scene(test::source_path("models/scenes/" + name + ".toml")); }
-
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   const size_t at = text.find(from);
   EXPECT_NE(at, std::string::npos) << from;
@@ -63,7 +61,7 @@ TEST(AntiWindupIntegral, FreezesOnlyAJointWhoseErrorDeepensItsSaturation) {
 }
 
 TEST(Baselines, BothRecoverFromThePapersPayloadWhereComputedTorqueIsLost) {
-  const Scene circle = shipped("circle");
+  const Scene circle = test::shipped_scene("circle");
   RunOptions o;
   o.duration = 35;  // the 8 kg arrive at 25 s
   const RunResult ctc = run_scene(circle, "ctc", o);
@@ -151,7 +149,7 @@ TEST(Baselines, AntiWindupKeepsTheIntegralBoundedThroughALongSaturation) {
 }
 
 TEST(Baselines, RunOnTheSixJointPuma) {
-  const Scene puma = shipped("puma_circle");
+  const Scene puma = test::shipped_scene("puma_circle");
   for (const char* name : {"ctc-i", "pid"}) {
     const RunResult r = run_scene(puma, name);
     ASSERT_TRUE(r.complete) << name;

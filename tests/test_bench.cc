@@ -13,13 +13,13 @@
 #include <armsim/report/bench.h>
 #include <armsim/report/metric_table.h>
 #include "support.h"
-#include "test_runtime_support.h"
+#include "runtime.h"
 
 namespace armsim {
 namespace {
 
 // A complete run with every metric at 1 (compute 10 us every statistic, sample time 1 ms).
-BenchRun run(const std::string& scene, const std::string& controller) {
+BenchRun bench_run(const std::string& scene, const std::string& controller) {
   BenchRun r;
   r.scene = scene;
   r.controller = controller;
@@ -55,7 +55,7 @@ TEST(Bench, TrackingKeysAreMetricsOfTheTable) {
 
 TEST(Bench, TrackingRegressionPastTheThresholdIsFlaggedWithinIsNot) {
   const BenchThresholds t;  // the defaults
-  const Bench old_bench = bench_of({run("a", "x"), run("a", "y")});
+  const Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "y")});
   Bench new_bench = old_bench;
   const double old_mse = old_bench.runs[0].metrics.at("mse_after_reach_mm2");
   new_bench.runs[0].metrics["mse_after_reach_mm2"] = worse_by(old_mse, t.tracking_pct + 1);  // past
@@ -85,7 +85,7 @@ TEST(Bench, TrackingRegressionPastTheThresholdIsFlaggedWithinIsNot) {
 
 TEST(Bench, ImprovementsAndUngatedMetricsNeverFail) {
   const BenchThresholds t;
-  const Bench old_bench = bench_of({run("a", "x")});
+  const Bench old_bench = bench_of({bench_run("a", "x")});
   Bench new_bench = old_bench;
   BenchRun& r = new_bench.runs[0];
   r.metrics["rmse_after_reach_mm"] = old_bench.runs[0].metrics.at("rmse_after_reach_mm") / 2;  // better
@@ -102,7 +102,7 @@ TEST(Bench, ImprovementsAndUngatedMetricsNeverFail) {
 TEST(Bench, ComputeHasItsOwnThreshold) {
   const BenchThresholds t;
   ASSERT_GT(t.compute_pct, t.tracking_pct + 2);
-  const Bench old_bench = bench_of({run("a", "x"), run("a", "y")});
+  const Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "y")});
   Bench new_bench = old_bench;
   const double median = old_bench.runs[0].metrics.at(kBenchComputeKey);
   // Past the tracking threshold but within the compute one: not a regression.
@@ -117,8 +117,8 @@ TEST(Bench, ComputeHasItsOwnThreshold) {
 }
 
 TEST(Bench, RunsInOneBenchOnlyAreListedNotFailures) {
-  const Bench old_bench = bench_of({run("a", "x"), run("a", "gone")});
-  const Bench new_bench = bench_of({run("b", "x"), run("a", "x")});
+  const Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "gone")});
+  const Bench new_bench = bench_of({bench_run("b", "x"), bench_run("a", "x")});
   const BenchComparison cmp = compare_benches(old_bench, new_bench, {});
   ASSERT_EQ(cmp.runs.size(), 1u);
   EXPECT_EQ(cmp.runs[0].scene, "a");
@@ -134,7 +134,7 @@ TEST(Bench, RunsInOneBenchOnlyAreListedNotFailures) {
 }
 
 TEST(Bench, LosingAValueOrCompletionIsARegression) {
-  const Bench old_bench = bench_of({run("a", "x"), run("a", "y"), run("a", "z")});
+  const Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "y"), bench_run("a", "z")});
   Bench new_bench = old_bench;
   new_bench.runs[0].metrics["transition_time_s"] = NAN;  // no longer reaches the path
   new_bench.runs[1].complete = false;
@@ -150,7 +150,7 @@ TEST(Bench, LosingAValueOrCompletionIsARegression) {
 }
 
 TEST(Bench, JsonRoundTripsAndMalformedFilesNameTheField) {
-  Bench b = bench_of({run("a", "x"), run("b", "y")});
+  Bench b = bench_of({bench_run("a", "x"), bench_run("b", "y")});
   b.runs[1].metrics["transition_time_s"] = NAN;
   b.runs[1].complete = false;
   b.runs[1].failure = "stopped";
@@ -205,7 +205,7 @@ TEST(Bench, JsonRoundTripsAndMalformedFilesNameTheField) {
 }
 
 TEST(Bench, MarkdownHasATablePerSceneWithEveryMetric) {
-  Bench b = bench_of({run("a", "x"), run("a", "y"), run("b", "x")});
+  Bench b = bench_of({bench_run("a", "x"), bench_run("a", "y"), bench_run("b", "x")});
   b.runs[2].complete = false;
   b.runs[2].failure = "plant unstable | at 1 s";
   const std::string md = bench_markdown(b);

@@ -28,7 +28,7 @@ nlohmann::json read_json(const std::string& path) { return nlohmann::json::parse
 // on another CPU differ by at most 1.2e-8 relative (median 5e-13); with glibc's kernels switched
 // (GLIBC_TUNABLES) on one machine, by 1.8e-9 at most. 1e-6 keeps a margin of 80; another seed
 // moves nearly every weight by far more than that (ShippedWeightChecksCatchAnotherSeed).
-constexpr Tolerance kWeights{1e-6, 1e-12};
+constexpr Tolerance kWeightTolerance{1e-6, 1e-12};
 
 // The numbers of a weights file and of its table1.json, apart from what describes the run's
 // machine (none today) and the counts, which must be equal.
@@ -37,7 +37,7 @@ std::vector<std::string> training_differences(const std::string& made_dir, const
   const auto rule = [](const std::string& pointer) -> std::optional<Tolerance> {
     // Epoch counts and sample counts are integers: equal, or the training took another path.
     if (pointer.find("epoch") != std::string::npos || pointer.find("/samples/") != std::string::npos) return Tolerance{};
-    return kWeights;
+    return kWeightTolerance;
   };
   auto out = test::json_differences(read_json(shipped_weights), read_json(made_dir + "/" + weights), rule);
   if (!shipped_table.empty())
@@ -137,8 +137,8 @@ nlohmann::json run_paper_scenes(const std::string& dir, const std::vector<std::s
   return runs;
 }
 
-double mse(const nlohmann::json& run) { return run["mse_after_reach_mm2"].get<double>(); }
-double transition(const nlohmann::json& run) { return run["transition_time_s"].get<double>(); }
+double mse_of(const nlohmann::json& run) { return run["mse_after_reach_mm2"].get<double>(); }
+double transition_of(const nlohmann::json& run) { return run["transition_time_s"].get<double>(); }
 
 // Every difference of `runs` from the reference, by the rules above; the claims of table 5 are
 // checked on `runs` alone.
@@ -166,20 +166,20 @@ std::vector<std::string> paper_figure_differences(const nlohmann::json& referenc
   // the reference runs give (the paper's: 0.607 and 0.667) within the band.
   for (const auto* s : {&rect, &circle}) {
     const char* name = s == &rect ? "rectangle" : "circle";
-    const double ratio = transition((*s)["nmpc"]) / transition((*s)["ctc"]);
-    const double ref = transition(reference[name]["nmpc"]) / transition(reference[name]["ctc"]);
+    const double ratio = transition_of((*s)["nmpc"]) / transition_of((*s)["ctc"]);
+    const double ref = transition_of(reference[name]["nmpc"]) / transition_of(reference[name]["ctc"]);
     if (!(ratio < 1)) out.push_back(fmt::format("{}: the NMPC no longer reaches the path first (ratio {:.3f})", name, ratio));
     if (!test::within(ratio, ref, {nmpc_band(name), 0}))
       out.push_back(fmt::format("{}: transition-time ratio nmpc/ctc {:.3f} against {:.3f}", name, ratio, ref));
   }
   // The circle's MSE: the NMPC tracks far better once the payload is on (the paper's claim holds).
-  if (!(mse(circle["nmpc"]) < 0.01 * mse(circle["ctc"])))
-    out.push_back(fmt::format("circle: nmpc MSE {:.4g} is not below 1 % of ctc's {:.4g}", mse(circle["nmpc"]),
-                              mse(circle["ctc"])));
+  if (!(mse_of(circle["nmpc"]) < 0.01 * mse_of(circle["ctc"])))
+    out.push_back(fmt::format("circle: nmpc MSE {:.4g} is not below 1 % of ctc's {:.4g}", mse_of(circle["nmpc"]),
+                              mse_of(circle["ctc"])));
   // The rectangle's MSE: the paper's claim (NMPC ten times better) is refuted here; ctc tracks better.
-  if (!(mse(rect["nmpc"]) > mse(rect["ctc"])))
+  if (!(mse_of(rect["nmpc"]) > mse_of(rect["ctc"])))
     out.push_back(fmt::format("rectangle: nmpc MSE {:.4g} is now below ctc's {:.4g}: the refuted claim changed",
-                              mse(rect["nmpc"]), mse(rect["ctc"])));
+                              mse_of(rect["nmpc"]), mse_of(rect["ctc"])));
   return out;
 }
 

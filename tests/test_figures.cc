@@ -20,7 +20,6 @@ namespace armsim {
 namespace {
 namespace fs = std::filesystem;
 
-bool have_gnuplot() { return !find_executable("gnuplot").empty(); }
 
 // The figure files (PNG, SVG, PDF) of a folder, by name.
 std::vector<std::string> figure_files_in(const std::string& dir) {
@@ -80,7 +79,7 @@ class Figures : public ::testing::Test {
 };
 
 TEST_F(Figures, EveryFigureInPngSvgAndPdfTheSameBytesTwice) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   for (const char* out : {"a", "b"}) {
     const test::CommandResult r = test::run_armsim(fmt::format("plot {0}/ctc {0}/pid --out {0}/{1}", dir_, out));
     ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -107,7 +106,7 @@ TEST_F(Figures, EveryFigureInPngSvgAndPdfTheSameBytesTwice) {
 // plots.gp names its files relative to its folder and goes there first: gnuplot redraws every
 // figure from another working directory, to the same PNG bytes.
 TEST_F(Figures, ScriptRedrawsFromAnotherFolder) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const test::CommandResult r = test::run_armsim(fmt::format("plot {0}/ctc {0}/pid --out {0}/moved/figs", dir_));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // Move the runs and their figures together, then redraw from elsewhere.
@@ -136,7 +135,7 @@ TEST_F(Figures, ScriptRedrawsFromAnotherFolder) {
 // better one (the dwarfing run drawn in the first column only), fig. 21 a logarithmic axis; two
 // comparable controllers keep one column and a linear axis.
 TEST_F(Figures, DwarfedControllersGetAZoomedPanelAndALogAxis) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   scaled_error_run(dir_ + "/ctc", dir_ + "/collapsed", "collapsing", 50);
   scaled_error_run(dir_ + "/ctc", dir_ + "/close", "close", 3);
   const struct {
@@ -165,7 +164,7 @@ TEST_F(Figures, DwarfedControllersGetAZoomedPanelAndALogAxis) {
 // The legend stands right of the data area in every figure: its left edge (screen fraction)
 // past the right margin of the data, in one-panel figures and multiplots alike.
 TEST_F(Figures, LegendsStandOutsideTheData) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const test::CommandResult r = test::run_armsim(fmt::format("plot {0}/ctc {0}/pid --out {0}/legends", dir_));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string script = test::read_file(dir_ + "/legends/plots.gp");

@@ -85,7 +85,7 @@ class Rollout {
   int substeps_ = 1;
 };
 
-struct Case {
+struct PredictionCase {
   const char* scene;
   double speed;  // rad/s scale of the start velocities
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> run_states;  // (x, u) from nmpc-model runs
@@ -115,7 +115,7 @@ Eigen::VectorXd vec(std::initializer_list<double> v) {
 // and is 1e-4 of the entries that matter (~1e-3 .. 1).
 constexpr double kTolerance = 1e-7;
 
-class ModelPrediction : public ::testing::TestWithParam<Case> {};
+class ModelPrediction : public ::testing::TestWithParam<PredictionCase> {};
 
 // The test's states (x, u): at rest with small voltages (trial 0), then moving.
 void test_state(const Scene& scene, double speed, double voltage_limit, int trial, Eigen::VectorXd& x, Eigen::VectorXd& u) {
@@ -249,7 +249,7 @@ TEST_P(ModelPrediction, ChangesThePredictionByLessThanTheImplicitIntegratorsErro
 }
 
 INSTANTIATE_TEST_SUITE_P(Arms, ModelPrediction,
-                         ::testing::Values(Case{"circle", 0.3, CIRCLE_STATES}, Case{"puma_circle", 0.15, PUMA_STATES}),
+                         ::testing::Values(PredictionCase{"circle", 0.3, CIRCLE_STATES}, PredictionCase{"puma_circle", 0.15, PUMA_STATES}),
                          [](const auto& info) { return std::string(info.param.scene); });
 
 }  // namespace

@@ -28,7 +28,7 @@ NeuralModel make_model(int joints, int hidden, std::uint64_t seed) {
   return model;
 }
 
-Eigen::VectorXd test_state(int joints) { return Eigen::VectorXd::LinSpaced(2 * joints, -0.7, 0.9); }
+Eigen::VectorXd sample_state(int joints) { return Eigen::VectorXd::LinSpaced(2 * joints, -0.7, 0.9); }
 Eigen::VectorXd test_voltage(int joints) { return Eigen::VectorXd::LinSpaced(joints, 5.0, -3.0); }
 
 TEST(NeuralModel, Sizes) {
@@ -43,7 +43,7 @@ TEST(NeuralModel, Sizes) {
 TEST(NeuralModel, ZeroWeightsPredictStateChangeOffset) {
   NeuralModel m = make_model(3, 3, 1);
   for (int i = 0; i < m.networks(); ++i) m.set_weights(i, Eigen::VectorXd::Zero(m.weights_per_network()));
-  const Eigen::VectorXd x = test_state(3);
+  const Eigen::VectorXd x = sample_state(3);
   EXPECT_TRUE(m.predict(x, test_voltage(3)).isApprox(x + m.scaling().delta_offset, 1e-15));
 }
 
@@ -68,7 +68,7 @@ TEST(NeuralModel, WeightOrderingIsAppendixOrder) {
 
 TEST(NeuralModel, PredictFormsAgree) {
   const NeuralModel m = make_model(3, 3, 7);
-  const Eigen::VectorXd x = test_state(3), u = test_voltage(3);
+  const Eigen::VectorXd x = sample_state(3), u = test_voltage(3);
   const Eigen::VectorXd a = m.predict(x, u);
   Eigen::MatrixXd dx, du;
   const Eigen::VectorXd b = m.predict(x, u, &dx, &du);
@@ -99,7 +99,7 @@ TEST(NeuralModel, PredictFollowsEveryWeightChange) {
   for (const auto& shape : {std::pair{6, 3}, std::pair{1, 1}, std::pair{16, 2}, std::pair{2, 7}}) {
     const int joints = shape.first;  // a plain local: lambdas may not capture structured bindings (clang 14)
     NeuralModel m = make_model(joints, shape.second, 5);
-    const Eigen::VectorXd x = test_state(joints), u = test_voltage(joints);
+    const Eigen::VectorXd x = sample_state(joints), u = test_voltage(joints);
     const auto agree = [&](const char* after) {
       Eigen::MatrixXd dx, du;
       const Eigen::VectorXd a = m.predict(x, u), b = m.predict(x, u, &dx, &du);
@@ -144,7 +144,7 @@ class InputJacobian : public ::testing::TestWithParam<std::pair<int, int>> {};
 TEST_P(InputJacobian, MatchesCentralDifferences) {
   const auto [joints, hidden] = GetParam();
   const NeuralModel m = make_model(joints, hidden, 3);
-  const Eigen::VectorXd x = test_state(joints), u = test_voltage(joints);
+  const Eigen::VectorXd x = sample_state(joints), u = test_voltage(joints);
   Eigen::MatrixXd dx, du;
   m.predict(x, u, &dx, &du);
   const Eigen::MatrixXd dx_fd = central_differences([&](const Eigen::VectorXd& v) { return m.predict(v, u); }, x, 1e-6);
@@ -165,7 +165,7 @@ INSTANTIATE_TEST_SUITE_P(Shapes, InputJacobian,
 TEST(NeuralModel, WeightJacobianMatchesCentralDifferences) {
   for (const auto& [joints, hidden] : {std::pair{3, 3}, std::pair{2, 4}}) {
     NeuralModel m = make_model(joints, hidden, 5);
-    const Eigen::VectorXd x = test_state(joints), u = test_voltage(joints);
+    const Eigen::VectorXd x = sample_state(joints), u = test_voltage(joints);
     for (int i = 0; i < m.networks(); ++i) {
       Eigen::VectorXd analytic(m.weights_per_network());
       m.weight_jacobian(i, x, u, analytic);
@@ -242,7 +242,7 @@ TEST_F(ModelFile, RoundTripIsBitExact) {
   EXPECT_EQ(back.scaling().voltage_scale, m.scaling().voltage_scale);
   EXPECT_EQ(back.scaling().delta_offset, m.scaling().delta_offset);
   EXPECT_EQ(back.scaling().delta_scale, m.scaling().delta_scale);
-  EXPECT_EQ(back.predict(test_state(3), test_voltage(3)), m.predict(test_state(3), test_voltage(3)));
+  EXPECT_EQ(back.predict(sample_state(3), test_voltage(3)), m.predict(sample_state(3), test_voltage(3)));
   // Other shapes, and awkward doubles (subnormal, huge, 0.1), survive too.
   NeuralModel odd = make_model(2, 5, 12);
   Eigen::VectorXd w = odd.weights(3);

@@ -21,10 +21,8 @@
 namespace armsim {
 namespace {
 
-Scene shipped(const std::string& name) { return load_validated_scene(test::source_path("models/scenes/" + name + ".toml")); }
-
 struct Fixture {
-  Scene scene = shipped("rectangle");
+  Scene scene = test::shipped_scene("rectangle");
   ModelPtr nominal = copy_model(scene.model.get());
   std::unique_ptr<Controller> controller = make_neuro_nmpc(make_controller_setup(scene, "nmpc", nominal.get()));
   NmpcController& nmpc = dynamic_cast<NmpcController&>(*controller);
@@ -80,7 +78,7 @@ TEST(Nmpc, SpeedConstraintJacobianMatchesFiniteDifferences) {
 
 TEST(Nmpc, EveryAppliedMoveRespectsTheVoltageBoundsAndTheSpeedConstraint) {
   for (const char* name : {"rectangle", "circle"}) {
-    const Scene scene = shipped(name);
+    const Scene scene = test::shipped_scene(name);
     RunOptions o;
     o.duration = std::string(name) == "circle" ? 30 : 15;  // the circle past its payload
     const RunResult r = run_scene(scene, "nmpc", o);
@@ -111,7 +109,7 @@ TEST(Nmpc, EveryAppliedMoveRespectsTheVoltageBoundsAndTheSpeedConstraint) {
 }
 
 TEST(Nmpc, WeightsFollowTheAdaptationRule) {
-  const Scene scene = shipped("rectangle");
+  const Scene scene = test::shipped_scene("rectangle");
   RunOptions o;
   o.duration = 10;
   const RunResult r = run_scene(scene, "nmpc", o);
@@ -641,7 +639,7 @@ TEST(Nmpc4Joint, RunsSamplesWithinTheBounds) {
 // The PUMA (6 joints, the serial-chain kinematics, the shipped networks) at Nc = 3, so that the
 // roll-out's sensitivities have columns that are still zero at the first steps.
 struct Puma {
-  Scene scene = shipped("puma_circle");
+  Scene scene = test::shipped_scene("puma_circle");
   ModelPtr nominal = copy_model(scene.model.get());
   ControllerSetup setup = make_controller_setup(scene, "nmpc", nominal.get());
   NmpcSettings settings = [this] {

@@ -57,7 +57,7 @@ const std::string kFourJointArm = R"(<mujoco model="arm4">
 )" + test::paper_motors({{"j1", 100}, {"j2", 100}, {"j3", 10}, {"j4", 10}}) + "</mujoco>\n";
 
 // A circle in front of it at 1 cm/s; a short training run (its networks need only run here).
-constexpr const char* kScene = R"(name = "arm4_circle"
+constexpr const char* kArm4Scene = R"(name = "arm4_circle"
 description = "a user's 4-joint arm on a 4 cm circle"
 model = "arm4.xml"
 duration_s = 3.0
@@ -88,7 +88,7 @@ max_epochs = 20
 TEST(OwnArm, EveryControllerRunsAFourJointArmWrittenByTheUser) {
   const std::string dir = test::temp_dir("own_arm");
   std::ofstream(dir + "/arm4.xml") << kFourJointArm;
-  std::ofstream(dir + "/arm4.toml") << kScene;
+  std::ofstream(dir + "/arm4.toml") << kArm4Scene;
   const std::string scene = dir + "/arm4.toml";
 
   // The networks nmpc finds by default: beside the arm, arm4.neural.json.

@@ -23,12 +23,12 @@
 
 #include <armsim/core/errors.h>
 #include <armsim/core/text.h>
+#include <armsim/core/units.h>
 #include "support.h"
 
 namespace armsim {
 namespace {
 
-constexpr double kPi = 3.141592653589793238462643383279502884;
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // The paper's rectangle, 1 cm/s, axis-aligned so that its corners can be written by hand.

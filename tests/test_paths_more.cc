@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <armsim/core/errors.h>
+#include <armsim/core/units.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/sim/simulation.h>
 
@@ -30,7 +31,6 @@ namespace armsim {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kPi = 3.141592653589793238462643383279502884;
 
 Eigen::MatrixX3d rows(std::initializer_list<Eigen::Vector3d> points) {
   Eigen::MatrixX3d m(points.size(), 3);

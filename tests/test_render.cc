@@ -466,7 +466,6 @@ TEST(RunRecorder, InterpolatesPositionsAndHoldsVoltagesAndPayload) {
 
 // ---- armsim plot
 
-bool have_gnuplot() { return !find_executable("gnuplot").empty(); }
 
 // A run of `armsim run`, and beside it a stand-in for an NMPC run: the same numbers with NMPC's
 // diagnostic columns (cost, delta V, its bound, the adaptive weights) in place of CTC's.
@@ -496,7 +495,7 @@ void make_runs(const std::string& dir) {
 
 // The diagnostics figure has a panel for every diag_* column (nmpc logs 14), each named on its axis.
 TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_diag");
   ASSERT_EQ(test::run_armsim("run rectangle -c nmpc --duration 1 -q --out " + dir + "/nmpc").exit_code, 0);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc --out " + dir + "/figs");
@@ -530,7 +529,7 @@ TEST(PlotCommand, EveryDiagnosticColumnIsDrawn) {
 }
 
 TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot");
   make_runs(dir);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/nmpc " + dir + "/ctc --out " + dir + "/figs");
@@ -556,7 +555,7 @@ TEST(PlotCommand, DrawsThePapersFiguresAsPngAndSvg) {
 // The joint figure (fig09) of a 2-joint (planar) and a 6-joint (PUMA 560) run, alone and
 // together: one row of velocity and voltage per joint, as many rows as the arm has joints.
 TEST(PlotCommand, JointFiguresForTwoAndSixJoints) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_joints");
   ASSERT_EQ(test::run_armsim("run planar_circle -c ctc --duration 2 -q -o " + dir + "/planar").exit_code, 0);
   ASSERT_EQ(test::run_armsim("run puma_rectangle -c ctc --duration 2 -q -o " + dir + "/puma").exit_code, 0);
@@ -597,7 +596,7 @@ TEST(PlotCommand, JointFiguresForTwoAndSixJoints) {
 }
 
 TEST(PlotCommand, SmoothPathHasNoCornerFigure) {
-  ARMSIM_SKIP_WITHOUT(have_gnuplot(), "gnuplot not installed (Debian package gnuplot-nox)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("gnuplot"), "gnuplot not installed (Debian package gnuplot-nox)");
   const std::string dir = test::temp_dir("plot_circle");
   ASSERT_EQ(test::run_armsim("run circle -c ctc --duration 3 -q -o " + dir + "/ctc").exit_code, 0);
   const test::CommandResult r = test::run_armsim("plot " + dir + "/ctc --out " + dir + "/figs");

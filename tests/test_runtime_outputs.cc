@@ -11,7 +11,7 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include "support.h"
-#include "test_runtime_support.h"
+#include "runtime.h"
 #include <armsim/render/video_encoder.h>
 #include <armsim/core/subprocess.h>
 #include <armsim/core/text.h>

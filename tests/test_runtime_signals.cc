@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "support.h"
-#include "test_runtime_support.h"
+#include "runtime.h"
 #include <armsim/render/video_encoder.h>
 #include <armsim/core/subprocess.h>
 

@@ -12,7 +12,7 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include "support.h"
-#include "test_runtime_support.h"
+#include "runtime.h"
 
 namespace armsim {
 namespace {

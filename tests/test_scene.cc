@@ -16,7 +16,7 @@
 namespace armsim {
 namespace {
 
-std::string scene_text() { return test::read_file(test::source_path("models/scenes/rectangle.toml")); }
+std::string rectangle_text() { return test::read_file(test::source_path("models/scenes/rectangle.toml")); }
 
 // Writes a variant of the rectangle scene next to a copy of the model (the scene's model path is relative).
 std::string write_scene(const std::string& text, const std::string& name = "scene") {
@@ -85,36 +85,36 @@ TEST(Scene, ShippedScenesAreFeasibleWithinTheVoltageLimitPayloadIncluded) {
 }
 
 TEST(Scene, UnknownKeyIsRejected) {
-  expect_input_error(write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = 0.01\nsped_mps = 0.02")),
+  expect_input_error(write_scene(replace(rectangle_text(), "speed_mps = 0.01", "speed_mps = 0.01\nsped_mps = 0.02")),
                      "path.sped_mps");
 }
 
 TEST(Scene, MissingFieldIsRejected) {
-  expect_input_error(write_scene(replace(scene_text(), "duration_s = 36.0\n", "")), "duration_s");
+  expect_input_error(write_scene(replace(rectangle_text(), "duration_s = 36.0\n", "")), "duration_s");
 }
 
 TEST(Scene, NegativeSpeedIsRejected) {
-  expect_input_error(write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = -0.01")), "path.speed_mps");
+  expect_input_error(write_scene(replace(rectangle_text(), "speed_mps = 0.01", "speed_mps = -0.01")), "path.speed_mps");
 }
 
 TEST(Scene, PathOutsideTheWorkspaceIsRejected) {
-  expect_input_error(write_scene(replace(scene_text(), "corner = [0.42, -0.05, 0.10]", "corner = [0.9, -0.05, 0.10]")),
+  expect_input_error(write_scene(replace(rectangle_text(), "corner = [0.42, -0.05, 0.10]", "corner = [0.9, -0.05, 0.10]")),
                      "path");
 }
 
 TEST(Scene, WrongTypeIsRejected) {
-  expect_input_error(write_scene(replace(scene_text(), "initial_q_deg = [-8.0, 18.0, -72.0]", "initial_q_deg = [1, 2]")),
+  expect_input_error(write_scene(replace(rectangle_text(), "initial_q_deg = [-8.0, 18.0, -72.0]", "initial_q_deg = [1, 2]")),
                      "initial_q_deg");
 }
 
 TEST(Scene, MalformedModelIsRejected) {
-  const std::string scene = write_scene(scene_text());
+  const std::string scene = write_scene(rectangle_text());
   std::ofstream(std::filesystem::path(scene).parent_path().parent_path() / "arm3.xml") << "<mujoco><worldbody><body>";
   expect_input_error(scene, "model");
 }
 
 TEST(Scene, MalformedTomlNamesTheLine) {
-  const std::string scene = write_scene(replace(scene_text(), "[path]", "[path"));
+  const std::string scene = write_scene(replace(rectangle_text(), "[path]", "[path"));
   try {
     load_validated_scene(scene);
     ADD_FAILURE() << "no error";
@@ -126,8 +126,8 @@ TEST(Scene, MalformedTomlNamesTheLine) {
 // The command line maps all of the above to exit code 2 with one line on stderr.
 TEST(SceneCli, BadInputExitsWithTwo) {
   struct Case { std::string args, expected; };
-  const std::string bad_speed = write_scene(replace(scene_text(), "speed_mps = 0.01", "speed_mps = -0.01"));
-  const std::string unknown_key = write_scene(replace(scene_text(), "elbow", "elbw"), "scene2");
+  const std::string bad_speed = write_scene(replace(rectangle_text(), "speed_mps = 0.01", "speed_mps = -0.01"));
+  const std::string unknown_key = write_scene(replace(rectangle_text(), "elbow", "elbw"), "scene2");
   const std::string out = test::temp_dir("out");
   const std::vector<Case> cases = {
       {"run /no/such/scene.toml --out " + out, "no such scene file"},
@@ -153,7 +153,7 @@ namespace armsim {
 namespace {
 
 TEST(Scene, PlantErrorsReachThePlantOnlyNeverTheNominalModel) {
-  const std::string path = write_scene(replace(scene_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, 1.3, 1.2]\n\n[metrics]"),
+  const std::string path = write_scene(replace(rectangle_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, 1.3, 1.2]\n\n[metrics]"),
                                        "plant_errors");
   const Scene s = load_validated_scene(path);
   const int upper = mj_name2id(s.model.get(), mjOBJ_BODY, "upper_arm");
@@ -172,7 +172,7 @@ TEST(Scene, PlantErrorsReachThePlantOnlyNeverTheNominalModel) {
     return sum / n;
   };
   EXPECT_GT(late_mse(wrong), 4 * late_mse(exact));
-  expect_input_error(write_scene(replace(scene_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, -1.0, 1.0]\n\n[metrics]"),
+  expect_input_error(write_scene(replace(rectangle_text(), "[metrics]", "[plant]\nlink_mass_scale = [1.0, -1.0, 1.0]\n\n[metrics]"),
                                  "bad_plant"),
                      "plant.link_mass_scale");
 }
@@ -185,13 +185,13 @@ namespace {
 
 TEST(Scene, ATableNoControllerReadsIsRejected) {
   // nmpc-model reads [controllers.nmpc]: its own name is not a table anyone reads.
-  expect_input_error(write_scene(scene_text() + "\n[controllers.nmpc-model]\nbogus = 1\n", "orphan"),
+  expect_input_error(write_scene(rectangle_text() + "\n[controllers.nmpc-model]\nbogus = 1\n", "orphan"),
                      "controllers.nmpc-model");
-  expect_input_error(write_scene(scene_text() + "\n[controllers.bogus]\nkp = 1\n", "unknown_table"), "controllers.bogus");
+  expect_input_error(write_scene(rectangle_text() + "\n[controllers.bogus]\nkp = 1\n", "unknown_table"), "controllers.bogus");
 }
 
 TEST(Scene, MotorsMustShareOneSymmetricVoltageLimit) {
-  const std::string scene = write_scene(scene_text(), "limits");
+  const std::string scene = write_scene(rectangle_text(), "limits");
   const std::string model = std::filesystem::path(scene).parent_path().parent_path() / "arm3.xml";
   std::string xml = test::read_file(model);
   const std::string limited = R"(ctrllimited="true" ctrlrange="-12 12")";
@@ -201,7 +201,7 @@ TEST(Scene, MotorsMustShareOneSymmetricVoltageLimit) {
 }
 
 TEST(SceneCli, SampleTimeNotAMultipleOfTheTimestepNamesTheField) {
-  const std::string scene = write_scene(replace(scene_text(), "sample_time_s = 0.001", "sample_time_s = 0.0015"), "st");
+  const std::string scene = write_scene(replace(rectangle_text(), "sample_time_s = 0.001", "sample_time_s = 0.0015"), "st");
   const test::CommandResult r = test::run_armsim("run " + scene + " -c ctc -q --duration 1 --out " + test::temp_dir("o"));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(scene), std::string::npos) << r.output;
@@ -252,7 +252,7 @@ TEST(TableReader, UpperBoundsNameTheFieldAndTheBound) {
 }
 
 TEST(Scene, EventsAfterTheEndAndStartsBeyondTheStopsAreWarnedOfNotRefused) {
-  std::string text = replace(scene_text(), "duration_s = 36.0", "duration_s = 5.0");
+  std::string text = replace(rectangle_text(), "duration_s = 36.0", "duration_s = 5.0");
   text = replace(text, "initial_q_deg = [-8.0,", "initial_q_deg = [175.0,");  // the waist stops at +-170 deg
   text += "\n[[events]]\ntime_s = 10.0\npayload_kg = 1.0\n";
   const Scene s = load_validated_scene(write_scene(text, "warnings"));

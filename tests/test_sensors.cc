@@ -35,7 +35,7 @@ Scene scene_with(const std::string& sensors, bool log_every_step = true) {
   return load_validated_scene(test::write_temp_file("sensors_scene.toml", text));
 }
 
-RunResult run(const Scene& s, const std::string& controller, double duration) {
+RunResult run_for(const Scene& s, const std::string& controller, double duration) {
   RunOptions o;
   o.duration = duration;
   return run_scene(s, controller, o);
@@ -82,7 +82,7 @@ TEST(Sensors, AnIdealTableLeavesThePaperScenesSeriesUnchanged) {
         "ideal.toml", text + "\n[sensors]\nq_noise_deg = [0.0, 0.0, 0.0]\nencoder_counts_per_rev = [0, 0, 0]\n"
                              "velocity = \"measured\"\nmeasurement_delay_s = 0.0\nactuation_delay_s = 0\npwm_bits = 0\nseed = 7\n"));
     EXPECT_TRUE(ideal.sensors.ideal());
-    const RunResult a = run(plain, "ctc", 3), b = run(ideal, "ctc", 3);
+    const RunResult a = run_for(plain, "ctc", 3), b = run_for(ideal, "ctc", 3);
     EXPECT_EQ(a.series.columns, b.series.columns);
     EXPECT_EQ(a.series.column("qm1"), -1) << "an ideal scene logs no measured columns";
     ASSERT_EQ(a.series.values.size(), b.series.values.size());
@@ -94,8 +94,8 @@ TEST(Sensors, AnIdealTableLeavesThePaperScenesSeriesUnchanged) {
 // bias, the other measured column `untouched` stays the truth `untouched_truth`.
 void expect_noise(const std::string& key, const double (&sigma_deg)[kJoints], const char* noisy, const char* truth,
                   const char* untouched, const char* untouched_truth) {
-  const RunResult ideal = run(scene_with(""), "constant", 10);
-  const RunResult run_noisy = run(scene_with(fmt::format("{} = [{}]", key, fmt::join(sigma_deg, ", "))), "constant", 10);
+  const RunResult ideal = run_for(scene_with(""), "constant", 10);
+  const RunResult run_noisy = run_for(scene_with(fmt::format("{} = [{}]", key, fmt::join(sigma_deg, ", "))), "constant", 10);
   expect_same_truth(ideal, run_noisy);
   for (int j = 0; j < kJoints; ++j) {
     const Moments m = moments(column(run_noisy, noisy, j), column(run_noisy, truth, j));
@@ -118,9 +118,9 @@ TEST(Sensors, SpeedNoiseHasItsSigmaAndTouchesNothingElse) {
 
 TEST(Sensors, TheSameSeedGivesTheSameBytesAnotherSeedOthers) {
   const std::string noise = "q_noise_deg = [0.05, 0.05, 0.05]\nqdot_noise_deg_s = [0.2, 0.2, 0.2]\n";
-  const RunResult a = run(scene_with(noise + "seed = 3", false), "ctc", 2);
-  const RunResult b = run(scene_with(noise + "seed = 3", false), "ctc", 2);
-  const RunResult c = run(scene_with(noise + "seed = 4", false), "ctc", 2);
+  const RunResult a = run_for(scene_with(noise + "seed = 3", false), "ctc", 2);
+  const RunResult b = run_for(scene_with(noise + "seed = 3", false), "ctc", 2);
+  const RunResult c = run_for(scene_with(noise + "seed = 4", false), "ctc", 2);
   const std::string da = test::temp_dir("seed_a"), db = test::temp_dir("seed_b"), dc = test::temp_dir("seed_c");
   write_run(a, da);
   write_run(b, db);
@@ -135,7 +135,7 @@ TEST(Sensors, EncoderAnglesAreWholeCountsOfTwoPiOverCountsTimesGear) {
   // arm3.xml's gears are 100, 100 and 10.
   const double counts[kJoints] = {1000, 500, 2000}, gear[kJoints] = {100, 100, 10};
   const Scene s = scene_with("encoder_counts_per_rev = [1000, 500, 2000]");
-  const RunResult r = run(s, "constant", 5);
+  const RunResult r = run_for(s, "constant", 5);
   for (int j = 0; j < kJoints; ++j) {
     const double step = 2 * kPi / (counts[j] * gear[j]);
     EXPECT_DOUBLE_EQ(s.sensors.encoder_step_rad[j], step);
@@ -171,7 +171,7 @@ TEST(Sensors, DifferentiatedSpeedOnARampIsTheStatedLowPass) {
 
 TEST(Sensors, DifferentiatedSpeedFollowsTheFilterOfTheQuantisedAngleInARun) {
   const Scene s = scene_with("encoder_counts_per_rev = [1000, 1000, 1000]\nvelocity = \"differentiated\"\nvelocity_cutoff_hz = 30");
-  const RunResult r = run(s, "constant", 3);
+  const RunResult r = run_for(s, "constant", 3);
   const double tau = 1 / (2 * kPi * 30), alpha = kDt / (kDt + tau);
   for (int j = 0; j < kJoints; ++j) {
     const std::vector<double> qm = column(r, "qm", j), qdm = column(r, "qdm", j), qd = column(r, "qd", j);
@@ -193,7 +193,7 @@ TEST(Sensors, DifferentiatedSpeedFollowsTheFilterOfTheQuantisedAngleInARun) {
 }
 
 TEST(Sensors, MeasurementDelayShiftsTheTruthByWholeSteps) {
-  const RunResult r = run(scene_with("measurement_delay_s = 0.005"), "ctc", 2);
+  const RunResult r = run_for(scene_with("measurement_delay_s = 0.005"), "ctc", 2);
   for (int j = 0; j < kJoints; ++j)
     for (const auto& [measured, truth] : {std::pair{"qm", "q"}, std::pair{"qdm", "qd"}}) {
       const std::vector<double> m = column(r, measured, j), t = column(r, truth, j);
@@ -202,7 +202,7 @@ TEST(Sensors, MeasurementDelayShiftsTheTruthByWholeSteps) {
 }
 
 TEST(Sensors, ActuationDelayAppliesTheComputedVoltageWholeStepsLater) {
-  const RunResult r = run(scene_with("actuation_delay_s = 0.003"), "ctc", 2);
+  const RunResult r = run_for(scene_with("actuation_delay_s = 0.003"), "ctc", 2);
   for (int j = 0; j < kJoints; ++j) {
     const std::vector<double> applied = column(r, "v", j), computed = column(r, "vc", j);
     for (size_t i = 0; i < applied.size(); ++i) EXPECT_EQ(applied[i], i < 3 ? 0.0 : computed[i - 3]) << "row " << i;
@@ -212,7 +212,7 @@ TEST(Sensors, ActuationDelayAppliesTheComputedVoltageWholeStepsLater) {
 
 TEST(Sensors, PwmVoltagesLieOnTheGridOfTwoToTheBitsLevels) {
   for (const int bits : {1, 4, 8}) {
-    const RunResult r = run(scene_with("pwm_bits = " + std::to_string(bits)), "ctc", 2);
+    const RunResult r = run_for(scene_with("pwm_bits = " + std::to_string(bits)), "ctc", 2);
     const double levels = std::ldexp(1.0, bits) - 1, limit = 12;
     std::set<double> used;
     for (int j = 0; j < kJoints; ++j)

@@ -13,10 +13,8 @@
 namespace armsim {
 namespace {
 
-Scene shipped(const std::string& name) { return load_validated_scene(test::source_path("models/scenes/" + name + ".toml")); }
-
 TEST(Simulation, ARunTwiceGivesTheSameNumbersBitForBit) {
-  const Scene s = shipped("circle");
+  const Scene s = test::shipped_scene("circle");
   RunOptions o;
   o.duration = 3;
   const RunResult a = run_scene(s, "ctc", o), b = run_scene(s, "ctc", o);
@@ -30,7 +28,7 @@ TEST(Simulation, ARunTwiceGivesTheSameNumbersBitForBit) {
 }
 
 TEST(Simulation, ObserverDoesNotChangeTheRun) {
-  const Scene s = shipped("rectangle");
+  const Scene s = test::shipped_scene("rectangle");
   RunOptions plain, observed;
   plain.duration = observed.duration = 1;
   int calls = 0;
@@ -42,7 +40,7 @@ TEST(Simulation, ObserverDoesNotChangeTheRun) {
 
 TEST(Simulation, ControllerOutputIsHeldBetweenSamples) {
   // A 0.2 s sample time on top of the 1 ms physics: logged voltages change only at multiples of 0.2 s.
-  Scene s = shipped("rectangle");
+  Scene s = test::shipped_scene("rectangle");
   auto doc = std::make_shared<toml::table>(*s.document);
   doc->insert_or_assign("controllers", toml::table{{"ctc", toml::table{{"sample_time_s", 0.2}}}});
   s.document = doc;
@@ -62,7 +60,7 @@ TEST(Simulation, ControllerOutputIsHeldBetweenSamples) {
 }
 
 TEST(Simulation, PayloadArrivesAtItsTimeAndTheStateStaysContinuous) {
-  const Scene s = shipped("circle");
+  const Scene s = test::shipped_scene("circle");
   RunOptions o;
   o.duration = 25.5;
   const RunResult r = run_scene(s, "ctc", o);
@@ -76,11 +74,11 @@ TEST(Simulation, PayloadArrivesAtItsTimeAndTheStateStaysContinuous) {
 }
 
 TEST(Simulation, ComputedTorqueTracksTheRectangleAndLosesTheCircleWhenThePayloadArrives) {
-  const RunResult rect = run_scene(shipped("rectangle"), "ctc");
+  const RunResult rect = run_scene(test::shipped_scene("rectangle"), "ctc");
   ASSERT_TRUE(rect.metrics.transition_time);
   EXPECT_LT(*rect.metrics.transition_time, 5.0);
   EXPECT_LT(rect.metrics.rmse_after_reach_mm, 1.0);  // exact nominal model, no payload
-  const RunResult circle = run_scene(shipped("circle"), "ctc");
+  const RunResult circle = run_scene(test::shipped_scene("circle"), "ctc");
   const int t = circle.series.column("t"), dp = circle.series.column("dp");
   double worst_before = 0, worst_after = 0;
   for (size_t i = 0; i < circle.series.rows(); ++i) {

@@ -13,7 +13,7 @@
 #include <armsim/core/errors.h>
 #include <armsim/sim/sweep.h>
 #include "support.h"
-#include "test_runtime_support.h"
+#include "runtime.h"
 
 namespace armsim {
 namespace {

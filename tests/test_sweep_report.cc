@@ -23,14 +23,14 @@ namespace {
 constexpr const char* kMse = "mse_after_reach_mm2";
 
 // A run's summary.json with only the metrics given (the others absent: no value); NaN -> null.
-nlohmann::json run(std::vector<std::pair<std::string, double>> metrics, bool complete = true) {
+nlohmann::json run_json(std::vector<std::pair<std::string, double>> metrics, bool complete = true) {
   nlohmann::json s = {{"complete", complete}};
   for (const auto& [key, v] : metrics)
     s[nlohmann::json::json_pointer(metric_json_pointer(metric_column(key)))] =
         std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
   return s;
 }
-nlohmann::json mse(double v, bool complete = true) { return run({{kMse, v}}, complete); }
+nlohmann::json mse(double v, bool complete = true) { return run_json({{kMse, v}}, complete); }
 
 // One case: each variable's value (number and text) and each controller's summary.
 void add_case(SweepTable& t, const std::vector<std::pair<double, std::string>>& values,
@@ -127,7 +127,7 @@ TEST(SweepReport, NoValueFailedAndSingleValuesAreNull) {
 TEST(SweepReport, MachineDependentMetricsAreLeftOut) {
   SweepTable t;
   t.controllers = {"a"};
-  add_case(t, {}, {run({{kMse, 1}, {"real_time_factor", 50}, {"step_time_us.median", 3}})});
+  add_case(t, {}, {run_json({{kMse, 1}, {"real_time_factor", 50}, {"step_time_us.median", 3}})});
   const nlohmann::json j = sweep_statistics(t);
   EXPECT_FALSE(j["overall"]["a"].contains("real_time_factor"));
   EXPECT_FALSE(j["overall"]["a"].contains("step_time_us.median"));
@@ -276,8 +276,8 @@ TEST(SweepReport, MarkdownBoldsTheBestMeanAndShowsTheDisplayScale) {
   for (double speed : {0.1, 0.2})
     for (int rep = 0; rep < 2; ++rep)
       add_case(t, {num(speed)},
-               {run({{kMse, 2 + rep}, {"fraction_at_voltage_limit", 0.25}}),
-                run({{kMse, 1 + rep}, {"fraction_at_voltage_limit", 0.5}}, rep == 0 || speed < 0.15)});
+               {run_json({{kMse, 2 + rep}, {"fraction_at_voltage_limit", 0.25}}),
+                run_json({{kMse, 1 + rep}, {"fraction_at_voltage_limit", 0.5}}, rep == 0 || speed < 0.15)});
   const std::string md = sweep_markdown(t);
   // fast: mean of 1, 2, 1 (its last run failed); slow: 2.5.
   EXPECT_NE(md.find("| Mean of squared errors after reaching the path (mm^2) | 2.5 ± 0.5774 [1.581, 3.419] | **1.333** ± "
@@ -325,8 +325,8 @@ SweepTable small_sweep() {
     // pid's error grows by decades with the speed (a log axis); ctc's stays within one.
     const double pid_mse = std::pow(10.0, 10 * speed) * (1 + u(rng)), ctc_mse = 0.2 + 0.1 * u(rng);
     add_case(t, {num(speed), num(payload), text(c % 2 ? kTool : "none")},
-             {run({{kMse, ctc_mse}, {"max_error_after_reach_mm", 1 + u(rng)}, {"transition_time_s", 0.3 + u(rng)}}),
-              run({{kMse, c == 4 ? NAN : pid_mse}, {"max_error_after_reach_mm", 2 + u(rng)}, {"transition_time_s", 0.5}},
+             {run_json({{kMse, ctc_mse}, {"max_error_after_reach_mm", 1 + u(rng)}, {"transition_time_s", 0.3 + u(rng)}}),
+              run_json({{kMse, c == 4 ? NAN : pid_mse}, {"max_error_after_reach_mm", 2 + u(rng)}, {"transition_time_s", 0.5}},
                   c != 7)});
   }
   return t;

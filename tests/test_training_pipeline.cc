@@ -27,8 +27,6 @@ namespace fs = std::filesystem;
 const char* const kOutputs[] = {"training_trajectory.csv", "test_predictions.csv", "mu_history.csv", "table1.csv",
                                 "table1.json"};
 
-Scene shipped(const std::string& name) { return load_validated_scene(test::source_path("models/scenes/" + name + ".toml")); }
-
 // The circle scene with its model path made absolute and `training` as its [training] table.
 std::string circle_copy(const std::string& file, const std::string& training) {
   const std::string text = test::shipped_scene_text("circle");
@@ -113,7 +111,7 @@ TEST(TrainingPipeline, BadInputExitsWithCode2NamingTheProblem) {
 TEST(TrainingPipeline, PaperExcitationLeavesThePathRegionAndOperatingPointStaysNearIt) {
   // Why the default weights use the operating-point excitation: eq. (13) open loop drives the arm
   // into its stops for most of the 220 s; the path-holding loop keeps it near the circle.
-  const Scene scene = shipped("circle");
+  const Scene scene = test::shipped_scene("circle");
   TrainingSettings s = read_training_settings(scene);
   const auto near_path = [](const TrainingTrajectory& tr) {
     int n = 0;
@@ -166,7 +164,7 @@ TEST(TrainingPipeline, DefaultWeightsPredictTheOperatingRegion) {
   // u in [0, 9] V; (2) the states and voltages of computed torque on both scenes, every 0.2 s,
   // wherever they are in that region.
   const NeuralModel nn = NeuralModel::load(test::source_path("models/arm3.neural.json"), 3);
-  const Scene circle = shipped("circle");
+  const Scene circle = test::shipped_scene("circle");
   const ModelPtr approx = approximate_model(circle, read_training_settings(circle));
   std::mt19937_64 rng(7);
   const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1p-53; };
@@ -186,7 +184,7 @@ TEST(TrainingPipeline, DefaultWeightsPredictTheOperatingRegion) {
   }
 
   for (const char* name : {"circle", "rectangle"}) {
-    const Scene scene = shipped(name);
+    const Scene scene = test::shipped_scene(name);
     const RunResult run = run_scene(scene, "ctc");
     const TimeSeries& ts = run.series;
     const auto every = static_cast<size_t>(std::lround(0.2 / scene.log_interval));
@@ -226,7 +224,7 @@ TEST(TrainingPipeline, OnlineTrainingRecoversThePredictionAfterThePayloadIsAdded
   // transition is first predicted (a priori error), then learnt (mu = 20, window 1: the paper's).
   // Error: RMS over the six networks of the prediction error in units of each state's one-sample
   // change in the training data (delta_scale), so all states count alike.
-  const Scene scene = shipped("circle");
+  const Scene scene = test::shipped_scene("circle");
   TrainingSettings s = read_training_settings(scene);
   s.wander_deg.setZero();
   s.dither_v = Eigen::Vector3d(1, 1, 0.5);

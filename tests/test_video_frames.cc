@@ -39,7 +39,7 @@ RunRecorder record_run(const Scene& scene, const std::string& controller, double
 }
 
 // One recorded state of the scene's plant at joint angles q, carrying `payload_kg`.
-RunRecorder record_pose(const Scene& scene, const Eigen::VectorXd& q, double payload_kg = 0) {
+RunRecorder record_still(const Scene& scene, const Eigen::VectorXd& q, double payload_kg = 0) {
   Plant plant(scene.plant_model.get());
   plant.reset(q, Eigen::VectorXd::Zero(q.size()));
   plant.set_payload_mass(payload_kg);
@@ -74,7 +74,7 @@ double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) 
 
 // Pixels that differ by more than `threshold` in some channel between rectangle r (OpenGL
 // coordinates, from the bottom left) of `a` and the same-sized rectangle at s of `b`.
-long differing_pixels(const Rgb& a, const mjrRect& r, const Rgb& b, const mjrRect& s, int width, int height,
+long differing_pixels_in(const Rgb& a, const mjrRect& r, const Rgb& b, const mjrRect& s, int width, int height,
                       int threshold = 30) {
   long n = 0;
   for (int dy = 0; dy < r.height; ++dy)
@@ -113,7 +113,7 @@ TEST(VideoFrames, ZoomInsetTellsControllersApartAtACorner) {
     EXPECT_GT(a.width, 40) << "no zoom inset";
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);
-    return differing_pixels(rgb, inner(a, 1), rgb, inner(b, 1), o.width, o.height);
+    return differing_pixels_in(rgb, inner(a, 1), rgb, inner(b, 1), o.width, o.height);
   };
   const long between = inset_difference(nmpc, ctc), same = inset_difference(ctc, ctc);
   RecordProperty("inset_pixels_differing", std::to_string(between));
@@ -163,7 +163,7 @@ TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   for (int i = 0; i < arms; ++i) {
     Eigen::VectorXd q = scene.q0;
     q[0] += 0.4 * (i - (arms - 1) / 2.0);
-    recs.push_back(record_pose(scene, q));
+    recs.push_back(record_still(scene, q));
     points.push_back(arm_points(model.get(), data.get(), q));
   }
   FrameOptions o;
@@ -203,7 +203,7 @@ TEST_P(Payload, NeverCoversTheHand) {
   const RunRecorder run = record_run(scene, "pid", scene.duration);
   const RecordedState& last = run.states().back();
   ASSERT_GT(last.payload_kg, 0) << "no payload at " << last.t << " s";
-  const RunRecorder loaded = record_pose(scene, last.q, last.payload_kg), empty = record_pose(scene, last.q, 0);
+  const RunRecorder loaded = record_still(scene, last.q, last.payload_kg), empty = record_still(scene, last.q, 0);
   const mjModel* m = scene.plant_model.get();
   const int payload_geom = mj_name2id(m, mjOBJ_GEOM, "payload");
   ASSERT_GE(payload_geom, 0);
@@ -224,7 +224,7 @@ TEST_P(Payload, NeverCoversTheHand) {
     const Rgb with_payload = frame(loaded, hand), without = frame(empty, hand_empty);
     ASSERT_LT((hand - hand_empty).norm(), 1e-9) << camera;
     const mjrRect all{0, 0, o.width, o.height};
-    EXPECT_GT(differing_pixels(with_payload, all, without, all, o.width, o.height), 50)
+    EXPECT_GT(differing_pixels_in(with_payload, all, without, all, o.width, o.height), 50)
         << camera << ": no payload drawn";
     for (int dy = -2; dy <= 2; ++dy)
       for (int dx = -2; dx <= 2; ++dx) {

@@ -133,9 +133,18 @@ def test_a_doctored_copy_is_caught():
     assert stale == [spec]
 
 
+def doctored_cell(text, after):
+    """`text` with the first decimal table cell after `after` changed in its last digit: a copy
+    that must no longer match (whatever the regenerated numbers are)."""
+    cell = re.compile(r"\| (\d+\.\d+) \|").search(text, text.index(after))
+    digits = cell.group(1)
+    changed = digits[:-1] + str((int(digits[-1]) + 1) % 10)
+    return text[:cell.start(1)] + changed + text[cell.end(1):]
+
+
 def test_a_doctored_source_is_caught():
     text = read(os.path.join(ROOT, "README.md"))
-    league = read_source("renders/league.md").replace("| 2.867 |", "| 2.868 |")
+    league = doctored_cell(read_source("renders/league.md"), "Mean of squared errors after reaching the path")
     table5 = read_source("renders/table5.md")
 
     def doctored(path):
@@ -169,7 +178,7 @@ def test_the_script_refreshes_a_stale_copy_and_check_mode_reports_it(tmp_path):
     os.makedirs(tmp_path / "scripts")
     shutil.copy(SCRIPT, tmp_path / "scripts")
     readme = read(os.path.join(ROOT, "README.md"))
-    (tmp_path / "README.md").write_text(readme.replace("| 0.3537 |", "| 0.3538 |", 1), encoding="utf-8")
+    (tmp_path / "README.md").write_text(doctored_cell(readme, "<!-- from renders/table5.md"), encoding="utf-8")
     script = [str(tmp_path / "scripts" / "docs-tables")]
     checked = subprocess.run(script + ["--check"], capture_output=True, text=True)
     assert checked.returncode == 1 and "README.md: stale table" in checked.stdout

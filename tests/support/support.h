@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <armsim/arm/model.h>
+#include <armsim/scene/scene.h>
 
 namespace armsim::test {
 
@@ -43,6 +44,12 @@ inline std::string arm_model_path() { return source_path("models/arm3.xml"); }
 // absolute, so that a copy loads from any folder (scenes are validated whole, weights included).
 std::string shipped_scene_text(const std::string& name);
 std::string relocated_scene_text(std::string text);  // the same for a scene's text
+
+// A shipped scene (models/scenes/NAME.toml), loaded and validated.
+Scene shipped_scene(const std::string& name);
+
+// Whether an outside program is on PATH (gnuplot, ffmpeg, xvfb-run).
+bool have_tool(const std::string& program);
 
 // Writes `text` to a fresh file under the test's temporary directory and returns its path.
 std::string write_temp_file(const std::string& name, const std::string& text);

@@ -1,4 +1,4 @@
-#include "test_runtime_support.h"
+#include "runtime.h"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -16,6 +16,8 @@
 #include <stdexcept>
 
 #include <armsim/arm/motor.h>
+#include <armsim/core/subprocess.h>
+#include <armsim/sim/simulation.h>
 
 namespace armsim::test {
 namespace fs = std::filesystem;
@@ -42,6 +44,10 @@ std::string write_temp_file(const std::string& name, const std::string& text) {
   std::ofstream(path) << text;
   return path.string();
 }
+
+Scene shipped_scene(const std::string& name) { return load_validated_scene(source_path("models/scenes/" + name + ".toml")); }
+
+bool have_tool(const std::string& program) { return !find_executable(program).empty(); }
 
 std::string shipped_scene_text(const std::string& name) {
   return relocated_scene_text(read_file(source_path("models/scenes/" + name + ".toml")));
