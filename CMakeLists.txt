@@ -81,21 +81,36 @@ else()
   set(ARMSIM_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING "Where the armsim Python package would go")
 endif()
 
-# The library, one static target per layer (src/<layer>/, controllers/), each linking only the
-# layers below it and, privately, what its sources use; armsim::armsim is all of them. Headers are
-# included as <armsim/<layer>/x.h>: the build tree maps include/armsim/<layer> to the source
-# folders, an install puts them under include/armsim/. Globbing keeps "add a controller" (or a
-# path kind) to one file plus one registry line.
-set(ARMSIM_LAYERS core config task arm scene neural controllers sim report render)
+# The library, one static target per layer (src/<layer>/, controllers/). A layer names the layers
+# it uses (LAYERS, each declared before it, so the graph has no cycles) and links them publicly;
+# what its sources use besides goes in PUBLIC / PRIVATE. These declarations are the only record of
+# the layering: ARMSIM_LAYERS (armsim::armsim, the install) is built from them, and the CTest
+# layers.includes checks every #include of src/ and controllers/ against them (layers.json,
+# scripts/check_layers.py). OWNS names external headers (include prefixes) that no other layer or
+# front end may include directly. Headers are included as <armsim/<layer>/x.h>: the build tree
+# maps include/armsim/<layer> to the source folders, an install puts them under include/armsim/.
+# Globbing keeps "add a controller" (or a path kind) to one file plus one registry line.
+set(ARMSIM_LAYERS "")
 set(ARMSIM_INCLUDE_DIR ${PROJECT_BINARY_DIR}/include)
 file(MAKE_DIRECTORY ${ARMSIM_INCLUDE_DIR}/armsim)
 function(armsim_layer layer)
-  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LAYERS;OWNS;PUBLIC;PRIVATE" ${ARGN})
+  foreach(below ${ARG_LAYERS})
+    if(NOT below IN_LIST ARMSIM_LAYERS)
+      message(FATAL_ERROR "armsim_layer(${layer}): LAYERS ${below} is not a layer declared before it")
+    endif()
+  endforeach()
+  foreach(lib ${ARG_PUBLIC} ${ARG_PRIVATE})
+    if(lib MATCHES "^armsim(_|::)")
+      message(FATAL_ERROR "armsim_layer(${layer}): name the layers it uses in LAYERS, not ${lib} in PUBLIC/PRIVATE")
+    endif()
+  endforeach()
   if(layer STREQUAL "controllers")
-    set(dir ${PROJECT_SOURCE_DIR}/controllers)
+    set(rel controllers)
   else()
-    set(dir ${PROJECT_SOURCE_DIR}/src/${layer})
+    set(rel src/${layer})
   endif()
+  set(dir ${PROJECT_SOURCE_DIR}/${rel})
   file(CREATE_LINK ${dir} ${ARMSIM_INCLUDE_DIR}/armsim/${layer} SYMBOLIC)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cc)
   add_library(armsim_${layer} STATIC ${sources})
@@ -103,7 +118,8 @@ function(armsim_layer layer)
   set_target_properties(armsim_${layer} PROPERTIES OUTPUT_NAME armsim_${layer} EXPORT_NAME ${layer})
   target_include_directories(armsim_${layer} PUBLIC
     $<BUILD_INTERFACE:${ARMSIM_INCLUDE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(armsim_${layer} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
+  list(TRANSFORM ARG_LAYERS PREPEND armsim_ OUTPUT_VARIABLE below_targets)
+  target_link_libraries(armsim_${layer} PUBLIC ${below_targets} ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
   armsim_warnings(armsim_${layer})
   if(ARMSIM_FUZZ)
     # Coverage instrumentation for the fuzz targets; the command and the tests link it as well
@@ -111,6 +127,23 @@ function(armsim_layer layer)
     target_compile_options(armsim_${layer} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/armsim/${layer} FILES_MATCHING PATTERN "*.h")
+  armsim_record_unit(layer ${layer} ${rel} "${ARG_LAYERS}" "${ARG_OWNS}")
+  set(ARMSIM_LAYERS ${ARMSIM_LAYERS} ${layer} PARENT_SCOPE)
+endfunction()
+# A front end (a program over armsim::armsim, which may include every layer): recorded for the
+# include check only, with the external headers it alone may include.
+function(armsim_front_end name rel)
+  cmake_parse_arguments(ARG "" "" "OWNS" ${ARGN})
+  armsim_record_unit(front_end ${name} ${rel} "" "${ARG_OWNS}")
+endfunction()
+# One line of layers.json per layer or front end, in declaration order.
+function(armsim_record_unit kind name rel layers owns)
+  list(TRANSFORM layers REPLACE "(.+)" "\"\\1\"")
+  list(TRANSFORM owns REPLACE "(.+)" "\"\\1\"")
+  list(JOIN layers ", " layers)
+  list(JOIN owns ", " owns)
+  set_property(GLOBAL APPEND PROPERTY ARMSIM_LAYER_RECORDS
+    "{\"kind\": \"${kind}\", \"name\": \"${name}\", \"dir\": \"${rel}\", \"layers\": [${layers}], \"owns\": [${owns}]}")
 endfunction()
 
 armsim_layer(core PUBLIC Threads::Threads PRIVATE fmt::fmt)
@@ -124,15 +157,25 @@ add_custom_target(armsim_build_info
 add_dependencies(armsim_core armsim_build_info)
 target_include_directories(armsim_core PRIVATE ${PROJECT_BINARY_DIR}/generated)
 target_compile_definitions(armsim_core PRIVATE ARMSIM_VERSION="${PROJECT_VERSION}")
-armsim_layer(config PUBLIC armsim_core Eigen3::Eigen tomlplusplus::tomlplusplus PRIVATE fmt::fmt)
-armsim_layer(task PUBLIC armsim_config PRIVATE fmt::fmt)
-armsim_layer(arm PUBLIC armsim_task mujoco::mujoco PRIVATE fmt::fmt)
-armsim_layer(scene PUBLIC armsim_arm PRIVATE fmt::fmt OpenSSL::Crypto)
-armsim_layer(neural PUBLIC armsim_scene PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
-armsim_layer(controllers PUBLIC armsim_neural PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
-armsim_layer(sim PUBLIC armsim_controllers PRIVATE fmt::fmt)
-armsim_layer(report PUBLIC armsim_sim PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers OpenSSL::Crypto)
-armsim_layer(render PUBLIC armsim_report PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+armsim_layer(config LAYERS core OWNS toml++ PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus PRIVATE fmt::fmt)
+armsim_layer(task LAYERS config PRIVATE fmt::fmt)
+armsim_layer(arm LAYERS task PUBLIC mujoco::mujoco PRIVATE fmt::fmt)
+# The neural plant model and its training algorithms (Levenberg-Marquardt, off-line and on-line):
+# plain Eigen, so a controller that predicts with it needs no scene.
+armsim_layer(neural PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+armsim_layer(scene LAYERS arm PRIVATE fmt::fmt OpenSSL::Crypto)
+armsim_layer(controllers LAYERS arm neural OWNS nlopt.hpp PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
+armsim_layer(sim LAYERS controllers scene PRIVATE fmt::fmt)
+# Training the neural model on the scene's approximate arm (`armsim train`): the controllers need
+# only the model it writes, so it sits above them, beside the simulation.
+armsim_layer(training LAYERS scene neural PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+armsim_layer(report LAYERS sim OWNS boost PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers OpenSSL::Crypto)
+armsim_layer(render LAYERS report OWNS GLFW EGL GL PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+armsim_front_end(cli src/cli OWNS CLI)
+armsim_front_end(python src/python OWNS pybind11)
+get_property(records GLOBAL PROPERTY ARMSIM_LAYER_RECORDS)
+list(JOIN records ",\n  " records)
+file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/layers.json CONTENT "[\n  ${records}\n]\n" @ONLY)
 target_compile_definitions(armsim_scene PUBLIC ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
 # Data lookup (src/scene/scene.cc): the source tree for binaries in this build tree, else the data
 # installed beside the running binary (PREFIX/BINDIR/armsim -> PREFIX/DATADIR/armsim).
@@ -265,6 +308,12 @@ endif()
 
 if(ARMSIM_BUILD_TESTS OR ARMSIM_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+  add_test(NAME layers.includes COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+    ${PROJECT_BINARY_DIR}/layers.json ${PROJECT_SOURCE_DIR})
+  add_test(NAME layers.planted COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/layers/planted_includes.py
+    ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_BINARY_DIR}/layers.json ${PROJECT_SOURCE_DIR})
+  set_tests_properties(layers.includes layers.planted PROPERTIES LABELS layers TIMEOUT 60)
 endif()
 
 # Installation: the command, the library with its headers, the models and an exported CMake package.

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include <armsim/neural/excitation.h>
+#include <armsim/training/excitation.h>
 #include <armsim/neural/neural_model.h>
 #include <armsim/neural/neural_training.h>
 

@@ -1,4 +1,4 @@
-#include <armsim/neural/excitation.h>
+#include <armsim/training/excitation.h>
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
-#include <armsim/neural/excitation.h>
+#include <armsim/training/excitation.h>
 
 namespace armsim {
 namespace {

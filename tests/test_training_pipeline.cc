@@ -18,7 +18,7 @@
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include "support.h"
-#include <armsim/neural/training_data.h>
+#include <armsim/training/training_data.h>
 
 namespace armsim {
 namespace {

@@ -1,4 +1,4 @@
-// `armsim train`: the command line of the training pipeline (src/neural/training_pipeline.h).
+// `armsim train`: the command line of the training pipeline (src/training/training_pipeline.h).
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -6,7 +6,7 @@
 #include <memory>
 
 #include "commands.h"
-#include <armsim/neural/training_pipeline.h>
+#include <armsim/training/training_pipeline.h>
 
 namespace armsim {
 namespace {

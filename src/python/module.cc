@@ -24,7 +24,7 @@
 #include <armsim/core/errors.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/version.h>
-#include <armsim/neural/training_pipeline.h>
+#include <armsim/training/training_pipeline.h>
 #include <armsim/render/render.h>
 #include <armsim/report/comparison.h>
 #include <armsim/report/outputs.h>

@@ -3,8 +3,6 @@
 // controller's parameters). New scenes need no recompilation.
 #pragma once
 
-#include <toml++/toml.h>
-
 #include <Eigen/Core>
 #include <memory>
 #include <optional>

@@ -1,4 +1,4 @@
-#include <armsim/neural/training_pipeline.h>
+#include <armsim/training/training_pipeline.h>
 
 #include <fmt/format.h>
 
@@ -20,7 +20,7 @@
 #include <armsim/neural/neural_training.h>
 #include <armsim/core/staging.h>
 #include <armsim/scene/scene.h>
-#include <armsim/neural/training_data.h>
+#include <armsim/training/training_data.h>
 
 namespace armsim {
 namespace {

@@ -1,4 +1,4 @@
-#include <armsim/neural/training_data.h>
+#include <armsim/training/training_data.h>
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include <armsim/neural/excitation.h>
+#include <armsim/training/excitation.h>
 #include <armsim/arm/plant.h>
 #include <armsim/core/units.h>
 
