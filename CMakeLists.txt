@@ -309,6 +309,13 @@ endif()
 if(ARMSIM_BUILD_TESTS OR ARMSIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+if(ARMSIM_BUILD_TESTS)
+  # The layering declared above (layers.json) against every #include of src/ and controllers/,
+  # and the checker failing on planted bad includes. Standard-library Python, no build needed.
+  if(NOT ARMSIM_BUILD_PYTHON)
+    find_package(Python 3 REQUIRED COMPONENTS Interpreter)
+  endif()
   add_test(NAME layers.includes COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
     ${PROJECT_BINARY_DIR}/layers.json ${PROJECT_SOURCE_DIR})
   add_test(NAME layers.planted COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/layers/planted_includes.py
