@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# The installed CMake package keeps the layers as CMakeLists.txt declares them: a program linking
+# armsim::armsim builds and reads a scene's [training]; one linking only armsim::controllers builds,
+# lists the registry and loads the shipped neural weights, and the link interface it gets names
+# neither scene, training nor OpenSSL.   Usage: package_layers.sh BUILD_DIR
+set -euo pipefail
+build=$1
+work=$(mktemp -d "${TMPDIR:-/tmp}/armsim-package.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+share="$work/prefix/share/armsim"
+mkdir "$work/consumer"
+cat > "$work/consumer/CMakeLists.txt" <<'EOF'
+cmake_minimum_required(VERSION 3.25)
+project(consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(armsim REQUIRED)
+add_executable(whole whole.cc)
+target_link_libraries(whole PRIVATE armsim::armsim)
+add_executable(controllers_only controllers_only.cc)
+target_link_libraries(controllers_only PRIVATE armsim::controllers)
+# Every target armsim::controllers brings, through the interfaces of what it links.
+set(seen "")
+set(todo armsim::controllers)
+while(todo)
+  list(POP_FRONT todo t)
+  string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" t "${t}")
+  if(t IN_LIST seen)
+    continue()
+  endif()
+  list(APPEND seen ${t})
+  if(TARGET ${t})
+    get_target_property(deps ${t} INTERFACE_LINK_LIBRARIES)
+    if(deps)
+      list(APPEND todo ${deps})
+    endif()
+  endif()
+endwhile()
+list(JOIN seen "\n" seen)
+file(WRITE ${CMAKE_BINARY_DIR}/controllers_link.txt "${seen}\n")
+EOF
+cat > "$work/consumer/whole.cc" <<'EOF'
+#include <armsim/training/training_data.h>
+
+#include <iostream>
+
+int main(int, char** argv) {
+  const armsim::Scene scene = armsim::load_scene(argv[1]);
+  std::cout << "training duration " << armsim::read_training_settings(scene).duration << " s\n";
+}
+EOF
+cat > "$work/consumer/controllers_only.cc" <<'EOF'
+#include <armsim/controllers/controller.h>
+#include <armsim/neural/neural_model.h>
+
+#include <iostream>
+
+int main(int, char** argv) {
+  std::cout << armsim::controller_registry().size() << " controllers, nmpc: "
+            << armsim::find_controller("nmpc").summary << "\n";
+  std::cout << "networks " << armsim::NeuralModel::load(argv[1]).networks() << "\n";
+}
+EOF
+cmake -S "$work/consumer" -B "$work/consumer-build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" 2>&1 ||
+  { cat "$work/configure.log"; fail "a consumer does not configure against the installed package"; }
+cmake --build "$work/consumer-build" -j2 > "$work/build.log" 2>&1 || { cat "$work/build.log"; fail "the consumer does not build"; }
+link="$work/consumer-build/controllers_link.txt"
+grep -qx 'armsim::neural' "$link" || { cat "$link"; fail "armsim::controllers does not bring armsim::neural"; }
+if grep -E 'armsim::(scene|training|sim)$|OpenSSL' "$link"; then fail "armsim::controllers brings the above"; fi
+"$work/consumer-build/whole" "$share/models/scenes/circle.toml" | grep -q '^training duration [0-9]' ||
+  fail "the armsim::armsim program does not read the scene's [training]"
+out=$("$work/consumer-build/controllers_only" "$share/models/arm3.neural.json") || fail "the armsim::controllers program"
+grep -q '^networks 6$' <<< "$out" || { echo "$out"; fail "the armsim::controllers program did not load the arm's six networks"; }
+echo "an installed consumer links armsim::armsim, and armsim::controllers alone without scene, training or OpenSSL"
