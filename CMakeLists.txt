@@ -322,8 +322,8 @@ if(ARMSIM_BUILD_TESTS)
     ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_BINARY_DIR}/layers.json ${PROJECT_SOURCE_DIR})
   set_tests_properties(layers.includes layers.planted PROPERTIES LABELS layers TIMEOUT 60)
   # The installed package keeps them: armsim::controllers alone links without scene or training.
-  add_test(NAME install_package_layers COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/package_layers.sh ${PROJECT_BINARY_DIR})
-  set_tests_properties(install_package_layers PROPERTIES LABELS install TIMEOUT 300)
+  add_test(NAME install_consumer COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/consumer.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 300)
 endif()
 
 # Installation: the command, the library with its headers, the models and an exported CMake package.

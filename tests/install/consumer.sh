@@ -2,7 +2,7 @@
 # The installed CMake package keeps the layers as CMakeLists.txt declares them: a program linking
 # armsim::armsim builds and reads a scene's [training]; one linking only armsim::controllers builds,
 # lists the registry and loads the shipped neural weights, and the link interface it gets names
-# neither scene, training nor OpenSSL.   Usage: package_layers.sh BUILD_DIR
+# neither scene, training nor OpenSSL.   Usage: consumer.sh BUILD_DIR
 set -euo pipefail
 build=$1
 work=$(mktemp -d "${TMPDIR:-/tmp}/armsim-package.XXXXXX")
