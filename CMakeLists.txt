@@ -176,13 +176,13 @@ armsim_front_end(python src/python OWNS pybind11)
 get_property(records GLOBAL PROPERTY ARMSIM_LAYER_RECORDS)
 list(JOIN records ",\n  " records)
 file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/layers.json CONTENT "[\n  ${records}\n]\n" @ONLY)
-target_compile_definitions(armsim_scene PUBLIC ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
-# Data lookup (src/scene/scene.cc): the source tree for binaries in this build tree, else the data
-# installed beside the running binary (PREFIX/BINDIR/armsim -> PREFIX/DATADIR/armsim).
-target_compile_definitions(armsim_scene PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+# Data lookup (src/core/data_dirs.cc): the source tree for binaries in this build tree, else the
+# data installed beside the running binary (PREFIX/BINDIR/armsim -> PREFIX/DATADIR/armsim).
+target_compile_definitions(armsim_core PRIVATE ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARMSIM_BUILD_DIR="${PROJECT_BINARY_DIR}" ARMSIM_INSTALL_BINDIR="${CMAKE_INSTALL_BINDIR}"
-  ARMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/armsim" ARMSIM_INSTALL_PYTHONDIR="${ARMSIM_PYTHON_INSTALL_DIR}")
-target_link_libraries(armsim_scene PRIVATE ${CMAKE_DL_LIBS})
+  ARMSIM_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}/armsim" ARMSIM_INSTALL_PYTHONDIR="${ARMSIM_PYTHON_INSTALL_DIR}"
+  ARMSIM_DEFAULT_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/armsim")
+target_link_libraries(armsim_core PRIVATE ${CMAKE_DL_LIBS})
 
 add_library(armsim_lib INTERFACE)
 add_library(armsim::armsim ALIAS armsim_lib)

@@ -1,6 +1,5 @@
 #include <armsim/scene/scene.h>
 
-#include <dlfcn.h>
 #include <fmt/format.h>
 
 #include <Eigen/SVD>
@@ -11,6 +10,7 @@
 
 #include <openssl/evp.h>
 
+#include <armsim/core/data_dirs.h>
 #include <armsim/core/errors.h>
 #include <armsim/core/text.h>
 #include <armsim/scene/feasibility.h>
@@ -92,49 +92,6 @@ std::shared_ptr<const mjModel> make_plant_model(const mjModel* nominal, const Pa
 
 }  // namespace
 
-// The file holding this code: the Python module (a shared object) when Python loaded it, else
-// the running program, which links the library statically.
-static fs::path code_file() {
-  Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&code_file), &info) && info.dli_fname) {
-    const std::string name = info.dli_fname;
-    if (name.find(".so") != std::string::npos) return fs::path(name);
-  }
-  std::error_code ec;
-  return fs::read_symlink("/proc/self/exe", ec);
-}
-
-// Where scenes and arms are looked for by name: $ARMSIM_DATA_DIR if set, the working directory,
-// then the running code's own data. Code inside the build tree it was built in (the armsim
-// program, the tests, the Python module of build/python/) reads the source tree; any other reads
-// PREFIX/share/armsim of the prefix it is installed in (PREFIX/bin/armsim, or the module in
-// PREFIX/PYTHONDIR/armsim/), so a relocated, copied or DESTDIR-staged install finds its own data
-// and never the source tree. A program of its own linking the library, elsewhere, falls back to
-// the configured prefix's.
-static std::vector<fs::path> data_dirs() {
-  std::vector<fs::path> dirs;
-  if (const char* env = std::getenv("ARMSIM_DATA_DIR"); env && *env) dirs.emplace_back(env);
-  dirs.emplace_back(".");
-  std::error_code ec;
-  const fs::path code = code_file();
-  const fs::path file = code.empty() ? code : fs::weakly_canonical(code, ec);
-  const fs::path build = fs::weakly_canonical(ARMSIM_BUILD_DIR, ec);
-  const fs::path dir = file.parent_path();
-  const auto [end, _] = std::mismatch(build.begin(), build.end(), dir.begin(), dir.end());
-  if (!file.empty() && !build.empty() && end == build.end()) {
-    dirs.emplace_back(ARMSIM_SOURCE_DIR);
-  } else {
-    const bool module = file.extension() == ".so";
-    const fs::path installed_in =
-        (module ? fs::path(ARMSIM_INSTALL_PYTHONDIR) / "armsim" : fs::path(ARMSIM_INSTALL_BINDIR)).lexically_normal();
-    fs::path prefix = dir;
-    for (auto it = installed_in.begin(); it != installed_in.end() && !prefix.empty(); ++it) prefix = prefix.parent_path();
-    if (!file.empty()) dirs.push_back(prefix / ARMSIM_INSTALL_DATADIR);
-    dirs.emplace_back(ARMSIM_DEFAULT_DATA_DIR);
-  }
-  return dirs;
-}
-
 std::string resolve_model_path(const std::string& scene_path, const std::string& model) {
   const fs::path beside = (fs::path(scene_path).parent_path() / model).lexically_normal();
   std::error_code ec;
@@ -176,25 +133,21 @@ TableReader Scene::controller_params(const std::string& controller) const {
   return TableReader(mine, file, "controllers." + controller);
 }
 
-Scene load_scene(const std::string& scene_path, const std::vector<std::string>& overrides) {
-  std::string file_bytes;
-  auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path, &file_bytes));
-  for (const std::string& o : overrides) apply_override(*doc, o, "--set");
-  TableReader r(doc.get(), scene_path, "");
-  auto parameters = std::make_shared<ParameterLog>();
-  r.record_into(parameters);
-  Scene s;
-  s.file = scene_path;
-  s.document = doc;
-  s.overrides = overrides;
+namespace {
+
+// load_scene's readers, one a part of the file, in the order their checks run (the first bad
+// field is the one reported).
+
+// name, description, paper_table and the arm: the model loaded, its hash and the file's.
+void read_identity(const TableReader& r, const std::string& file_bytes, Scene& s) {
   s.name = r.string("name");
   s.description = r.string("description", "");
   s.paper_table = r.string("paper_table", "");
   if (!s.paper_table.empty() && s.paper_table != "rectangle" && s.paper_table != "circle")
     r.fail("paper_table", "must be \"rectangle\" or \"circle\" (the paper's two cases), or absent");
   const std::string model = r.string("model");
-  check_path_text(model, fmt::format("{}: field 'model'", scene_path));
-  s.model_file = resolve_model_path(scene_path, model);
+  check_path_text(model, fmt::format("{}: field 'model'", s.file));
+  s.model_file = resolve_model_path(s.file, model);
   try {
     s.model = std::shared_ptr<const mjModel>(load_arm_model(s.model_file).release(), ModelDeleter());
   } catch (const InputError& e) {
@@ -202,6 +155,11 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   }
   s.file_sha256 = sha256_hex(file_bytes);
   s.model_sha256 = sha256_hex(read_whole_file(s.model_file));
+}
+
+// The run's length, the start and rest postures, the speed limit, the elbow branch and the
+// kinematics it selects, and the log interval.
+void read_start(const TableReader& r, Scene& s) {
   const int n = s.model->nu;  // one motor per joint (load_arm_model)
   s.duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
   const Eigen::VectorXd q0_deg = r.vector("initial_q_deg", n);
@@ -219,7 +177,7 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   for (int j = 0; j < n; ++j)
     if (s.model->jnt_limited[j] && (s.q0[j] < s.model->jnt_range[2 * j] || s.q0[j] > s.model->jnt_range[2 * j + 1]))
       s.warnings.push_back(fmt::format("{}: field 'initial_q_deg': joint {} starts at {} deg, beyond its stops [{:.1f}, {:.1f}] deg",
-                                       scene_path, j + 1, q0_deg[j], s.model->jnt_range[2 * j] / kDeg,
+                                       s.file, j + 1, q0_deg[j], s.model->jnt_range[2 * j] / kDeg,
                                        s.model->jnt_range[2 * j + 1] / kDeg));
   if (r.has("joint_speed_limit_deg_s"))
     s.joint_speed_limit = require_positive(r, "joint_speed_limit_deg_s", r.number("joint_speed_limit_deg_s"), 3600.0) * kDeg;
@@ -241,29 +199,34 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
   const double dt = s.model->opt.timestep;
   if (std::abs(s.log_interval / dt - std::round(s.log_interval / dt)) > 1e-9)
     r.fail("log_interval_s", fmt::format("must be a multiple of the model timestep {} s", dt));
-  // Every motor must be limited to the same symmetric +-L (the paper's +-12 V): the controllers'
-  // bounds, the saturation metric and the feasibility check all use that one limit.
-  s.voltage_limit = s.model->actuator_ctrlrange[1];
-  for (int i = 0; i < s.model->nu; ++i)
-    if (!s.model->actuator_ctrllimited[i] || !(s.voltage_limit > 0) ||
-        s.model->actuator_ctrlrange[2 * i] != -s.voltage_limit || s.model->actuator_ctrlrange[2 * i + 1] != s.voltage_limit)
+}
+
+// Every motor must be limited to the same symmetric +-L (the paper's +-12 V): the controllers'
+// bounds, the saturation metric and the feasibility check all use that one limit.
+void read_voltage_limit(const TableReader& r, Scene& s) {
+  const mjModel* m = s.model.get();
+  s.voltage_limit = m->actuator_ctrlrange[1];
+  for (int i = 0; i < m->nu; ++i)
+    if (!m->actuator_ctrllimited[i] || !(s.voltage_limit > 0) || m->actuator_ctrlrange[2 * i] != -s.voltage_limit ||
+        m->actuator_ctrlrange[2 * i + 1] != s.voltage_limit)
       r.fail("model", fmt::format("{}: every motor needs ctrllimited=\"true\" and the same symmetric ctrlrange "
                                   "(\"-L L\" volts); actuator '{}' does not", s.model_file,
-                                  mj_id2name(s.model.get(), mjOBJ_ACTUATOR, i) ? mj_id2name(s.model.get(), mjOBJ_ACTUATOR, i) : std::to_string(i)));
+                                  mj_id2name(m, mjOBJ_ACTUATOR, i) ? mj_id2name(m, mjOBJ_ACTUATOR, i) : std::to_string(i)));
+}
 
-  const TableReader path_reader = r.table("path");
-  s.path = read_path(path_reader);
-  check_reachable(s, path_reader);
+// [metrics]: when the path counts as reached, and the settling time.
+void read_metrics(const TableReader& m, Scene& s) {
+  s.reach_tolerance = require_positive(m, "reach_tolerance_m", m.number("reach_tolerance_m", 0.002), 1.0);
+  s.reach_hold = require_nonnegative(m, "reach_hold_s", m.number("reach_hold_s", 1.0), s.duration);
+  s.settle_time = require_nonnegative(m, "settle_time_s", m.number("settle_time_s", 5.0), s.duration);
+  m.reject_unknown_keys();
+}
 
-  if (auto t = r.optional_table("sensors")) s.sensors = read_sensor_settings(*t, s.model.get());
-  if (auto m = r.optional_table("metrics")) {
-    s.reach_tolerance = require_positive(*m, "reach_tolerance_m", m->number("reach_tolerance_m", 0.002), 1.0);
-    s.reach_hold = require_nonnegative(*m, "reach_hold_s", m->number("reach_hold_s", 1.0), s.duration);
-    s.settle_time = require_nonnegative(*m, "settle_time_s", m->number("settle_time_s", 5.0), s.duration);
-    m->reject_unknown_keys();
-  }
-  // The simulated truth may differ from the nominal model every controller gets ([plant]), and
-  // change during the run ([events.plant], applied in time order over what is in force).
+// The simulated truth may differ from the nominal model every controller gets ([plant]), and
+// change during the run ([[events]] with a [events.plant], applied in time order over what is in
+// force). The events end up sorted by time, each with the plant it leaves in force.
+void read_plant_and_events(const TableReader& r, Scene& s) {
+  const int n = s.model->nu;
   if (auto p = r.optional_table("plant")) {
     s.plant_errors = read_parameter_errors(*p, n);
     p->reject_unknown_keys();
@@ -289,41 +252,75 @@ Scene load_scene(const std::string& scene_path, const std::vector<std::string>& 
     }
   }
   s.events = std::move(sorted);
-  for (size_t i = 0; i < s.events.size(); ++i)
-    if (s.events[i].time > s.duration)
+  for (const SceneEvent& e : s.events)
+    if (e.time > s.duration)
       s.warnings.push_back(fmt::format("{}: an event at t = {} s comes after the end of the run ({} s) and never happens",
-                                       scene_path, s.events[i].time, s.duration));
-  // Shared libraries registering controllers (loaded by the simulation layer before the
-  // [controllers.X] tables are checked): relative to the scene file, kept absolute.
+                                       s.file, e.time, s.duration));
+}
+
+// Shared libraries registering controllers (loaded by the simulation layer before the
+// [controllers.X] tables are checked): relative to the scene file, kept absolute.
+void read_plugins(const TableReader& r, Scene& s) {
   const std::vector<std::string> plugins = r.strings("plugins", {});
   for (size_t i = 0; i < plugins.size(); ++i) {
     const std::string field = fmt::format("plugins[{}]", i);
-    check_path_text(plugins[i], fmt::format("{}: field '{}'", scene_path, field));
-    const fs::path file = fs::absolute(fs::path(scene_path).parent_path() / plugins[i]).lexically_normal();
+    check_path_text(plugins[i], fmt::format("{}: field '{}'", s.file, field));
+    const fs::path file = fs::absolute(fs::path(s.file).parent_path() / plugins[i]).lexically_normal();
     std::error_code ec;
     if (!fs::is_regular_file(file, ec))
       r.fail("plugins", fmt::format("{}: no such file ({} relative to the scene file)", file.string(), field));
     s.plugins.push_back(file.string());
   }
-  r.ignore("training");  // read by `armsim train` (training_data.cc)
+}
+
+// A warning for each phase of the plant (payload, parameter events) in which the path needs more
+// voltage or joint speed than the scene allows.
+void warn_infeasible_phases(Scene& s) {
+  for (const PlantPhase& phase : plant_phases(s)) {
+    const FeasibilityReport f = path_feasibility(s, phase);
+    if (!f.within_voltage(s.voltage_limit))
+      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs up to {:.2f} V (limit {} V): no controller "
+                                       "can follow all of it (see `armsim check`)",
+                                       s.file, phase.start, phase.cause, f.max_abs_voltage.maxCoeff(), s.voltage_limit));
+    if (!f.within_speed(s.joint_speed_limit))
+      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs joint speeds up to {:.1f} deg/s (field "
+                                       "'joint_speed_limit_deg_s': {:.1f} deg/s)",
+                                       s.file, phase.start, phase.cause, to_degrees(f.max_abs_joint_speed.maxCoeff()),
+                                       to_degrees(s.joint_speed_limit)));
+  }
+}
+
+}  // namespace
+
+Scene load_scene(const std::string& scene_path, const std::vector<std::string>& overrides) {
+  std::string file_bytes;
+  auto doc = std::make_shared<toml::table>(parse_toml_file(scene_path, &file_bytes));
+  for (const std::string& o : overrides) apply_override(*doc, o, "--set");
+  TableReader r(doc.get(), scene_path, "");
+  auto parameters = std::make_shared<ParameterLog>();
+  r.record_into(parameters);
+  Scene s;
+  s.file = scene_path;
+  s.document = doc;
+  s.overrides = overrides;
+  read_identity(r, file_bytes, s);
+  read_start(r, s);
+  read_voltage_limit(r, s);
+  const TableReader path_reader = r.table("path");
+  s.path = read_path(path_reader);
+  check_reachable(s, path_reader);
+  if (auto t = r.optional_table("sensors")) s.sensors = read_sensor_settings(*t, s.model.get());
+  if (auto m = r.optional_table("metrics")) read_metrics(*m, s);
+  read_plant_and_events(r, s);
+  read_plugins(r, s);
+  r.ignore("training");  // read by `armsim train` (src/training/training_data.cc)
   // Each [controllers.X] must be a table; its name and keys are checked by the controllers
   // (check_scene_controllers, in the simulation layer that knows them).
   if (auto c = r.optional_table("controllers"))
     for (const std::string& k : c->keys()) c->table(k);
   r.reject_unknown_keys();
   s.parameters = *parameters;
-  for (const PlantPhase& phase : plant_phases(s)) {
-    const FeasibilityReport f = path_feasibility(s, phase);
-    if (!f.within_voltage(s.voltage_limit))
-      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs up to {:.2f} V (limit {} V): no controller "
-                                       "can follow all of it (see `armsim check`)",
-                                       scene_path, phase.start, phase.cause, f.max_abs_voltage.maxCoeff(), s.voltage_limit));
-    if (!f.within_speed(s.joint_speed_limit))
-      s.warnings.push_back(fmt::format("{}: from t = {} s ({}) the path needs joint speeds up to {:.1f} deg/s (field "
-                                       "'joint_speed_limit_deg_s': {:.1f} deg/s)",
-                                       scene_path, phase.start, phase.cause, to_degrees(f.max_abs_joint_speed.maxCoeff()),
-                                       to_degrees(s.joint_speed_limit)));
-  }
+  warn_infeasible_phases(s);
   return s;
 }
 
