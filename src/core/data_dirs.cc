@@ -1,11 +1,11 @@
-#include <armsim/core/data_dirs.h>
-
 #include <dlfcn.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <system_error>
+
+#include <armsim/core/data_dirs.h>
 
 namespace armsim {
 namespace fs = std::filesystem;
@@ -42,7 +42,8 @@ std::vector<fs::path> data_dirs() {
     const fs::path installed_in =
         (module ? fs::path(ARMSIM_INSTALL_PYTHONDIR) / "armsim" : fs::path(ARMSIM_INSTALL_BINDIR)).lexically_normal();
     fs::path prefix = dir;
-    for (auto it = installed_in.begin(); it != installed_in.end() && !prefix.empty(); ++it) prefix = prefix.parent_path();
+    for (auto it = installed_in.begin(); it != installed_in.end() && !prefix.empty(); ++it)
+      prefix = prefix.parent_path();
     if (!file.empty()) dirs.push_back(prefix / ARMSIM_INSTALL_DATADIR);
     dirs.emplace_back(ARMSIM_DEFAULT_DATA_DIR);
   }

@@ -150,44 +150,65 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     : width_(options.width), height_(options.height), options_(options) {
   validate_frame_options(options, scene.plant_model.get(), static_cast<int>(views.size()));
   gl_ = std::make_unique<GlContext>(options.gl);
+  prepare_model(scene);
+  mjv_defaultOption(&vopt_);
+  mjvCamera path_camera;
+  mjv_defaultCamera(&path_camera);
+  frame_path(*scene.path, path_camera);
+  const bool named_camera = choose_camera(path_camera);
+  make_gl_context(static_cast<int>(views.size()));
+  path_geoms_ = path_geoms(*scene.path);
+  const double plot_t = make_views(views);
+  std::vector<const RunRecorder*> runs;
+  for (const auto& v : views_) runs.push_back(v->run);
+  fit_axis(runs, plot_t);
+  if (!named_camera) keep_hands_in_view(scene, runs, plot_t);
+  if (options.zoom_mm > 0) prepare_zoom(scene, path_camera);
+  make_figures(plot_t);
+  readback_.resize(static_cast<size_t>(3) * width_ * height_);
+}
 
+// The plant's model, copied for drawing only: the recordings were simulated on the plant's.
+void SceneRenderer::prepare_model(const Scene& scene) {
   model_ = copy_model(scene.plant_model.get());
   // Size the offscreen buffer to the frame: no limit from the model file, no wasted pixels.
   model_->vis.global.offwidth = width_;
   model_->vis.global.offheight = height_;
   // Software GL (llvmpipe on two cores) renders 4x multisampling, shadows and floor reflections
   // at about a sixth of the plain speed: the plain look is the default.
-  if (!options.high_quality) model_->vis.quality.offsamples = 0;
-
-  lower_floor_below_reach(model_.get());  // drawing only: the recordings were simulated on the plant's
+  if (!options_.high_quality) model_->vis.quality.offsamples = 0;
+  lower_floor_below_reach(model_.get());
   data_ = make_data(model_.get());
+}
 
-  mjv_defaultOption(&vopt_);
+// The model's camera of that name, else the path camera; true for a named camera.
+bool SceneRenderer::choose_camera(const mjvCamera& path_camera) {
   mjv_defaultCamera(&camera_);
-  mjvCamera path_camera;
-  mjv_defaultCamera(&path_camera);
-  frame_path(*scene.path, path_camera);
-  const int cam_id = mj_name2id(model_.get(), mjOBJ_CAMERA, options.camera.c_str());
+  const int cam_id = mj_name2id(model_.get(), mjOBJ_CAMERA, options_.camera.c_str());
   if (cam_id >= 0) {
     camera_.type = mjCAMERA_FIXED;
     camera_.fixedcamid = cam_id;
-  } else {
-    camera_ = path_camera;  // "path"; the hand is kept in view below, once the recordings are known
+    return true;
   }
+  camera_ = path_camera;  // "path"; the hand is kept in view once the recordings are known
+  return false;
+}
 
+void SceneRenderer::make_gl_context(int views) {
   mjr_defaultContext(&con_);
-  const int n = static_cast<int>(views.size());
-  mjr_makeContext(model_.get(), &con_, font_scale(overlaid() ? width_ : width_ / n, height_));
+  mjr_makeContext(model_.get(), &con_, font_scale(overlaid() ? width_ : width_ / views, height_));
   mjr_setBuffer(mjFB_OFFSCREEN, &con_);
   if (con_.currentBuffer != mjFB_OFFSCREEN || con_.offWidth < width_ || con_.offHeight < height_) {
     mjr_freeContext(&con_);
     throw std::runtime_error(fmt::format("OpenGL: no {}x{} offscreen buffer ({})", width_, height_, gl_->description()));
   }
+}
 
-  path_geoms_ = path_geoms(*scene.path);
-
-  // A scene per viewport: every view's side by side, the first view's alone for the overlay (room
-  // for every arm and trace). add_geom drops decorations that do not fit, never the model's geoms.
+// A scene per viewport: every view's side by side, the first view's alone for the overlay (room
+// for every arm and trace). add_geom drops decorations that do not fit, never the model's geoms.
+// Returns the plotted time span: the longest recording's, or the options'.
+double SceneRenderer::make_views(const std::vector<ViewSource>& views) {
+  const int n = static_cast<int>(views.size());
   const int arms = overlaid() ? n : 1;
   const int maxgeom = arm_scene_size(model_.get(), arms, static_cast<int>(path_geoms_.size()));
   double longest = 0;
@@ -201,55 +222,60 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     mjv_defaultScene(&v->zoom_scn);
     if (!overlaid() || i == 0) {
       mjv_makeScene(model_.get(), &v->scn, maxgeom);
-      if (options.zoom_mm > 0) mjv_makeScene(model_.get(), &v->zoom_scn, maxgeom);
+      if (options_.zoom_mm > 0) mjv_makeScene(model_.get(), &v->zoom_scn, maxgeom);
     }
-    if (!options.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
+    if (!options_.high_quality) v->scn.flags[mjRND_SHADOW] = v->scn.flags[mjRND_REFLECTION] = 0;
     v->zoom_scn.flags[mjRND_SHADOW] = v->zoom_scn.flags[mjRND_REFLECTION] = 0;
     if (overlaid()) v->trace.set_rgba(controller_colour(i).rgba);
     longest = std::max(longest, src.run->end_time());
     views_.push_back(std::move(v));
   }
-  const double plot_t = options.plot_duration > 0 ? options.plot_duration : longest;
+  return options_.plot_duration > 0 ? options_.plot_duration : longest;
+}
 
-  // Fitted once to every recording (as far as the video goes), so frames and views compare.
-  std::vector<const RunRecorder*> runs;
-  for (const auto& v : views_) runs.push_back(v->run);
+// Fitted once to every recording (as far as the video goes), so frames and views compare.
+void SceneRenderer::fit_axis(const std::vector<const RunRecorder*>& runs, double plot_t) {
   axis_ = fit_error_axis(runs, plot_t);
-  if (axis_.log) {
-    // A tick every `step` decades, as many as the plot has room for (about 20 pixels each, past
-    // its title and axis label): the axis starts a whole number of steps below its top.
-    const int room = std::max(2, (plot_rect(viewport(0)).height - 60) / 20);
-    const int decades = static_cast<int>(axis_.hi - axis_.lo);
-    const int step = (decades + room - 2) / (room - 1);
-    axis_.lo = axis_.hi - static_cast<float>(step * ((decades + step - 1) / step));
-    log_ticks_ = (decades + step - 1) / step + 1;
-  }
-  if (cam_id < 0) {
-    // The path and every recorded hand position near it (an arm that collapses far away is not
-    // followed) inside the view.
-    std::vector<Eigen::Vector3d> keep = sample_geometry(*scene.path, 64);
-    const Eigen::Vector3d centre(camera_.lookat[0], camera_.lookat[1], camera_.lookat[2]);
-    double radius = 0;
-    for (const Eigen::Vector3d& p : keep) radius = std::max(radius, (p - centre).norm());
-    const double followed = std::max(0.25, 3 * radius);
-    for (const RunRecorder* run : runs)
-      for (const RecordedState& s : run->states())
-        if (s.t <= plot_t + 1e-9 && (s.ee - centre).norm() <= followed) keep.push_back(s.ee);
-    // Clear of the zoom inset's column at the right.
-    const mjrRect vp = viewport(0), inset = options.zoom_mm > 0 ? inset_rect(vp, options.overlay) : mjrRect{0, 0, 0, 0};
-    const double reserved = inset.width > 0 ? static_cast<double>(vp.left + vp.width - inset.left) / vp.width : 0;
-    keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, reserved, camera_);
-  }
-  if (options.zoom_mm > 0) {
-    // Segments 0.2 mm long: a corner is cut by at most 0.1 mm, a hundredth of the inset.
-    fine_path_geoms_ = path_geoms(*scene.path, 0.0002, 20000);
-    mjv_defaultCamera(&zoom_camera_);
-    look_along_normal(sample_geometry(*scene.path, 256), free_camera_forward(path_camera), path_camera.azimuth,
-                      zoom_camera_);
-    // The inset's height is zoom_mm across at the lookat.
-    zoom_camera_.distance = 0.5e-3 * options.zoom_mm / std::tan(0.5 * model_->vis.global.fovy * M_PI / 180);
-  }
+  if (!axis_.log) return;
+  // A tick every `step` decades, as many as the plot has room for (about 20 pixels each, past
+  // its title and axis label): the axis starts a whole number of steps below its top.
+  const int room = std::max(2, (plot_rect(viewport(0)).height - 60) / 20);
+  const int decades = static_cast<int>(axis_.hi - axis_.lo);
+  const int step = (decades + room - 2) / (room - 1);
+  axis_.lo = axis_.hi - static_cast<float>(step * ((decades + step - 1) / step));
+  log_ticks_ = (decades + step - 1) / step + 1;
+}
 
+// The path camera: the path and every recorded hand position near it (an arm that collapses far
+// away is not followed) inside the view, clear of the zoom inset's column at the right.
+void SceneRenderer::keep_hands_in_view(const Scene& scene, const std::vector<const RunRecorder*>& runs, double plot_t) {
+  std::vector<Eigen::Vector3d> keep = sample_geometry(*scene.path, 64);
+  const Eigen::Vector3d centre(camera_.lookat[0], camera_.lookat[1], camera_.lookat[2]);
+  double radius = 0;
+  for (const Eigen::Vector3d& p : keep) radius = std::max(radius, (p - centre).norm());
+  const double followed = std::max(0.25, 3 * radius);
+  for (const RunRecorder* run : runs)
+    for (const RecordedState& s : run->states())
+      if (s.t <= plot_t + 1e-9 && (s.ee - centre).norm() <= followed) keep.push_back(s.ee);
+  const mjrRect vp = viewport(0), inset = options_.zoom_mm > 0 ? inset_rect(vp, options_.overlay) : mjrRect{0, 0, 0, 0};
+  const double reserved = inset.width > 0 ? static_cast<double>(vp.left + vp.width - inset.left) / vp.width : 0;
+  keep_in_view(model_.get(), keep, static_cast<double>(vp.width) / vp.height, reserved, camera_);
+}
+
+// The zoom inset: the path in fine segments and a camera along the path plane's normal.
+void SceneRenderer::prepare_zoom(const Scene& scene, const mjvCamera& path_camera) {
+  // Segments 0.2 mm long: a corner is cut by at most 0.1 mm, a hundredth of the inset.
+  fine_path_geoms_ = path_geoms(*scene.path, 0.0002, 20000);
+  mjv_defaultCamera(&zoom_camera_);
+  look_along_normal(sample_geometry(*scene.path, 256), free_camera_forward(path_camera), path_camera.azimuth,
+                    zoom_camera_);
+  // The inset's height is zoom_mm across at the lookat.
+  zoom_camera_.distance = 0.5e-3 * options_.zoom_mm / std::tan(0.5 * model_->vis.global.fovy * M_PI / 180);
+}
+
+// The error plot of each viewport, on the shared axis.
+void SceneRenderer::make_figures(double plot_t) {
+  const int n = static_cast<int>(views_.size());
   for (int i = 0; i < (overlaid() ? 1 : n); ++i) {
     views_[i]->figure = std::make_unique<mjvFigure>();
     mjvFigure& f = *views_[i]->figure;
@@ -280,7 +306,6 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<ViewSource> views, 
     std::snprintf(f.yformat, sizeof(f.yformat), axis_.log ? "1e%%.0f" : "%%.3g");
     std::snprintf(f.minwidth, sizeof(f.minwidth), "00.00");
   }
-  readback_.resize(static_cast<size_t>(3) * width_ * height_);
 }
 
 SceneRenderer::~SceneRenderer() {

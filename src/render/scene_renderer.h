@@ -102,6 +102,15 @@ class SceneRenderer {
 
  private:
   struct View;
+  // The constructor's steps, in order.
+  void prepare_model(const Scene& scene);
+  bool choose_camera(const mjvCamera& path_camera);
+  void make_gl_context(int views);
+  double make_views(const std::vector<ViewSource>& views);
+  void fit_axis(const std::vector<const RunRecorder*>& runs, double plot_t);
+  void keep_hands_in_view(const Scene& scene, const std::vector<const RunRecorder*>& runs, double plot_t);
+  void prepare_zoom(const Scene& scene, const mjvCamera& path_camera);
+  void make_figures(double plot_t);
   void advance(size_t index, double t);
   void build_scene(mjvScene& scn, size_t first, size_t last);
   void draw_zoom(View& owner, size_t first, size_t last, const mjrRect& viewport);

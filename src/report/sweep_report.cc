@@ -367,128 +367,158 @@ std::string describe_grouping(const Variable& v) {
   return fmt::format("{} distinct non-numeric values: not grouped (more than {})", v.distinct, kMaxGroups);
 }
 
-std::string markdown(const SweepTable& t, const Analysis& a) {
-  fmt::memory_buffer b;
-  auto out = std::back_inserter(b);
-  const std::size_t nc = t.controllers.size(), nm = a.metrics.size();
-  const auto header = [&](const std::string& first, const std::string& extra = "") {
-    fmt::format_to(out, "| {} |{}", first, extra.empty() ? "" : " " + extra + " |");
-    for (const std::string& c : t.controllers) fmt::format_to(out, " {} |", c);
-    fmt::format_to(out, "\n|---|{}", extra.empty() ? "" : "---:|");
-    for (std::size_t i = 0; i < nc; ++i) fmt::format_to(out, "---:|");
-    fmt::format_to(out, "\n");
-  };
-  fmt::format_to(out, "## Sweep: {} case{} x {} controller{}\n\n", t.cases, t.cases == 1 ? "" : "s", nc, nc == 1 ? "" : "s");
-  if (!a.variables.empty()) {
-    fmt::format_to(out, "Swept:\n");
-    for (const Variable& v : a.variables) fmt::format_to(out, "- `{}`: {}\n", v.name, describe_grouping(v));
-    fmt::format_to(out, "\n");
-  }
-  std::vector<std::string> excluded;
-  for (const MetricColumn* c : a.excluded) excluded.push_back(c->key);
-  fmt::format_to(out,
-                 "Mean ± sample standard deviation over the runs with a value, and the 95 % Student-t interval of the "
-                 "mean (none for a single value); the best mean per metric in bold. A run without a value (e.g. it "
-                 "never reached the path) is counted as \"no value\", a run that ended early as failed; neither "
-                 "enters the figures. Left out of the statistics: the compute-time and real-time-factor metrics ({}), "
-                 "which measure the machine the sweep ran on rather than the controller. Every other metric is in "
-                 "report.json and report.csv.\n\n",
-                 join_names(excluded));
+// The sweep report's Markdown: the introduction, the statistics over all cases, the paired
+// comparisons and the groups of each swept variable, a section a member.
+class MarkdownReport {
+ public:
+  MarkdownReport(const SweepTable& t, const Analysis& a)
+      : t_(t), a_(a), nc_(t.controllers.size()), nm_(a.metrics.size()), mse_(a.metric_index(kGroupMetric)) {}
 
-  fmt::format_to(out, "### Per controller, over all cases\n\n");
-  header("metric");
-  const std::size_t mse = a.metric_index(kGroupMetric);
-  fmt::format_to(out, "| runs failed |");
-  for (std::size_t k = 0; k < nc; ++k) fmt::format_to(out, " {} of {} |", a.overall[k * nm + mse].failed, t.cases);
-  fmt::format_to(out, "\n");
-  for (const std::string& key : kMainMetrics) {
-    const std::size_t m = a.metric_index(key);
-    const MetricColumn& c = *a.metrics[m];
-    std::vector<double> means;
-    for (std::size_t k = 0; k < nc; ++k) means.push_back(a.overall[k * nm + m].mean);
-    const std::vector<bool> best = best_means(c, means);
-    fmt::format_to(out, "| {} |", c.label);
-    for (std::size_t k = 0; k < nc; ++k) {
-      const Stats& s = a.overall[k * nm + m];
-      std::string cell = bold_if(best[k], shown(c, s.mean));
-      if (std::isfinite(s.sd)) cell += " ± " + shown(c, s.sd);
-      if (std::isfinite(s.ci_low)) cell += " " + interval(c, s);
-      if (s.missing) cell += fmt::format(" ({} no value)", s.missing);
-      fmt::format_to(out, " {} |", cell);
-    }
-    fmt::format_to(out, "\n");
-  }
-  fmt::format_to(out, "\nMedian [min, max]:\n\n");
-  header("metric");
-  for (const std::string& key : kMainMetrics) {
-    const std::size_t m = a.metric_index(key);
-    const MetricColumn& c = *a.metrics[m];
-    fmt::format_to(out, "| {} |", c.label);
-    for (std::size_t k = 0; k < nc; ++k) {
-      const Stats& s = a.overall[k * nm + m];
-      fmt::format_to(out, " {} |",
-                     s.n ? fmt::format("{} [{}, {}]", shown(c, s.median), shown(c, s.min), shown(c, s.max)) : "n/a");
-    }
-    fmt::format_to(out, "\n");
+  std::string text() {
+    introduction();
+    overall();
+    paired();
+    by_variable();
+    return fmt::to_string(b_);
   }
 
-  if (!a.pairs.empty()) {
-    fmt::format_to(out,
-                   "\n### Paired, case by case\n\nOver the cases where both controllers have a value: the share of "
-                   "cases each is better (equal values are ties) and the mean difference (first − second) with its 95 "
-                   "% interval.\n");
-    for (std::size_t p = 0; p < a.pairs.size(); ++p) {
-      const std::string &na = t.controllers[a.pairs[p].first], &nb = t.controllers[a.pairs[p].second];
-      fmt::format_to(out, "\n{} vs {}:\n", na, nb);
+ private:
+  template <typename... Args>
+  void put(fmt::format_string<Args...> format, Args&&... args) {
+    fmt::format_to(std::back_inserter(b_), format, std::forward<Args>(args)...);
+  }
+
+  // A table's header: the first column, an optional second, then one column per controller.
+  void header(const std::string& first, const std::string& extra = "") {
+    put("| {} |{}", first, extra.empty() ? "" : " " + extra + " |");
+    for (const std::string& c : t_.controllers) put(" {} |", c);
+    put("\n|---|{}", extra.empty() ? "" : "---:|");
+    for (std::size_t i = 0; i < nc_; ++i) put("---:|");
+    put("\n");
+  }
+
+  void introduction() {
+    put("## Sweep: {} case{} x {} controller{}\n\n", t_.cases, t_.cases == 1 ? "" : "s", nc_, nc_ == 1 ? "" : "s");
+    if (!a_.variables.empty()) {
+      put("Swept:\n");
+      for (const Variable& v : a_.variables) put("- `{}`: {}\n", v.name, describe_grouping(v));
+      put("\n");
+    }
+    std::vector<std::string> excluded;
+    for (const MetricColumn* c : a_.excluded) excluded.push_back(c->key);
+    put("Mean ± sample standard deviation over the runs with a value, and the 95 % Student-t interval of the "
+        "mean (none for a single value); the best mean per metric in bold. A run without a value (e.g. it "
+        "never reached the path) is counted as \"no value\", a run that ended early as failed; neither "
+        "enters the figures. Left out of the statistics: the compute-time and real-time-factor metrics ({}), "
+        "which measure the machine the sweep ran on rather than the controller. Every other metric is in "
+        "report.json and report.csv.\n\n",
+        join_names(excluded));
+  }
+
+  // Mean, deviation and interval per controller and metric, then median and range.
+  void overall() {
+    put("### Per controller, over all cases\n\n");
+    header("metric");
+    put("| runs failed |");
+    for (std::size_t k = 0; k < nc_; ++k) put(" {} of {} |", a_.overall[k * nm_ + mse_].failed, t_.cases);
+    put("\n");
+    for (const std::string& key : kMainMetrics) {
+      const std::size_t m = a_.metric_index(key);
+      const MetricColumn& c = *a_.metrics[m];
+      std::vector<double> means;
+      for (std::size_t k = 0; k < nc_; ++k) means.push_back(a_.overall[k * nm_ + m].mean);
+      const std::vector<bool> best = best_means(c, means);
+      put("| {} |", c.label);
+      for (std::size_t k = 0; k < nc_; ++k) {
+        const Stats& s = a_.overall[k * nm_ + m];
+        std::string cell = bold_if(best[k], shown(c, s.mean));
+        if (std::isfinite(s.sd)) cell += " ± " + shown(c, s.sd);
+        if (std::isfinite(s.ci_low)) cell += " " + interval(c, s);
+        if (s.missing) cell += fmt::format(" ({} no value)", s.missing);
+        put(" {} |", cell);
+      }
+      put("\n");
+    }
+    put("\nMedian [min, max]:\n\n");
+    header("metric");
+    for (const std::string& key : kMainMetrics) {
+      const std::size_t m = a_.metric_index(key);
+      const MetricColumn& c = *a_.metrics[m];
+      put("| {} |", c.label);
+      for (std::size_t k = 0; k < nc_; ++k) {
+        const Stats& s = a_.overall[k * nm_ + m];
+        put(" {} |", s.n ? fmt::format("{} [{}, {}]", shown(c, s.median), shown(c, s.min), shown(c, s.max)) : "n/a");
+      }
+      put("\n");
+    }
+  }
+
+  void paired() {
+    if (a_.pairs.empty()) return;
+    put("\n### Paired, case by case\n\nOver the cases where both controllers have a value: the share of "
+        "cases each is better (equal values are ties) and the mean difference (first − second) with its 95 "
+        "% interval.\n");
+    for (std::size_t p = 0; p < a_.pairs.size(); ++p) {
+      const std::string &na = t_.controllers[a_.pairs[p].first], &nb = t_.controllers[a_.pairs[p].second];
+      put("\n{} vs {}:\n", na, nb);
       for (const std::string& key : kMainMetrics) {
-        const std::size_t m = a.metric_index(key);
-        const MetricColumn& c = *a.metrics[m];
-        const Paired& d = a.paired[p * nm + m];
+        const std::size_t m = a_.metric_index(key);
+        const MetricColumn& c = *a_.metrics[m];
+        const Paired& d = a_.paired[p * nm_ + m];
         const std::size_t n = d.difference.n;
-        fmt::format_to(out, "- {}: ", c.label);
+        put("- {}: ", c.label);
         if (n == 0)
-          fmt::format_to(out, "no case where both have a value");
+          put("no case where both have a value");
         else {
-          fmt::format_to(out, "{} better in {:.0f} % of {} case{} ({} {:.0f} %, ties {:.0f} %), mean difference {}", na,
-                         100 * share(d.a_wins, n), n, n == 1 ? "" : "s", nb, 100 * share(d.b_wins, n),
-                         100 * share(d.ties, n), shown(c, d.difference.mean));
-          if (std::isfinite(d.difference.ci_low)) fmt::format_to(out, " {}", interval(c, d.difference));
+          put("{} better in {:.0f} % of {} case{} ({} {:.0f} %, ties {:.0f} %), mean difference {}", na,
+              100 * share(d.a_wins, n), n, n == 1 ? "" : "s", nb, 100 * share(d.b_wins, n), 100 * share(d.ties, n),
+              shown(c, d.difference.mean));
+          if (std::isfinite(d.difference.ci_low)) put(" {}", interval(c, d.difference));
         }
         if (d.a_only || d.b_only)
-          fmt::format_to(out, "; a value for {} only in {} case{}, for {} only in {}", na, d.a_only,
-                         d.a_only == 1 ? "" : "s", nb, d.b_only);
-        fmt::format_to(out, "\n");
+          put("; a value for {} only in {} case{}, for {} only in {}", na, d.a_only, d.a_only == 1 ? "" : "s", nb,
+              d.b_only);
+        put("\n");
       }
     }
   }
 
-  const MetricColumn& mc = *a.metrics[mse];
-  for (const Variable& v : a.variables) {
-    fmt::format_to(out, "\n### By `{}`\n\n", v.name);
-    if (v.grouping == Grouping::kSkipped) {
-      fmt::format_to(out, "Not grouped: {} distinct non-numeric values (more than {}).\n", v.distinct, kMaxGroups);
-      continue;
-    }
-    fmt::format_to(out, "{}: mean [95 % interval] per group{}.\n\n", mc.label,
-                   v.grouping == Grouping::kBins ? " (quantile bins of the value: [smallest, largest])" : "");
-    header(v.name, "cases");
-    for (const Group& g : v.groups) {
-      std::vector<double> means;
-      for (std::size_t k = 0; k < nc; ++k) means.push_back(g.stats[k * nm + mse].mean);
-      const std::vector<bool> best = best_means(mc, means);
-      fmt::format_to(out, "| {} | {} |", g.label, g.cases.size());
-      for (std::size_t k = 0; k < nc; ++k) {
-        const Stats& s = g.stats[k * nm + mse];
-        std::string cell = bold_if(best[k], shown(mc, s.mean));
-        if (std::isfinite(s.ci_low)) cell += " " + interval(mc, s);
-        if (s.missing || s.failed) cell += fmt::format(" ({} no value, {} failed)", s.missing, s.failed);
-        fmt::format_to(out, " {} |", cell);
+  // The grouping metric per group of each swept variable.
+  void by_variable() {
+    const MetricColumn& mc = *a_.metrics[mse_];
+    for (const Variable& v : a_.variables) {
+      put("\n### By `{}`\n\n", v.name);
+      if (v.grouping == Grouping::kSkipped) {
+        put("Not grouped: {} distinct non-numeric values (more than {}).\n", v.distinct, kMaxGroups);
+        continue;
       }
-      fmt::format_to(out, "\n");
+      put("{}: mean [95 % interval] per group{}.\n\n", mc.label,
+          v.grouping == Grouping::kBins ? " (quantile bins of the value: [smallest, largest])" : "");
+      header(v.name, "cases");
+      for (const Group& g : v.groups) {
+        std::vector<double> means;
+        for (std::size_t k = 0; k < nc_; ++k) means.push_back(g.stats[k * nm_ + mse_].mean);
+        const std::vector<bool> best = best_means(mc, means);
+        put("| {} | {} |", g.label, g.cases.size());
+        for (std::size_t k = 0; k < nc_; ++k) {
+          const Stats& s = g.stats[k * nm_ + mse_];
+          std::string cell = bold_if(best[k], shown(mc, s.mean));
+          if (std::isfinite(s.ci_low)) cell += " " + interval(mc, s);
+          if (s.missing || s.failed) cell += fmt::format(" ({} no value, {} failed)", s.missing, s.failed);
+          put(" {} |", cell);
+        }
+        put("\n");
+      }
     }
   }
-  return fmt::to_string(b);
-}
+
+  const SweepTable& t_;
+  const Analysis& a_;
+  const std::size_t nc_, nm_, mse_;
+  fmt::memory_buffer b_;
+};
+
+std::string markdown(const SweepTable& t, const Analysis& a) { return MarkdownReport(t, a).text(); }
 
 // Shortest text that reads back to the same double; empty for no value.
 std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(); }
