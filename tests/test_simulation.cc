@@ -90,6 +90,22 @@ TEST(Simulation, ComputedTorqueTracksTheRectangleAndLosesTheCircleWhenThePayload
   EXPECT_GT(worst_after, 0.05);  // the unknown 8 kg drags the arm off the path (paper, fig. 20)
 }
 
+// The metrics of logged samples and controller samples, through the run's accumulator.
+Metrics metrics_of(const std::vector<TrackingSample>& samples, const std::vector<Eigen::VectorXd>& volts,
+                   double sample_time, double voltage_limit, const std::vector<double>& compute_us, double tolerance,
+                   double hold, double settle = 5.0) {
+  MetricSettings settings;
+  settings.sample_time = sample_time;
+  settings.voltage_limit = voltage_limit;
+  settings.reach_tolerance = tolerance;
+  settings.reach_hold = hold;
+  settings.settle_time = settle;
+  MetricsAccumulator metrics(settings, 3);
+  for (const TrackingSample& s : samples) metrics.log(s, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < volts.size(); ++i) metrics.control(volts[i], compute_us[i]);
+  return metrics.metrics(samples.empty() ? 0 : samples.back().time);
+}
+
 TEST(Metrics, TransitionTimeIsTheStartOfTheFirstRunThatHolds) {
   std::vector<TrackingSample> s;
   for (int i = 0; i <= 1000; ++i) {
@@ -98,13 +114,13 @@ TEST(Metrics, TransitionTimeIsTheStartOfTheFirstRunThatHolds) {
     const bool inside = (t >= 1.0 && t < 1.2) || (t >= 3.0 && !(t >= 6.0 && t < 6.1));
     s.push_back({t, inside ? 0.001 : 0.01, 0.0, inside ? 0.001 : 0.01});
   }
-  const Metrics m = compute_metrics(s, {}, 0.2, 12, {}, 0.002, 1.0);
+  const Metrics m = metrics_of(s, {}, 0.2, 12, {}, 0.002, 1.0);
   ASSERT_TRUE(m.transition_time);
   EXPECT_NEAR(*m.transition_time, 3.0, 1e-9);
   // After 3.0 s: 10 of 701 samples at 10 mm, the rest at 1 mm.
   EXPECT_NEAR(m.mse_after_reach_mm2, (10 * 100.0 + 691 * 1.0) / 701, 1e-9);
   EXPECT_NEAR(m.max_error_after_reach_mm, 10.0, 1e-9);
-  const Metrics never = compute_metrics(s, {}, 0.2, 12, {}, 0.0005, 1.0);
+  const Metrics never = metrics_of(s, {}, 0.2, 12, {}, 0.0005, 1.0);
   EXPECT_FALSE(never.transition_time);
   // Whole run (1001 samples): 20 + 691 at 1 mm, 290 at 10 mm; from 5 s (501): 10 at 10 mm.
   // The run that never reaches the path gets the same whole-run and after-settling figures.
@@ -114,15 +130,15 @@ TEST(Metrics, TransitionTimeIsTheStartOfTheFirstRunThatHolds) {
     EXPECT_NEAR(r->rmse_after_settle_mm, std::sqrt((10 * 100.0 + 491 * 1.0) / 501), 1e-9);
     EXPECT_NEAR(r->max_error_after_settle_mm, 10.0, 1e-9);
   }
-  const Metrics late = compute_metrics(s, {}, 0.2, 12, {}, 0.002, 1.0, 7.0);  // settled after the blip
+  const Metrics late = metrics_of(s, {}, 0.2, 12, {}, 0.002, 1.0, 7.0);  // settled after the blip
   EXPECT_NEAR(late.max_error_after_settle_mm, 1.0, 1e-9);
-  EXPECT_TRUE(std::isnan(compute_metrics(s, {}, 0.2, 12, {}, 0.002, 1.0, 11.0).rmse_after_settle_mm));
+  EXPECT_TRUE(std::isnan(metrics_of(s, {}, 0.2, 12, {}, 0.002, 1.0, 11.0).rmse_after_settle_mm));
 }
 
 TEST(Metrics, EffortAndSaturation) {
   const std::vector<Eigen::VectorXd> v = {Eigen::Vector3d(12, 0, 0), Eigen::Vector3d(1, 2, 2), Eigen::Vector3d(0, -12, 0),
                                           Eigen::Vector3d(0, 0, 0)};
-  const Metrics m = compute_metrics({}, v, 0.5, 12, {3, 1, 2}, 0.002, 1.0);
+  const Metrics m = metrics_of({}, v, 0.5, 12, {3, 1, 2, 2}, 0.002, 1.0);
   EXPECT_DOUBLE_EQ(m.fraction_at_voltage_limit, 0.5);
   EXPECT_DOUBLE_EQ(m.control_effort_v2s, (144 + 9 + 144) * 0.5);
   EXPECT_DOUBLE_EQ(m.step_time_us.median, 2);

@@ -16,9 +16,31 @@ Percentiles percentiles(std::vector<double> v) {
   return p;
 }
 
-Metrics compute_metrics(const std::vector<TrackingSample>& s, const std::vector<Eigen::VectorXd>& voltages,
-                        double sample_time, double voltage_limit, const std::vector<double>& compute_us,
-                        double tol, double hold, double settle) {
+MetricsAccumulator::MetricsAccumulator(const MetricSettings& settings, int joints)
+    : settings_(settings), max_joint_speed_(Eigen::VectorXd::Zero(joints)) {}
+
+void MetricsAccumulator::reserve(size_t logged_instants, size_t controller_samples) {
+  tracking_.reserve(logged_instants);
+  voltages_.reserve(controller_samples);
+  compute_us_.reserve(controller_samples);
+}
+
+void MetricsAccumulator::log(const TrackingSample& sample, const Eigen::VectorXd& qdot) {
+  tracking_.push_back(sample);
+  max_joint_speed_ = max_joint_speed_.cwiseMax(qdot.cwiseAbs());
+  const double fastest = qdot.cwiseAbs().maxCoeff();
+  if (sample.time >= kSpeedSettleTime) max_speed_after_settle_ = std::max(max_speed_after_settle_, fastest);
+  if (settings_.joint_speed_limit > 0 && fastest > settings_.joint_speed_limit) ++above_speed_limit_;
+}
+
+void MetricsAccumulator::control(const Eigen::VectorXd& volts, double compute_us) {
+  voltages_.push_back(volts);
+  compute_us_.push_back(compute_us);
+}
+
+Metrics MetricsAccumulator::metrics(double sim_time) const {
+  const std::vector<TrackingSample>& s = tracking_;
+  const double tol = settings_.reach_tolerance, hold = settings_.reach_hold, settle = settings_.settle_time;
   Metrics m;
   // RMS and maximum of D_p over the samples from `from` on (m -> mm); NaN when there are none.
   const auto rms_and_max = [&s](size_t from, double& rms, double& max) {
@@ -65,14 +87,18 @@ Metrics compute_metrics(const std::vector<TrackingSample>& s, const std::vector<
     m.rms_velocity_error_after_reach_mm_s = std::sqrt(sum_v_sq / count) * 1e3;
   }
   size_t at_limit = 0;
-  for (const Eigen::VectorXd& v : voltages) {
+  for (const Eigen::VectorXd& v : voltages_) {
     double squares = 0;  // summed in joint order, whatever the vector's size type
     for (Eigen::Index i = 0; i < v.size(); ++i) squares += v[i] * v[i];
-    m.control_effort_v2s += squares * sample_time;
-    if (v.cwiseAbs().maxCoeff() >= voltage_limit * (1 - 1e-9)) ++at_limit;
+    m.control_effort_v2s += squares * settings_.sample_time;
+    if (v.cwiseAbs().maxCoeff() >= settings_.voltage_limit * (1 - 1e-9)) ++at_limit;
   }
-  if (!voltages.empty()) m.fraction_at_voltage_limit = static_cast<double>(at_limit) / voltages.size();
-  m.step_time_us = percentiles(compute_us);
+  if (!voltages_.empty()) m.fraction_at_voltage_limit = static_cast<double>(at_limit) / voltages_.size();
+  m.step_time_us = percentiles(compute_us_);
+  m.max_joint_speed = max_joint_speed_;
+  if (sim_time >= kSpeedSettleTime) m.max_any_joint_speed_after_settle = max_speed_after_settle_;
+  if (settings_.joint_speed_limit > 0 && !s.empty())
+    m.fraction_above_speed_limit = static_cast<double>(above_speed_limit_) / static_cast<double>(s.size());
   return m;
 }
 

@@ -48,11 +48,38 @@ struct Metrics {
 // the path, which no controller can shorten much.
 constexpr double kSpeedSettleTime = 1.0;
 
-// `voltages` holds one row per controller sample (held for `sample_time`); `settle_time` (s)
-// starts the after-settling figures (NaN when the run ends first).
-Metrics compute_metrics(const std::vector<TrackingSample>& samples,
-                        const std::vector<Eigen::VectorXd>& voltages, double sample_time,
-                        double voltage_limit, const std::vector<double>& compute_us,
-                        double reach_tolerance, double reach_hold, double settle_time = 5.0);
+// What a run's metrics depend on besides its data: the controller's sample time and the scene's
+// limits and tolerances.
+struct MetricSettings {
+  double sample_time = 0;        // s: each sample's voltages are held this long (the effort)
+  double voltage_limit = 0;      // V: a sample with any |v_i| at it counts as saturated
+  double reach_tolerance = 0.002, reach_hold = 1.0;  // m, s: when the path counts as reached
+  double settle_time = 5.0;      // s: starts the after-settling figures
+  double joint_speed_limit = 0;  // rad/s; 0 when the scene states none
+};
+
+// A run's data as it happens, and every metric computed from it, once, at the end.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(const MetricSettings& settings, int joints);
+  void reserve(size_t logged_instants, size_t controller_samples);
+  // A logged instant: the tracking state and the joint speeds (rad/s, one per joint).
+  void log(const TrackingSample& sample, const Eigen::VectorXd& qdot);
+  // A controller sample: the voltages it applied and the compute time it took (us).
+  void control(const Eigen::VectorXd& volts, double compute_us);
+  // The metrics of the run so far, `sim_time` seconds of it.
+  Metrics metrics(double sim_time) const;
+  const std::vector<double>& compute_us() const { return compute_us_; }
+  size_t controller_samples() const { return voltages_.size(); }
+
+ private:
+  MetricSettings settings_;
+  std::vector<TrackingSample> tracking_;
+  std::vector<Eigen::VectorXd> voltages_;
+  std::vector<double> compute_us_;
+  Eigen::VectorXd max_joint_speed_;  // per joint, over the logged instants
+  double max_speed_after_settle_ = 0;
+  long above_speed_limit_ = 0;  // logged instants with any joint above the limit
+};
 
 }  // namespace armsim

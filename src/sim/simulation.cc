@@ -111,25 +111,91 @@ Scene load_validated_scene(const std::string& path, const std::vector<std::strin
 namespace {
 
 // t, then per joint q1..qn, qd1..qdn, v1..vn, then the end-effector's (Cartesian) columns.
-void add_base_columns(int joints, TimeSeries& s) {
-  auto add = [&](std::string name, std::string unit, std::string meaning) {
-    s.columns.push_back(std::move(name));
-    s.docs.push_back({std::move(unit), std::move(meaning)});
-  };
-  add("t", "s", "simulated time");
-  for (int i = 1; i <= joints; ++i) add(fmt::format("q{}", i), "rad", fmt::format("joint {} angle", i));
-  for (int i = 1; i <= joints; ++i) add(fmt::format("qd{}", i), "rad/s", fmt::format("joint {} velocity", i));
-  for (int i = 1; i <= joints; ++i) add(fmt::format("v{}", i), "V", fmt::format("motor {} armature voltage applied", i));
-  for (const char* a : {"x", "y", "z"}) add(fmt::format("ref_{}", a), "m", fmt::format("desired end-effector {}", a));
-  for (const char* a : {"x", "y", "z"}) add(fmt::format("ref_v{}", a), "m/s", fmt::format("desired end-effector velocity {}", a));
-  for (const char* a : {"x", "y", "z"}) add(fmt::format("ee_{}", a), "m", fmt::format("end-effector {}", a));
-  for (const char* a : {"x", "y", "z"}) add(fmt::format("ee_v{}", a), "m/s", fmt::format("end-effector velocity {}", a));
-  for (const char* a : {"x", "y", "z"}) add(fmt::format("err_{}", a), "m", fmt::format("position error {} (desired - actual)", a));
-  add("dp", "m", "position error magnitude");
-  add("dv", "m/s", "velocity error magnitude");
-  add("path_distance", "m", "distance from the end-effector to the nearest point of the path");
-  add("payload_kg", "kg", "payload carried");
+// One logged instant, as a row of timeseries.csv holds it.
+struct LoggedInstant {
+  double t = 0;
+  Eigen::VectorXd q, qdot, volts;  // the plant's, one per joint
+  PathSample ref;
+  Eigen::Vector3d ee = Eigen::Vector3d::Zero(), ee_vel = Eigen::Vector3d::Zero(), err = Eigen::Vector3d::Zero();
+  TrackingSample tracking{};
+  double payload_kg = 0;
+  const std::vector<double>* diagnostics = nullptr;  // the controller's, as of its last sample
+  // Only beside non-ideal sensors, so that an ideal scene's series keeps its columns.
+  bool sensed = false;
+  Eigen::VectorXd q_measured, qdot_measured, volts_commanded;
+};
+
+// What the columns are called: the controller's diagnostics' names and units.
+struct SeriesNames {
+  const std::vector<std::string>& diagnostic_names;
+  const std::vector<std::string>& diagnostic_units;
+};
+
+// The columns of timeseries.csv and a row's values, defined together: each call names a group
+// of columns, with its unit and meaning, and gives its values. Sink is ColumnNamer (the header
+// and timeseries.columns.csv) or RowWriter (one row).
+template <typename Sink>
+void series_row(Sink& out, const SeriesNames& names, const LoggedInstant& x) {
+  out.one("t", "s", "simulated time", x.t);
+  out.per_joint("q{}", "rad", "joint {} angle", x.q);
+  out.per_joint("qd{}", "rad/s", "joint {} velocity", x.qdot);
+  out.per_joint("v{}", "V", "motor {} armature voltage applied", x.volts);
+  out.xyz("ref_{}", "m", "desired end-effector {}", x.ref.position);
+  out.xyz("ref_v{}", "m/s", "desired end-effector velocity {}", x.ref.velocity);
+  out.xyz("ee_{}", "m", "end-effector {}", x.ee);
+  out.xyz("ee_v{}", "m/s", "end-effector velocity {}", x.ee_vel);
+  out.xyz("err_{}", "m", "position error {} (actual - desired)", x.err);
+  out.one("dp", "m", "position error magnitude", x.tracking.position_error);
+  out.one("dv", "m/s", "velocity error magnitude", x.tracking.velocity_error);
+  out.one("path_distance", "m", "distance from the end-effector to the nearest point of the path",
+          x.tracking.path_distance);
+  out.one("payload_kg", "kg", "payload carried", x.payload_kg);
+  const std::vector<double>& diagnostics = *x.diagnostics;
+  for (size_t i = 0; i < names.diagnostic_names.size(); ++i)
+    out.diagnostic(names.diagnostic_names[i], i < names.diagnostic_units.size() ? names.diagnostic_units[i] : "",
+                   diagnostics[i]);
+  if (!x.sensed) return;
+  out.per_joint("qm{}", "rad", "joint {} angle, as measured", x.q_measured);
+  out.per_joint("qdm{}", "rad/s", "joint {} velocity, as measured", x.qdot_measured);
+  out.per_joint("vc{}", "V", "motor {} voltage the controller commanded", x.volts_commanded);
 }
+
+class ColumnNamer {
+ public:
+  explicit ColumnNamer(TimeSeries& s) : s_(s) {}
+  void one(const char* name, const char* unit, const char* meaning, double) { add(name, unit, meaning); }
+  void per_joint(const char* name, const char* unit, const char* meaning, const Eigen::VectorXd& v) {
+    for (Eigen::Index i = 1; i <= v.size(); ++i)
+      add(fmt::format(fmt::runtime(name), i), unit, fmt::format(fmt::runtime(meaning), i));
+  }
+  void xyz(const char* name, const char* unit, const char* meaning, const Eigen::Vector3d&) {
+    for (const char* a : {"x", "y", "z"}) add(fmt::format(fmt::runtime(name), a), unit, fmt::format(fmt::runtime(meaning), a));
+  }
+  void diagnostic(const std::string& name, const std::string& unit, double) {
+    add("diag_" + name, unit, "the controller's diagnostic " + name);
+  }
+
+ private:
+  void add(std::string name, std::string unit, std::string meaning) {
+    s_.columns.push_back(std::move(name));
+    s_.docs.push_back({std::move(unit), std::move(meaning)});
+  }
+  TimeSeries& s_;
+};
+
+class RowWriter {
+ public:
+  explicit RowWriter(std::vector<double>& values) : out_(values) {}
+  void one(const char*, const char*, const char*, double v) { out_.push_back(v); }
+  void per_joint(const char*, const char*, const char*, const Eigen::VectorXd& v) {
+    out_.insert(out_.end(), v.data(), v.data() + v.size());
+  }
+  void xyz(const char*, const char*, const char*, const Eigen::Vector3d& v) { out_.insert(out_.end(), v.data(), v.data() + 3); }
+  void diagnostic(const std::string&, const std::string&, double v) { out_.push_back(v); }
+
+ private:
+  std::vector<double>& out_;
+};
 
 }  // namespace
 
@@ -221,8 +287,46 @@ RunResult run_scene(const Scene& scene, const std::string& controller_name, cons
   return run_scene(stepper, scene, options);
 }
 
+namespace {
+
+// What a run records that does not depend on how it goes: the scene's and controller's names,
+// files and parameters.
+void describe_run(const SceneStepper& stepper, const Scene& scene, RunResult& result) {
+  result.scene = scene.name;
+  result.controller = stepper.name();
+  result.warnings = scene.warnings;
+  result.overrides = scene.overrides;
+  result.scene_file = std::filesystem::absolute(scene.file).lexically_normal().string();
+  result.scene_sha256 = scene.file_sha256;
+  result.model_sha256 = scene.model_sha256;
+  result.controller_plugin = stepper.source();
+  result.parameters = scene.parameters;
+  for (const auto& [key, value] : stepper.controller_parameters()) result.parameters[key] = value;
+  result.sample_time = stepper.controller().sample_time();
+}
+
+// The logged instant at time t: the plant, the reference and the tracking state.
+void observe(const SceneStepper& stepper, const Scene& scene, double t, LoggedInstant& x) {
+  const Plant& plant = stepper.plant();
+  x.t = t;
+  x.ref = scene.path->sample(t);
+  x.ee = plant.ee_position();
+  x.ee_vel = plant.ee_velocity();
+  x.err = x.ee - x.ref.position;
+  x.tracking = {t, x.err.norm(), (x.ee_vel - x.ref.velocity).norm(), scene.path->distance(x.ee)};
+  x.q = plant.q();
+  x.qdot = plant.qdot();
+  x.volts = plant.voltages();
+  x.payload_kg = plant.payload_mass();
+  if (x.sensed) {
+    stepper.read_sensors(x.q_measured, x.qdot_measured);
+    x.volts_commanded = stepper.applied_voltages();
+  }
+}
+
+}  // namespace
+
 RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions& options) {
-  const std::string& controller_name = stepper.name();
   const Controller& controller = stepper.controller();
   const Plant& plant = stepper.plant();
   const double dt = plant.timestep();
@@ -233,51 +337,33 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   const long progress_every = std::max(1L, steps / 100);
 
   RunResult result;
-  result.scene = scene.name;
-  result.controller = controller_name;
-  result.warnings = scene.warnings;
-  result.overrides = scene.overrides;
-  result.scene_file = std::filesystem::absolute(scene.file).lexically_normal().string();
-  result.scene_sha256 = scene.file_sha256;
-  result.model_sha256 = scene.model_sha256;
-  result.controller_plugin = stepper.source();
-  result.parameters = scene.parameters;
-  for (const auto& [key, value] : stepper.controller_parameters()) result.parameters[key] = value;
-  result.sample_time = controller.sample_time();
+  describe_run(stepper, scene, result);
   const int joints = plant.dofs();
-  add_base_columns(joints, result.series);
   const std::vector<std::string> diag_names = controller.diagnostic_names();
   const std::vector<std::string> diag_units = controller.diagnostic_units();
+  const SeriesNames names{diag_names, diag_units};
+  std::vector<double> diag(diag_names.size(), NAN);
+  LoggedInstant instant;
+  instant.diagnostics = &diag;
+  instant.sensed = !scene.sensors.ideal();
+  instant.q = instant.qdot = instant.volts = Eigen::VectorXd::Zero(joints);
+  instant.q_measured = instant.qdot_measured = instant.volts_commanded = instant.q;
+  ColumnNamer namer(result.series);
+  series_row(namer, names, instant);
+  result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
+  RowWriter row(result.series.values);
   result.timing_columns = controller.timing_names();
   std::vector<double> timing_values;
-  for (size_t i = 0; i < diag_names.size(); ++i) {
-    result.series.columns.push_back("diag_" + diag_names[i]);
-    result.series.docs.push_back({i < diag_units.size() ? diag_units[i] : "", "the controller's diagnostic " + diag_names[i]});
-  }
-  // Only beside non-ideal sensors, so that an ideal scene's series keeps its columns.
-  const bool log_sensors = !scene.sensors.ideal();
-  if (log_sensors) {
-    const std::pair<const char*, ColumnDoc> sensed[] = {{"qm", {"rad", "joint {} angle, as measured"}},
-                                                        {"qdm", {"rad/s", "joint {} velocity, as measured"}},
-                                                        {"vc", {"V", "motor {} voltage the controller commanded"}}};
-    for (const auto& [prefix, doc] : sensed)
-      for (int i = 1; i <= joints; ++i) {
-        result.series.columns.push_back(prefix + std::to_string(i));
-        result.series.docs.push_back({doc.unit, fmt::format(fmt::runtime(doc.meaning), i)});
-      }
-  }
-  Eigen::VectorXd qm, qdm;
-  result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
 
-  std::vector<TrackingSample> tracking;
-  tracking.reserve(steps / log_every + 2);
-  std::vector<Eigen::VectorXd> applied;
-  Eigen::VectorXd max_joint_speed = Eigen::VectorXd::Zero(joints);  // at the logged instants
-  double max_speed_after_settle = 0.0;
-  long logged = 0, above_speed_limit = 0;
-  applied.reserve(steps / control_every + 1);
-  std::vector<double> compute_us;
-  std::vector<double> diag(diag_names.size(), NAN);
+  MetricSettings settings;
+  settings.sample_time = controller.sample_time();
+  settings.voltage_limit = scene.voltage_limit;
+  settings.reach_tolerance = scene.reach_tolerance;
+  settings.reach_hold = scene.reach_hold;
+  settings.settle_time = scene.settle_time;
+  settings.joint_speed_limit = scene.joint_speed_limit;
+  MetricsAccumulator metrics(settings, joints);
+  metrics.reserve(steps / log_every + 2, steps / control_every + 1);
   const auto wall_start = std::chrono::steady_clock::now();
 
   long k = 0;
@@ -290,8 +376,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
       }
       const double t = stepper.time();
       if (stepper.prepare(k < steps)) {
-        applied.emplace_back(stepper.applied_voltages());
-        compute_us.push_back(stepper.last_compute_us());
+        metrics.control(stepper.applied_voltages(), stepper.last_compute_us());
         result.sample_times.push_back(t);
         if (!result.timing_columns.empty()) {
           controller.timings(timing_values);
@@ -302,38 +387,13 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
           result.sample_diagnostics.push_back(diag);
         }
       }
-
       // Tracking is measured at the log rate (10 ms by default): fine for metrics of controllers
       // sampling at 1 ms-0.2 s, and it keeps the per-step cost of the loop close to mj_step's.
       if (k % log_every == 0) {
-        const PathSample ref = scene.path->sample(t);
-        const Eigen::Vector3d ee = plant.ee_position();
-        const Eigen::Vector3d ee_vel = plant.ee_velocity();
-        const Eigen::Vector3d err = ee - ref.position;
-        const TrackingSample sample{t, err.norm(), (ee_vel - ref.velocity).norm(), scene.path->distance(ee)};
-        tracking.push_back(sample);
-        const Eigen::VectorXd q = plant.q(), qd = plant.qdot(), v = plant.voltages();
-        auto& out = result.series.values;
-        out.push_back(t);
-        out.insert(out.end(), q.data(), q.data() + joints);
-        out.insert(out.end(), qd.data(), qd.data() + joints);
-        max_joint_speed = max_joint_speed.cwiseMax(qd.cwiseAbs());
-        const double fastest = qd.cwiseAbs().maxCoeff();
-        if (t >= kSpeedSettleTime) max_speed_after_settle = std::max(max_speed_after_settle, fastest);
-        ++logged;
-        if (scene.joint_speed_limit > 0 && fastest > scene.joint_speed_limit) ++above_speed_limit;
-        out.insert(out.end(), v.data(), v.data() + joints);
-        for (const Eigen::Vector3d* vec : {&ref.position, &ref.velocity, &ee, &ee_vel, &err})
-          out.insert(out.end(), vec->data(), vec->data() + 3);
-        out.insert(out.end(), {sample.position_error, sample.velocity_error, sample.path_distance,
-                               plant.payload_mass()});
-        out.insert(out.end(), diag.begin(), diag.end());
-        if (log_sensors) {
-          stepper.read_sensors(qm, qdm);
-          for (const Eigen::VectorXd* vec : std::initializer_list<const Eigen::VectorXd*>{&qm, &qdm, &stepper.applied_voltages()})
-            out.insert(out.end(), vec->data(), vec->data() + joints);
-        }
-        if (options.observer) options.observer(plant, ref);
+        observe(stepper, scene, t, instant);
+        metrics.log(instant.tracking, instant.qdot);
+        series_row(row, names, instant);
+        if (options.observer) options.observer(plant, instant.ref);
       }
       if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
       if (k < steps) stepper.advance();
@@ -347,16 +407,11 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   result.sim_time = steps * dt;
   result.physics_steps = steps;
-  result.controller_samples = static_cast<long>(applied.size());
-  result.metrics = compute_metrics(tracking, applied, controller.sample_time(), scene.voltage_limit,
-                                   compute_us, scene.reach_tolerance, scene.reach_hold, scene.settle_time);
-  result.compute_us = std::move(compute_us);
+  result.controller_samples = static_cast<long>(metrics.controller_samples());
+  result.metrics = metrics.metrics(result.sim_time);
+  result.compute_us = metrics.compute_us();
   controller.summarise(result.sample_times, result.sample_diagnostics, result.metrics.transition_time.value_or(INFINITY),
                        result.controller_metrics);
-  result.metrics.max_joint_speed = max_joint_speed;
-  if (result.sim_time >= kSpeedSettleTime) result.metrics.max_any_joint_speed_after_settle = max_speed_after_settle;
-  if (scene.joint_speed_limit > 0 && logged > 0)
-    result.metrics.fraction_above_speed_limit = static_cast<double>(above_speed_limit) / static_cast<double>(logged);
   return result;
 }
 
