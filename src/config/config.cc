@@ -111,6 +111,10 @@ double TableReader::number(const std::string& key, double fallback) const {
   return has(key) ? number(key) : (read_.insert(key), noted(key, fallback));
 }
 
+double TableReader::number(const std::string& key, double fallback, const Range& range) const {
+  return range.check(*this, key, number(key, fallback));
+}
+
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
                                   std::int64_t max) const {
   const toml::node* n = node(key);
@@ -160,6 +164,12 @@ Eigen::VectorXd TableReader::vector(const std::string& key, int size) const {
 
 Eigen::VectorXd TableReader::vector(const std::string& key, const Eigen::VectorXd& fallback) const {
   return has(key) ? vector(key, static_cast<int>(fallback.size())) : (read_.insert(key), noted(key, fallback));
+}
+
+Eigen::VectorXd TableReader::vector(const std::string& key, const Eigen::VectorXd& fallback, const Range& range) const {
+  const Eigen::VectorXd v = vector(key, fallback);
+  for (Eigen::Index i = 0; i < v.size(); ++i) range.check(*this, key, v[i]);
+  return v;
 }
 
 Eigen::MatrixXd TableReader::rows(const std::string& key, int size, int min_count, int max_count) const {
@@ -244,19 +254,31 @@ namespace {
 std::string upper_bound_text(double max) { return max == kUnbounded ? "" : fmt::format(" and <= {}", max); }
 }  // namespace
 
-double require_positive(const TableReader& r, const std::string& key, double value, double max) {
-  if (!(value > 0 && value <= max)) r.fail(key, fmt::format("must be > 0{} (got {})", upper_bound_text(max), value));
+double Range::check(const TableReader& r, const std::string& key, double value) const {
+  switch (kind_) {
+    case Kind::kPositive:
+      if (!(value > 0 && value <= max_)) r.fail(key, fmt::format("must be > 0{} (got {})", upper_bound_text(max_), value));
+      break;
+    case Kind::kNonnegative:
+      if (!(value >= 0 && value <= max_)) r.fail(key, fmt::format("must be >= 0{} (got {})", upper_bound_text(max_), value));
+      break;
+    case Kind::kBetween:
+      if (!(value >= min_ && value <= max_)) r.fail(key, fmt::format("must be between {} and {} (got {})", min_, max_, value));
+      break;
+  }
   return value;
+}
+
+double require_positive(const TableReader& r, const std::string& key, double value, double max) {
+  return Range::positive(max).check(r, key, value);
 }
 
 double require_nonnegative(const TableReader& r, const std::string& key, double value, double max) {
-  if (!(value >= 0 && value <= max)) r.fail(key, fmt::format("must be >= 0{} (got {})", upper_bound_text(max), value));
-  return value;
+  return Range::nonnegative(max).check(r, key, value);
 }
 
 double require_between(const TableReader& r, const std::string& key, double value, double min, double max) {
-  if (!(value >= min && value <= max)) r.fail(key, fmt::format("must be between {} and {} (got {})", min, max, value));
-  return value;
+  return Range::between(min, max).check(r, key, value);
 }
 
 void merge_tables(toml::table& into, const toml::table& from) {

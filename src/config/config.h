@@ -22,6 +22,36 @@ namespace armsim {
 // text: the file's value or the default used in its place. summary.json's "parameters".
 using ParameterLog = std::map<std::string, std::string>;
 
+class TableReader;
+
+constexpr double kUnbounded = std::numeric_limits<double>::max();
+
+// The interval a number must lie in: (0, max], [0, max] or [min, max]. The upper bounds are the
+// physical ranges documented in models/scenes/README.md.
+class Range {
+ public:
+  static constexpr Range positive(double max = kUnbounded) { return {Kind::kPositive, 0, max}; }
+  static constexpr Range nonnegative(double max = kUnbounded) { return {Kind::kNonnegative, 0, max}; }
+  static constexpr Range between(double min, double max) { return {Kind::kBetween, min, max}; }
+  // `value` if it lies in the range, else InputError naming the field ("must be > 0 and <= 10
+  // (got 0)").
+  double check(const TableReader& r, const std::string& key, double value) const;
+
+ private:
+  enum class Kind { kPositive, kNonnegative, kBetween };
+  constexpr Range(Kind kind, double min, double max) : kind_(kind), min_(min), max_(max) {}
+  Kind kind_;
+  double min_, max_;
+};
+
+// An optional number key declared once: its name, the value of an absent key, its range. Where
+// both its reader and a text about its default (a controller's summary) can see it.
+struct NumberKey {
+  const char* name;
+  double fallback;
+  Range range;
+};
+
 class TableReader {
  public:
   // `file` and `prefix` (dotted path of this table, "" at the top) are only used in messages.
@@ -32,6 +62,8 @@ class TableReader {
   // an integer is accepted as a number when a double holds it exactly (|i| <= 2^53).
   double number(const std::string& key) const;                  // required
   double number(const std::string& key, double fallback) const;  // optional
+  double number(const std::string& key, double fallback, const Range& range) const;  // optional, in range
+  double number(const NumberKey& key) const { return number(key.name, key.fallback, key.range); }
   // Read as 64 bits and checked against [min, max]: never truncated to a smaller type.
   std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
   bool boolean(const std::string& key, bool fallback) const;
@@ -39,6 +71,8 @@ class TableReader {
   std::string string(const std::string& key, const std::string& fallback) const;
   Eigen::VectorXd vector(const std::string& key, int size) const;  // required, exactly `size` finite numbers
   Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& fallback) const;
+  // Optional, each element in `range`.
+  Eigen::VectorXd vector(const std::string& key, const Eigen::VectorXd& fallback, const Range& range) const;
   // Required array of min_count to max_count arrays of exactly `size` finite numbers each
   // (`waypoints = [[x, y, z], ...]`), one row of the result per element.
   Eigen::MatrixXd rows(const std::string& key, int size, int min_count, int max_count) const;
@@ -73,9 +107,8 @@ class TableReader {
   std::shared_ptr<ParameterLog> log_;
 };
 
-// Range checks that name the field on failure: value in (0, max] or [0, max]. The upper bounds
-// are the physical ranges documented in models/scenes/README.md.
-constexpr double kUnbounded = std::numeric_limits<double>::max();
+// Range checks of a value already read, naming the field on failure: value in (0, max] or [0, max]
+// (Range::positive(max).check(...), Range::nonnegative(max).check(...)).
 double require_positive(const TableReader& r, const std::string& key, double value, double max = kUnbounded);
 double require_nonnegative(const TableReader& r, const std::string& key, double value, double max = kUnbounded);
 // value in [min, max].
