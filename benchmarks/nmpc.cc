@@ -29,6 +29,7 @@
 #include <ctime>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include <armsim/controllers/controller.h>
 #include <armsim/controllers/nmpc/nmpc.h>
@@ -90,12 +91,14 @@ void BM_PumaNeuralNmpc(benchmark::State& state, const char* name) {
   const Scene& s = scene(name);
   for (auto _ : state) {
     SceneStepper stepper(s, "nmpc");
-    const std::vector<std::string> diag_names = stepper.controller().diagnostic_names();
-    const auto evaluations_index = std::find(diag_names.begin(), diag_names.end(), "evaluations") - diag_names.begin();
+    const Diagnostics diagnostics = stepper.controller().diagnostics();
+    const auto evaluations = std::find_if(diagnostics.begin(), diagnostics.end(),
+                                          [](const Diagnostic& d) { return d.name == "evaluations"; });
+    if (evaluations == diagnostics.end()) throw std::runtime_error("nmpc logs no 'evaluations' diagnostic");
     const long steps = std::lround(s.duration / stepper.plant().timestep());
     PumaResults& r = puma_results();
     r.max_evaluations = dynamic_cast<const NmpcController&>(stepper.controller()).settings().max_evaluations;
-    std::vector<double> us, diag;
+    std::vector<double> us;
     double wall = 0;
     for (long k = 0; k < steps; ++k) {
       const double c0 = thread_cpu_us();
@@ -103,8 +106,7 @@ void BM_PumaNeuralNmpc(benchmark::State& state, const char* name) {
         r.cpu_us.push_back(thread_cpu_us() - c0);
         us.push_back(stepper.last_compute_us());
         wall += stepper.last_compute_us() * 1e-6;
-        stepper.controller().diagnostics(diag);
-        r.evaluations.push_back(diag.at(static_cast<size_t>(evaluations_index)));
+        r.evaluations.push_back(evaluations->value());
         r.at_cap += r.evaluations.back() >= r.max_evaluations;
         r.times.push_back(stepper.time());
         r.scenes.push_back(name);

@@ -1,6 +1,7 @@
 #include <armsim/controllers/adaptive.h>
 
 #include <Eigen/Cholesky>
+#include <fmt/format.h>
 #include <stdexcept>
 #include <string>
 
@@ -45,17 +46,14 @@ Eigen::MatrixXd AdaptiveRegressor::payload_inertia(const Eigen::VectorXd& q) {
 AdaptiveController::AdaptiveController(const ControllerSetup& s)
     : model_(s.nominal_model),
       data_(make_data(s.nominal_model)),
-      // Both positive: the law needs positive definite Lambda and K_D (and D^-1 below exists).
-      lambda_(require_positive(s.params, "lambda", s.params.number("lambda", 6.0), 1e4)),
-      kd_(require_positive(s.params, "kd", s.params.number("kd", 8.0), 1e4)),
-      gamma_payload_(require_nonnegative(s.params, "gamma_payload", s.params.number("gamma_payload", 40.0), 1e6)),
-      gamma_offset_(require_nonnegative(s.params, "gamma_offset", s.params.number("gamma_offset", 0.1), 1e6)),
-      max_payload_(require_nonnegative(s.params, "max_payload_kg", s.params.number("max_payload_kg", 20.0), 1000.0)),
-      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)),
+      lambda_(s.params.number(kLambda)),
+      kd_(s.params.number(kKd)),
+      gamma_payload_(s.params.number(kGammaPayload)),
+      gamma_offset_(s.params.number(kGammaOffset)),
+      max_payload_(s.params.number(kMaxPayload)),
+      sample_time_(s.params.number(kMillisecondSampleTime)),
       task_(s),
       regressor_(s.nominal_model) {
-  s.params.reject_unknown_keys();
-
   // Gains normalised at the path's start posture (see the header).
   const int n = regressor_.joints();
   const Eigen::VectorXd& q0 = task_.reference().q;
@@ -80,6 +78,13 @@ AdaptiveController::AdaptiveController(const ControllerSetup& s)
   estimate_ = Eigen::VectorXd::Zero(regressor_.parameters());
 }
 
+std::string AdaptiveController::summary() {
+  return fmt::format("adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint "
+                     "torque offsets; lambda {}, kd {} (x M), gamma {} / {}, {}",
+                     kLambda.fallback, kKd.fallback, kGammaPayload.fallback, kGammaOffset.fallback,
+                     sample_rate_text(kMillisecondSampleTime.fallback));
+}
+
 Eigen::VectorXd AdaptiveController::compute(const MeasuredState& x) {
   const JointReference& reference = task_.reference_at(x.time);
   const Eigen::VectorXd qdot_r = reference.qdot - lambda_ * (x.q - reference.q);
@@ -99,23 +104,12 @@ Eigen::VectorXd AdaptiveController::compute(const MeasuredState& x) {
   return task_.clipped(voltages_for_joint_torques(task_.motors(), tau, qdot_r), saturated_);
 }
 
-std::vector<std::string> AdaptiveController::diagnostic_names() const {
-  std::vector<std::string> names{"payload_kg_est"};
-  for (int i = 1; i <= regressor_.joints(); ++i) names.push_back("offset" + std::to_string(i) + "_nm");
-  names.push_back("saturated");
-  return names;
-}
-
-std::vector<std::string> AdaptiveController::diagnostic_units() const {
-  std::vector<std::string> units{"kg"};
-  units.insert(units.end(), regressor_.joints(), "N m");
-  units.push_back("flag");
-  return units;
-}
-
-void AdaptiveController::diagnostics(std::vector<double>& values) const {
-  values.assign(estimate_.data(), estimate_.data() + estimate_.size());
-  values.push_back(saturated_ ? 1.0 : 0.0);
+Diagnostics AdaptiveController::diagnostics() const {
+  Diagnostics list{{"payload_kg_est", "kg", [this] { return estimate_[0]; }}};
+  for (int i = 1; i <= regressor_.joints(); ++i)
+    list.push_back({"offset" + std::to_string(i) + "_nm", "N m", [this, i] { return estimate_[i]; }});
+  list.push_back(flag_diagnostic("saturated", saturated_));
+  return list;
 }
 
 void AdaptiveController::summarise(const std::vector<double>& /*sample_times*/,

@@ -90,13 +90,19 @@ class AdaptiveRegressor {
 
 class AdaptiveController : public Controller {
  public:
+  // Lambda and K_D both positive: the law needs them positive definite (and D^-1 exists).
+  static constexpr NumberKey kLambda{"lambda", 6.0, Range::positive(1e4)};
+  static constexpr NumberKey kKd{"kd", 8.0, Range::positive(1e4)};
+  static constexpr NumberKey kGammaPayload{"gamma_payload", 40.0, Range::nonnegative(1e6)};
+  static constexpr NumberKey kGammaOffset{"gamma_offset", 0.1, Range::nonnegative(1e6)};
+  static constexpr NumberKey kMaxPayload{"max_payload_kg", 20.0, Range::nonnegative(1000.0)};
+  static std::string summary();  // for `armsim list`, with the defaults above
+
   explicit AdaptiveController(const ControllerSetup& setup);
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
   // payload_kg_est, offset1_nm .. offsetn_nm, saturated.
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
-  void diagnostics(std::vector<double>& values) const override;
+  Diagnostics diagnostics() const override;
   // payload_estimate_end_kg: the estimate at the end of the run.
   void summarise(const std::vector<double>& sample_times, const std::vector<std::vector<double>>& diagnostics,
                  double reach_time, std::vector<std::pair<std::string, double>>& metrics) const override;

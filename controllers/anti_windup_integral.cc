@@ -7,6 +7,9 @@ namespace armsim {
 AntiWindupIntegral::AntiWindupIntegral(int joints, bool anti_windup)
     : value_(Eigen::VectorXd::Zero(joints)), anti_windup_(anti_windup) {}
 
+AntiWindupIntegral::AntiWindupIntegral(int joints, const TableReader& params)
+    : AntiWindupIntegral(joints, params.boolean("anti_windup", true)) {}
+
 void AntiWindupIntegral::accumulate(const Eigen::VectorXd& error, const Eigen::VectorXd& volts, double voltage_limit,
                                     double dt) {
   frozen_joints_ = 0;
@@ -20,26 +23,12 @@ void AntiWindupIntegral::accumulate(const Eigen::VectorXd& error, const Eigen::V
   }
 }
 
-std::vector<std::string> integral_diagnostic_names(int joints) {
-  std::vector<std::string> names;
-  for (const char* prefix : {"q_ref", "int_e"})
-    for (int i = 1; i <= joints; ++i) names.push_back(prefix + std::to_string(i));
-  names.push_back("saturated");
-  return names;
-}
-
-std::vector<std::string> integral_diagnostic_units(int joints) {
-  std::vector<std::string> units(joints, "rad");
-  units.insert(units.end(), joints, "rad s");
-  units.push_back("flag");
-  return units;
-}
-
-void integral_diagnostics(const Eigen::VectorXd& q_ref, const AntiWindupIntegral& integral, bool saturated,
-                          std::vector<double>& values) {
-  values.assign(q_ref.data(), q_ref.data() + q_ref.size());
-  values.insert(values.end(), integral.value().data(), integral.value().data() + integral.value().size());
-  values.push_back(saturated ? 1.0 : 0.0);
+Diagnostics integral_diagnostics(const JointSpaceTask& task, const AntiWindupIntegral& integral, const bool& saturated) {
+  Diagnostics list;
+  add_per_joint(list, "q_ref", "rad", task.joints(), [&task](int i) { return task.reference().q[i]; });
+  add_per_joint(list, "int_e", "rad s", task.joints(), [&integral](int i) { return integral.value()[i]; });
+  list.push_back(flag_diagnostic("saturated", saturated));
+  return list;
 }
 
 }  // namespace armsim

@@ -10,8 +10,10 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <string>
-#include <vector>
+
+#include <armsim/config/config.h>
+#include <armsim/controllers/controller.h>
+#include <armsim/controllers/joint_space_task.h>
 
 namespace armsim {
 
@@ -19,6 +21,8 @@ class AntiWindupIntegral {
  public:
   // `anti_windup` false: a plain integral (for comparisons; no controller defaults to it).
   AntiWindupIntegral(int joints, bool anti_windup);
+  // With `anti_windup` read from the law's table (default true).
+  AntiWindupIntegral(int joints, const TableReader& params);
 
   const Eigen::VectorXd& value() const { return value_; }  // rad s
   int frozen_joints() const { return frozen_joints_; }      // at the last accumulate()
@@ -33,10 +37,7 @@ class AntiWindupIntegral {
 };
 
 // The per-sample diagnostics both baselines log: q_ref1..n (rad), int_e1..n (rad s), saturated
-// (1 when any voltage was clipped).
-std::vector<std::string> integral_diagnostic_names(int joints);
-std::vector<std::string> integral_diagnostic_units(int joints);
-void integral_diagnostics(const Eigen::VectorXd& q_ref, const AntiWindupIntegral& integral, bool saturated,
-                          std::vector<double>& values);
+// (1 when any voltage was clipped), read from the controller's members.
+Diagnostics integral_diagnostics(const JointSpaceTask& task, const AntiWindupIntegral& integral, const bool& saturated);
 
 }  // namespace armsim

@@ -1,5 +1,7 @@
 #include <armsim/controllers/computed_torque.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <string>
 
@@ -8,11 +10,14 @@ namespace armsim {
 ComputedTorqueController::ComputedTorqueController(const ControllerSetup& s)
     : model_(s.nominal_model),
       data_(make_data(s.nominal_model)),
-      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 12.0), 1e6)),
-      kv_(require_nonnegative(s.params, "kv", s.params.number("kv", 7.0), 1e4)),
-      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)),
-      task_(s) {
-  s.params.reject_unknown_keys();
+      kp_(s.params.number(kKp)),
+      kv_(s.params.number(kKv)),
+      sample_time_(s.params.number(kMillisecondSampleTime)),
+      task_(s) {}
+
+std::string ComputedTorqueController::summary() {
+  return fmt::format("computed torque: joint PD (Kp {}, Kv {}) on exact nominal dynamics, {}", kKp.fallback,
+                     kKv.fallback, sample_rate_text(kMillisecondSampleTime.fallback));
 }
 
 Eigen::VectorXd ComputedTorqueController::compute(const MeasuredState& x) {
@@ -26,23 +31,11 @@ Eigen::VectorXd ComputedTorqueController::compute(const MeasuredState& x) {
   return task_.clipped(voltages_for_joint_torques(task_.motors(), tau, x.qdot), saturated_);
 }
 
-std::vector<std::string> ComputedTorqueController::diagnostic_names() const {
-  std::vector<std::string> names;
-  for (int i = 1; i <= task_.joints(); ++i) names.push_back("q_ref" + std::to_string(i));
-  names.push_back("saturated");
-  return names;
-}
-
-std::vector<std::string> ComputedTorqueController::diagnostic_units() const {
-  std::vector<std::string> units(task_.joints(), "rad");
-  units.push_back("flag");
-  return units;
-}
-
-void ComputedTorqueController::diagnostics(std::vector<double>& values) const {
-  const Eigen::VectorXd& q = task_.reference().q;
-  values.assign(q.data(), q.data() + q.size());
-  values.push_back(saturated_ ? 1.0 : 0.0);
+Diagnostics ComputedTorqueController::diagnostics() const {
+  Diagnostics list;
+  add_per_joint(list, "q_ref", "rad", task_.joints(), [this](int i) { return task_.reference().q[i]; });
+  list.push_back(flag_diagnostic("saturated", saturated_));
+  return list;
 }
 
 }  // namespace armsim

@@ -15,12 +15,15 @@ namespace armsim {
 
 class ComputedTorqueController : public Controller {
  public:
+  static constexpr NumberKey kKp{"kp", 12.0, Range::nonnegative(1e6)};
+  static constexpr NumberKey kKv{"kv", 7.0, Range::nonnegative(1e4)};
+  static std::string summary();  // for `armsim list`, with the defaults above
+
   explicit ComputedTorqueController(const ControllerSetup& setup);
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
-  void diagnostics(std::vector<double>& values) const override;
+  // q_ref1..n (rad), saturated.
+  Diagnostics diagnostics() const override;
 
  private:
   const mjModel* model_;

@@ -1,5 +1,7 @@
 #include <armsim/controllers/computed_torque_integral.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 namespace armsim {
@@ -7,13 +9,17 @@ namespace armsim {
 ComputedTorqueIntegralController::ComputedTorqueIntegralController(const ControllerSetup& s)
     : model_(s.nominal_model),
       data_(make_data(s.nominal_model)),
-      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 1600.0), 1e6)),
-      kv_(require_nonnegative(s.params, "kv", s.params.number("kv", 80.0), 1e4)),
-      ki_(require_nonnegative(s.params, "ki", s.params.number("ki", 8000.0), 1e8)),
-      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)),
+      kp_(s.params.number(kKp)),
+      kv_(s.params.number(kKv)),
+      ki_(s.params.number(kKi)),
+      sample_time_(s.params.number(kMillisecondSampleTime)),
       task_(s),
-      integral_(task_.joints(), s.params.boolean("anti_windup", true)) {
-  s.params.reject_unknown_keys();
+      integral_(task_.joints(), s.params) {}
+
+std::string ComputedTorqueIntegralController::summary() {
+  return fmt::format("computed torque with integral action: joint PID (Kp {}, Kv {}, Ki {}) on exact nominal "
+                     "dynamics, conditional-integration anti-windup, {}",
+                     kKp.fallback, kKv.fallback, kKi.fallback, sample_rate_text(kMillisecondSampleTime.fallback));
 }
 
 Eigen::VectorXd ComputedTorqueIntegralController::compute(const MeasuredState& x) {
@@ -29,16 +35,8 @@ Eigen::VectorXd ComputedTorqueIntegralController::compute(const MeasuredState& x
   return task_.clipped(volts, saturated_);
 }
 
-std::vector<std::string> ComputedTorqueIntegralController::diagnostic_names() const {
-  return integral_diagnostic_names(task_.joints());
-}
-
-std::vector<std::string> ComputedTorqueIntegralController::diagnostic_units() const {
-  return integral_diagnostic_units(task_.joints());
-}
-
-void ComputedTorqueIntegralController::diagnostics(std::vector<double>& values) const {
-  integral_diagnostics(task_.reference().q, integral_, saturated_, values);
+Diagnostics ComputedTorqueIntegralController::diagnostics() const {
+  return integral_diagnostics(task_, integral_, saturated_);
 }
 
 }  // namespace armsim

@@ -29,12 +29,15 @@ namespace armsim {
 
 class ComputedTorqueIntegralController : public Controller {
  public:
+  static constexpr NumberKey kKp{"kp", 1600.0, Range::nonnegative(1e6)};
+  static constexpr NumberKey kKv{"kv", 80.0, Range::nonnegative(1e4)};
+  static constexpr NumberKey kKi{"ki", 8000.0, Range::nonnegative(1e8)};
+  static std::string summary();  // for `armsim list`, with the defaults above
+
   explicit ComputedTorqueIntegralController(const ControllerSetup& setup);
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
-  void diagnostics(std::vector<double>& values) const override;
+  Diagnostics diagnostics() const override;
 
  private:
   const mjModel* model_;

@@ -37,8 +37,36 @@ struct ControllerSetup {
   // The scene's rest posture (rad, one per joint): where a redundant arm's free joints should stay.
   Eigen::VectorXd rest_q;
   double voltage_limit = 12.0;
-  TableReader params;  // [controllers.NAME] of the scene; read every key, then reject_unknown_keys()
+  // [controllers.NAME] of the scene. Read each key once, with its default and range
+  // (params.number(NumberKey) ...); once the controller is built, armsim refuses every key it did
+  // not read (a typo must not fall back to a default silently).
+  TableReader params;
 };
+
+// One per-sample diagnostic, declared once: its name (the time series' diag_NAME column), its unit
+// ("rad", "N m", "1" for a pure number, "flag" for 0 or 1, "count"; written beside the time series
+// and on the figures' axes; empty: unknown) and how to read its value after a sample.
+struct Diagnostic {
+  std::string name, unit;
+  std::function<double()> value;
+};
+using Diagnostics = std::vector<Diagnostic>;
+// Appends NAME1 .. NAMEn (n = `count`, one per joint), the i-th (from 0) reading value(i).
+void add_per_joint(Diagnostics& list, const std::string& name, const std::string& unit, int count,
+                   const std::function<double(int)>& value);
+// A 0-or-1 diagnostic ("flag") read from `value`, a member of the controller.
+Diagnostic flag_diagnostic(std::string name, const bool& value);
+Diagnostic flag_diagnostic(std::string name, const bool&& value) = delete;  // it would outlive a temporary
+// Every diagnostic's value, in order, into `values` (resized to list.size()).
+void read_diagnostics(const Diagnostics& list, std::vector<double>& values);
+
+// The sample time most controllers default to (1 kHz), with the range they accept.
+constexpr NumberKey kMillisecondSampleTime{"sample_time_s", 0.001, Range::positive(10.0)};
+// For a summary made from the defaults: a number in its shortest exact form ("12", "0.1"), as
+// fmt's "{}" writes it (a plug-in need not link fmt), and a sample time as a rate (0.001 -> "1 kHz",
+// 0.2 -> "5 Hz").
+std::string number_text(double value);
+std::string sample_rate_text(double sample_time_s);
 
 class Controller {
  public:
@@ -46,14 +74,12 @@ class Controller {
   virtual double sample_time() const = 0;  // s; a multiple of the physics timestep
   // Armature voltages (V) to hold until the next sample.
   virtual Eigen::VectorXd compute(const MeasuredState& x) = 0;
-  // Per-sample diagnostics (cost, solver status, ...) logged beside the time series.
-  virtual std::vector<std::string> diagnostic_names() const { return {}; }
-  // The unit of each, in the same order ("rad", "N m", "1" for a pure number, "flag" for 0 or 1,
-  // "count"); written beside the time series and on the figures' axes. Missing ones: unknown.
-  virtual std::vector<std::string> diagnostic_units() const { return {}; }
-  virtual void diagnostics(std::vector<double>& values) const { values.clear(); }
+  // Per-sample diagnostics (cost, solver status, ...) logged beside the time series: asked for
+  // once, before the first sample; each value is read after every sample's compute(). The values
+  // may refer to the controller, which outlives the list.
+  virtual Diagnostics diagnostics() const { return {}; }
   // Figures a controller reports for a whole run from its per-sample diagnostics (`diagnostics[i]`
-  // at `sample_times[i]`, in diagnostic_names() order), given the time the end-effector reached the
+  // at `sample_times[i]`, in diagnostics() order), given the time the end-effector reached the
   // path (infinity if never); appended to summary.json's controller_metrics.
   virtual void summarise(const std::vector<double>& /*sample_times*/,
                          const std::vector<std::vector<double>>& /*diagnostics*/, double /*reach_time*/,

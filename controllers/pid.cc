@@ -1,18 +1,23 @@
 #include <armsim/controllers/pid.h>
 
+#include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
 namespace armsim {
 
 JointPidController::JointPidController(const ControllerSetup& s)
     : viscous_friction_(Eigen::Map<const Eigen::VectorXd>(s.nominal_model->dof_damping, s.nominal_model->nv)),
-      kp_(require_nonnegative(s.params, "kp", s.params.number("kp", 2000.0), 1e6)),
-      ki_(require_nonnegative(s.params, "ki", s.params.number("ki", 4000.0), 1e7)),
-      kd_(require_nonnegative(s.params, "kd", s.params.number("kd", 20.0), 1e4)),
-      sample_time_(require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 10.0)),
+      kp_(s.params.number(kKp)),
+      ki_(s.params.number(kKi)),
+      kd_(s.params.number(kKd)),
+      sample_time_(s.params.number(kMillisecondSampleTime)),
       task_(s),
-      integral_(task_.joints(), s.params.boolean("anti_windup", true)) {
-  s.params.reject_unknown_keys();
+      integral_(task_.joints(), s.params) {}
+
+std::string JointPidController::summary() {
+  return fmt::format("independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp {} V/rad, Ki {} "
+                     "V/(rad s), Kd {} V s/rad, conditional-integration anti-windup, {}",
+                     kKp.fallback, kKi.fallback, kKd.fallback, sample_rate_text(kMillisecondSampleTime.fallback));
 }
 
 Eigen::VectorXd JointPidController::compute(const MeasuredState& x) {
@@ -28,14 +33,6 @@ Eigen::VectorXd JointPidController::compute(const MeasuredState& x) {
   return task_.clipped(volts, saturated_);
 }
 
-std::vector<std::string> JointPidController::diagnostic_names() const {
-  return integral_diagnostic_names(task_.joints());
-}
-
-std::vector<std::string> JointPidController::diagnostic_units() const { return integral_diagnostic_units(task_.joints()); }
-
-void JointPidController::diagnostics(std::vector<double>& values) const {
-  integral_diagnostics(task_.reference().q, integral_, saturated_, values);
-}
+Diagnostics JointPidController::diagnostics() const { return integral_diagnostics(task_, integral_, saturated_); }
 
 }  // namespace armsim

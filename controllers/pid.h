@@ -28,12 +28,15 @@ namespace armsim {
 
 class JointPidController : public Controller {
  public:
+  static constexpr NumberKey kKp{"kp", 2000.0, Range::nonnegative(1e6)};
+  static constexpr NumberKey kKi{"ki", 4000.0, Range::nonnegative(1e7)};
+  static constexpr NumberKey kKd{"kd", 20.0, Range::nonnegative(1e4)};
+  static std::string summary();  // for `armsim list`, with the defaults above
+
   explicit JointPidController(const ControllerSetup& setup);
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
-  void diagnostics(std::vector<double>& values) const override;
+  Diagnostics diagnostics() const override;
 
  private:
   Eigen::VectorXd viscous_friction_;  // the nominal joints' Fv (N m s/rad)

@@ -23,8 +23,9 @@
 
 namespace armsim {
 
-// Bumped whenever Controller, ControllerSetup or what they hold change layout.
-constexpr int kPluginAbiVersion = 2;
+// Bumped whenever Controller, ControllerSetup or what they hold change layout. 3: diagnostics
+// declared once as a Diagnostics list (name, unit, value) in place of three virtual functions.
+constexpr int kPluginAbiVersion = 3;
 
 // Loads the plug-in at `path` once (a second load of the same file does nothing) and runs its
 // registration. InputError naming the file for a library that cannot be loaded, has no

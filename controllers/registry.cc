@@ -1,5 +1,6 @@
 // The list of controllers. Adding one: write its file pair in controllers/, add one line here
-// (or, outside the tree, register it from a plug-in: controllers/plugin.h).
+// (or, outside the tree, register it from a plug-in: controllers/plugin.h). A summary that names
+// default gains is made from the keys the controller reads (its summary()), never typed here.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -30,11 +31,11 @@ namespace {
 std::deque<ControllerEntry>& registry() {
   static std::deque<ControllerEntry> entries = {
       {"nmpc", "adaptive neuro-NMPC (paper): 2n MLPs (six on the paper's arm) with on-line LM, cost (12), weights (41)", make_neuro_nmpc, "", ""},
-      {"ctc", "computed torque: joint PD (Kp 12, Kv 7) on exact nominal dynamics, 1 kHz", make<ComputedTorqueController>, "", ""},
-      {"nmpc-plus", "neuro-NMPC beyond the paper: nmpc's networks and solver, position kept in the cost near the path (weights_near [300, 30]), speed limit less the model's one-step error", make_neuro_nmpc_plus, "nmpc", ""},
-      {"ctc-i", "computed torque with integral action: joint PID (Kp 1600, Kv 80, Ki 8000) on exact nominal dynamics, conditional-integration anti-windup, 1 kHz", make<ComputedTorqueIntegralController>, "", ""},
-      {"pid", "independent joint PID, no dynamic model: back-EMF + viscous feed-forward, Kp 2000 V/rad, Ki 4000 V/(rad s), Kd 20 V s/rad, conditional-integration anti-windup, 1 kHz", make<JointPidController>, "", ""},
-      {"adaptive", "adaptive computed torque (Slotine-Li): ctc's nominal model plus on-line payload mass and joint torque offsets; lambda 6, kd 8 (x M), gamma 40 / 0.1, 1 kHz", make<AdaptiveController>, "", ""},
+      {"ctc", ComputedTorqueController::summary(), make<ComputedTorqueController>, "", ""},
+      {"nmpc-plus", nmpc_plus_summary(), make_neuro_nmpc_plus, "nmpc", ""},
+      {"ctc-i", ComputedTorqueIntegralController::summary(), make<ComputedTorqueIntegralController>, "", ""},
+      {"pid", JointPidController::summary(), make<JointPidController>, "", ""},
+      {"adaptive", AdaptiveController::summary(), make<AdaptiveController>, "", ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc", ""},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, "", ""},
   };

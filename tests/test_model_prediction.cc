@@ -133,8 +133,9 @@ TEST_P(ModelPrediction, MatchesTheRolloutAndItsCentralDifferences) {
   ModelPtr nominal = copy_model(scene.model.get());
   const ControllerSetup setup = make_controller_setup(scene, "nmpc-model", nominal.get());
   const NmpcSettings settings = read_nmpc_settings(setup.params, nominal->nu);
-  MujocoPrediction prediction(nominal.get(), settings.sample_time, settings.prediction_timestep);
-  Rollout reference(nominal.get(), settings.sample_time, settings.prediction_timestep);
+  const double timestep = read_mujoco_prediction_settings(setup.params, settings.sample_time).timestep;
+  MujocoPrediction prediction(nominal.get(), settings.sample_time, timestep);
+  Rollout reference(nominal.get(), settings.sample_time, timestep);
   const int n = nominal->nu;
   ASSERT_EQ(prediction.joints(), n);
 
@@ -171,7 +172,7 @@ TEST_P(ModelPrediction, MatchesTheRolloutAndItsCentralDifferences) {
     Eigen::MatrixXd A2(2 * n, 2 * n), B2(2 * n, n), A3(2 * n, 2 * n), B3(2 * n, n);
     prediction.step(x2, u, again, nullptr, nullptr);
     prediction.step(x2, u, again, &A2, &B2);
-    MujocoPrediction fresh(nominal.get(), settings.sample_time, settings.prediction_timestep);
+    MujocoPrediction fresh(nominal.get(), settings.sample_time, timestep);
     Eigen::VectorXd x3(2 * n);
     fresh.step(x2, u, x3, &A3, &B3);
     EXPECT_EQ(again, x3);
@@ -213,9 +214,10 @@ TEST_P(ModelPrediction, ChangesThePredictionByLessThanTheImplicitIntegratorsErro
   ModelPtr nominal = copy_model(scene.model.get());
   const ControllerSetup setup = make_controller_setup(scene, "nmpc-model", nominal.get());
   const NmpcSettings settings = read_nmpc_settings(setup.params, nominal->nu);
+  const double timestep = read_mujoco_prediction_settings(setup.params, settings.sample_time).timestep;
   const int n = nominal->nu;
-  MujocoPrediction prediction(nominal.get(), settings.sample_time, settings.prediction_timestep);
-  Rollout implicit(nominal.get(), settings.sample_time, settings.prediction_timestep, Scheme::kImplicitAffine);
+  MujocoPrediction prediction(nominal.get(), settings.sample_time, timestep);
+  Rollout implicit(nominal.get(), settings.sample_time, timestep, Scheme::kImplicitAffine);
   Rollout exact(nominal.get(), settings.sample_time, 1e-4, Scheme::kRk4Affine);
   Rollout finer(nominal.get(), settings.sample_time, 5e-5, Scheme::kRk4Affine);
   std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> states;

@@ -563,9 +563,7 @@ TEST(Nmpc2Joint, RunsSamplesWithinTheBounds) {
     ASSERT_EQ(v.size(), 2);
     EXPECT_TRUE(v.allFinite());
     EXPECT_LE(v.cwiseAbs().maxCoeff(), 12.0);
-    std::vector<double> diagnostics;
-    c->diagnostics(diagnostics);
-    EXPECT_EQ(diagnostics.size(), c->diagnostic_names().size());
+    for (const Diagnostic& d : c->diagnostics()) EXPECT_FALSE(d.unit.empty()) << d.name;
     x.qdot = Eigen::Vector2d(0.01 * k, -0.01 * k);  // a measured state that moves a little
   }
   EXPECT_EQ(nmpc.fallbacks(), 0);

@@ -1,5 +1,7 @@
 #include <armsim/controllers/nmpc/model_nmpc.h>
 
+#include <armsim/controllers/nmpc/nmpc_table.h>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -252,12 +254,18 @@ void MujocoPrediction::step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next
   if (B) *B = hit->B;
 }
 
+MujocoPredictionSettings read_mujoco_prediction_settings(const TableReader& r, double sample_time) {
+  MujocoPredictionSettings s;
+  s.timestep = r.number("prediction_timestep_s", s.timestep, Range::positive(sample_time));
+  return s;
+}
+
 std::unique_ptr<Controller> make_model_nmpc(const ControllerSetup& setup) {
   // The same cost and solver as `nmpc`: its settings come from [controllers.nmpc].
-  const int joints = setup.kinematics ? setup.kinematics->joints() : static_cast<int>(setup.motors.size());
-  const NmpcSettings settings = read_nmpc_settings(setup.params, joints);
+  const NmpcTable table = read_nmpc_table(setup);
   return std::make_unique<NmpcController>(
-      setup, settings, std::make_unique<MujocoPrediction>(setup.nominal_model, settings.sample_time, settings.prediction_timestep));
+      setup, table.optimiser,
+      std::make_unique<MujocoPrediction>(setup.nominal_model, table.optimiser.sample_time, table.oracle.timestep));
 }
 
 }  // namespace armsim

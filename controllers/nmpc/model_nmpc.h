@@ -12,6 +12,13 @@
 
 namespace armsim {
 
+// The oracle's key of [controllers.nmpc]: its integration step (prediction_timestep_s), at most the
+// controller's sample time.
+struct MujocoPredictionSettings {
+  double timestep = 0.01;  // s
+};
+MujocoPredictionSettings read_mujoco_prediction_settings(const TableReader& params, double sample_time);
+
 // The nominal arm (n = nu joints) over one controller sample. Its own model copy swaps the
 // user-callback motors for built-in actuators of fixed gain (KT / Ra per volt) and moves their
 // back-EMF and shaft damping into the joints' damping (gear^2 (Bm + KE KT / Ra)): the same

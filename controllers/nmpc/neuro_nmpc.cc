@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include <armsim/controllers/nmpc/nmpc_table.h>
 #include <armsim/core/errors.h>
 
 namespace armsim {
@@ -24,44 +25,46 @@ void NeuralPrediction::observe(ConstVectorRef x_prev, ConstVectorRef u_prev, Con
   rejected_ = adapt_ ? trainer_.update(model_, x_prev, u_prev, x_now) : 0;
 }
 
-std::vector<std::string> NeuralPrediction::diagnostic_names() const {
+Diagnostics NeuralPrediction::diagnostics() const {
   // Fig. 19: three weights of the network predicting the last joint's angle (nn3 on the paper's
   // arm; nnN on an N-joint arm).
   const int last = model_.joints();
-  return {"nn_one_step_error", "nn_rejected_updates", fmt::format("nn{}_w0", last), fmt::format("nn{}_w1", last),
-          fmt::format("nn{}_w2", last)};
+  Diagnostics list = {
+      // The norm of a state of angles (rad) and velocities (rad/s).
+      {"nn_one_step_error", "1", [this] { return one_step_error_; }},
+      {"nn_rejected_updates", "count", [this] { return static_cast<double>(rejected_); }}};
+  for (int k = 0; k < 3; ++k)
+    list.push_back({fmt::format("nn{}_w{}", last, k), "1", [this, last, k] { return model_.weights_data(last - 1)[k]; }});
+  return list;
 }
 
-// The one-step error is the norm of a state of angles (rad) and velocities (rad/s).
-std::vector<std::string> NeuralPrediction::diagnostic_units() const { return {"1", "count", "1", "1", "1"}; }
-
-void NeuralPrediction::diagnostics(std::vector<double>& v) const {
-  const double* w = model_.weights_data(model_.joints() - 1);
-  v.insert(v.end(), {one_step_error_, static_cast<double>(rejected_), w[0], w[1], w[2]});
+NeuralPredictionSettings read_neural_prediction_settings(const TableReader& r) {
+  NeuralPredictionSettings s;
+  s.weights = r.string("weights", s.weights);
+  s.online.mu = r.number("online_mu", s.online.mu, Range::positive(1e12));
+  s.online.window = static_cast<int>(r.integer("online_window", s.online.window, 1, 100));
+  s.online_training = r.boolean("online_training", s.online_training);
+  return s;
 }
 
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) { return make_neuro_nmpc_with(setup, {}); }
 
 std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
   const TableReader& p = setup.params;
-  const int joints = setup.kinematics ? setup.kinematics->joints() : static_cast<int>(setup.motors.size());
-  const NmpcSettings settings = read_nmpc_settings(p, joints, defaults);
+  const NmpcTable table = read_nmpc_table(setup, defaults);
+  const NeuralPredictionSettings& neural = table.neural;
   const std::string weights =
-      settings.weights.empty()
+      neural.weights.empty()
           ? default_weights_file(setup.model_file)
-          : (std::filesystem::path(setup.scene_file).parent_path() / settings.weights).lexically_normal().string();
-  OnlineOptions online;
-  online.mu = settings.online_mu;
-  online.window = settings.online_window;
-  const bool adapt = settings.online_training;
+          : (std::filesystem::path(setup.scene_file).parent_path() / neural.weights).lexically_normal().string();
   NeuralModel model;
   try {
-    model = NeuralModel::load(weights, joints);
+    model = NeuralModel::load(weights, setup_joints(setup));
   } catch (const ModelFileError& e) {
     p.fail("weights", e.what());
   }
-  return std::make_unique<NmpcController>(setup, settings,
-                                          std::make_unique<NeuralPrediction>(std::move(model), online, adapt));
+  return std::make_unique<NmpcController>(
+      setup, table.optimiser, std::make_unique<NeuralPrediction>(std::move(model), neural.online, neural.online_training));
 }
 
 }  // namespace armsim

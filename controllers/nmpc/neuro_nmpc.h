@@ -10,15 +10,22 @@
 
 namespace armsim {
 
+// The networks' keys of [controllers.nmpc].
+struct NeuralPredictionSettings {
+  // Relative to the scene file; empty: the arm's own, beside its model (arm3.xml -> arm3.neural.json).
+  std::string weights;
+  OnlineOptions online;  // online_mu, online_window
+  bool online_training = true;
+};
+NeuralPredictionSettings read_neural_prediction_settings(const TableReader& params);
+
 class NeuralPrediction : public PredictionModel {
  public:
   NeuralPrediction(NeuralModel model, const OnlineOptions& online, bool adapt);
   int joints() const override { return model_.joints(); }
   void step(ConstVectorRef x, ConstVectorRef u, VectorRef x_next, Eigen::MatrixXd* A, Eigen::MatrixXd* B) override;
   void observe(ConstVectorRef x_prev, ConstVectorRef u_prev, ConstVectorRef x_now) override;
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
-  void diagnostics(std::vector<double>& append_to) const override;
+  Diagnostics diagnostics() const override;
   const NeuralModel& model() const { return model_; }
 
  private:

@@ -93,39 +93,28 @@ NmpcSettings read_nmpc_settings(const TableReader& r, int joints, const NmpcSett
   s.control_horizon = static_cast<int>(r.integer("control_horizon", s.control_horizon, 1, 50));
   if (s.control_horizon > s.prediction_horizon)
     r.fail("control_horizon", "must be between 1 and prediction_horizon");
-  s.sample_time = require_positive(r, "sample_time_s", r.number("sample_time_s", s.sample_time), 10.0);
-  s.switch_distance = require_nonnegative(r, "switch_distance_m", r.number("switch_distance_m", s.switch_distance), 1.0);
-  const Eigen::VectorXd far = r.vector("weights_far", Eigen::Vector2d(s.q_far, s.r_far));
-  const Eigen::VectorXd near = r.vector("weights_near", Eigen::Vector2d(s.q_near, s.r_near));
-  for (int i = 0; i < 2; ++i) {
-    require_nonnegative(r, "weights_far", far[i], 1e6);
-    require_nonnegative(r, "weights_near", near[i], 1e6);
-  }
+  s.sample_time = r.number("sample_time_s", s.sample_time, Range::positive(10.0));
+  s.switch_distance = r.number("switch_distance_m", s.switch_distance, Range::nonnegative(1.0));
+  const Eigen::VectorXd far = r.vector("weights_far", Eigen::Vector2d(s.q_far, s.r_far), Range::nonnegative(1e6));
+  const Eigen::VectorXd near = r.vector("weights_near", Eigen::Vector2d(s.q_near, s.r_near), Range::nonnegative(1e6));
   s.q_far = far[0], s.r_far = far[1], s.q_near = near[0], s.r_near = near[1];
   const Eigen::VectorXd dp = r.vector("dp_range_m", Eigen::Vector2d(s.dp_min, s.dp_max));
   const Eigen::VectorXd dv = r.vector("dv_range_mps", Eigen::Vector2d(s.dv_min, s.dv_max));
   if (!(dp[0] >= 0 && dp[1] > dp[0] && dp[1] <= 10)) r.fail("dp_range_m", "must be [min, max] with 0 <= min < max <= 10");
   if (!(dv[0] >= 0 && dv[1] > dv[0] && dv[1] <= 10)) r.fail("dv_range_mps", "must be [min, max] with 0 <= min < max <= 10");
   s.dp_min = dp[0], s.dp_max = dp[1], s.dv_min = dv[0], s.dv_max = dv[1];
-  s.qdot_max = require_positive(r, "qdot_max_deg_s", r.number("qdot_max_deg_s", s.qdot_max / kDeg), 3600.0) * kDeg;
+  s.qdot_max = r.number("qdot_max_deg_s", s.qdot_max / kDeg, Range::positive(3600.0)) * kDeg;
   s.algorithm = r.string("algorithm", s.algorithm);
   algorithm_named(r, s.algorithm);
   s.max_evaluations = static_cast<int>(r.integer("max_evaluations", s.max_evaluations, 1, 1000000));
-  s.max_time = require_nonnegative(r, "max_time_s", r.number("max_time_s", s.max_time), 60.0);
-  s.xtol_rel = require_positive(r, "xtol_rel", r.number("xtol_rel", s.xtol_rel), 1.0);
-  s.ftol_rel = require_positive(r, "ftol_rel", r.number("ftol_rel", s.ftol_rel), 1.0);
-  s.weights = r.string("weights", s.weights);
-  s.online_mu = require_positive(r, "online_mu", r.number("online_mu", s.online_mu), 1e12);
-  s.online_window = static_cast<int>(r.integer("online_window", s.online_window, 1, 100));
-  s.online_training = r.boolean("online_training", s.online_training);
-  s.prediction_timestep =
-      require_positive(r, "prediction_timestep_s", r.number("prediction_timestep_s", s.prediction_timestep), s.sample_time);
-  s.posture_weight = require_nonnegative(r, "posture_weight", r.number("posture_weight", s.posture_weight), 1e6);
+  s.max_time = r.number("max_time_s", s.max_time, Range::nonnegative(60.0));
+  s.xtol_rel = r.number("xtol_rel", s.xtol_rel, Range::positive(1.0));
+  s.ftol_rel = r.number("ftol_rel", s.ftol_rel, Range::positive(1.0));
+  s.posture_weight = r.number("posture_weight", s.posture_weight, Range::nonnegative(1e6));
   s.offset_free = r.boolean("offset_free", s.offset_free);
-  s.offset_filter = require_positive(r, "offset_filter", r.number("offset_filter", s.offset_filter), 1.0);
+  s.offset_filter = r.number("offset_filter", s.offset_filter, Range::positive(1.0));
   s.speed_margin = r.boolean("speed_margin", s.speed_margin);
   s.speed_margin_samples = static_cast<int>(r.integer("speed_margin_samples", s.speed_margin_samples, 1, 1000));
-  r.reject_unknown_keys();
   return s;
 }
 
@@ -431,31 +420,27 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   return u_prev_;
 }
 
-std::vector<std::string> NmpcController::diagnostic_names() const {
-  std::vector<std::string> names = {"cost", "delta_v", "bound", "q_weight", "r_weight", "solver_status",
-                                    "evaluations", "fallback", "speed_violation"};
-  for (const std::string& n : model_->diagnostic_names()) names.push_back(n);
-  return names;
-}
-
 // The cost and its bound weigh squared errors in m and m/s and voltages in V: no single unit.
-std::vector<std::string> NmpcController::diagnostic_units() const {
-  std::vector<std::string> units = {"1", "1", "1", "1", "1", "code", "count", "flag", "rad/s"};
-  for (const std::string& u : model_->diagnostic_units()) units.push_back(u);
-  return units;
-}
-
-void NmpcController::diagnostics(std::vector<double>& v) const {
-  v.assign({cost_, cost_ - previous_cost_, bound_, q_, r_, static_cast<double>(status_),
-            static_cast<double>(evaluations_), fell_back_ ? 1.0 : 0.0, violation_});
-  model_->diagnostics(v);
+Diagnostics NmpcController::diagnostics() const {
+  Diagnostics list = {{"cost", "1", [this] { return cost_; }},
+                      {"delta_v", "1", [this] { return cost_ - previous_cost_; }},
+                      {"bound", "1", [this] { return bound_; }},
+                      {"q_weight", "1", [this] { return q_; }},
+                      {"r_weight", "1", [this] { return r_; }},
+                      {"solver_status", "code", [this] { return static_cast<double>(status_); }},
+                      {"evaluations", "count", [this] { return static_cast<double>(evaluations_); }},
+                      flag_diagnostic("fallback", fell_back_),
+                      {"speed_violation", "rad/s", [this] { return violation_; }}};
+  for (Diagnostic& d : model_->diagnostics()) list.push_back(std::move(d));
+  return list;
 }
 
 // Figures the paper reports from an NMPC's diagnostics: how often dV(k) <= 0 after the transition
 // (figs. 12-13), how often the solver fell back, the worst predicted constraint violation.
 void NmpcController::summarise(const std::vector<double>& sample_times, const std::vector<std::vector<double>>& diagnostics,
                                double reach, std::vector<std::pair<std::string, double>>& metrics) const {
-  const std::vector<std::string> names = diagnostic_names();
+  std::vector<std::string> names;
+  for (const Diagnostic& d : this->diagnostics()) names.push_back(d.name);
   const int dv = index_of(names, "delta_v"), fb = index_of(names, "fallback"), viol = index_of(names, "speed_violation");
   const int bound = index_of(names, "bound");
   if (dv >= 0) {

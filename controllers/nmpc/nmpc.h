@@ -57,9 +57,8 @@ class PredictionModel {
                     Eigen::MatrixXd* B) = 0;
   // The newest measured transition x_prev --u_prev--> x_now, once per sample (adaptation).
   virtual void observe(ConstVectorRef /*x_prev*/, ConstVectorRef /*u_prev*/, ConstVectorRef /*x_now*/) {}
-  virtual std::vector<std::string> diagnostic_names() const { return {}; }
-  virtual std::vector<std::string> diagnostic_units() const { return {}; }  // one per name
-  virtual void diagnostics(std::vector<double>& /*append_to*/) const {}
+  // Logged after the controller's own (Controller::diagnostics()).
+  virtual Diagnostics diagnostics() const { return {}; }
 };
 
 struct NmpcSettings {
@@ -79,14 +78,6 @@ struct NmpcSettings {
   // Posture term of the stage cost (1/rad^2; see the header comment). read_nmpc_settings sets
   // the default by the joint count: 0 for n <= 3, kRedundantPostureWeight above.
   double posture_weight = 0;
-  // The prediction models' own keys live in the same table: the networks' ...
-  // Relative to the scene file; empty: the arm's own, beside its model (arm3.xml -> arm3.neural.json).
-  std::string weights;
-  double online_mu = 20;
-  int online_window = 1;
-  bool online_training = true;
-  // ... and the oracle's integration step.
-  double prediction_timestep = 0.01;  // s
   // Beyond the paper (off by default, so that the reproduction is unchanged): offset-free
   // prediction, every predicted step corrected by the model's last one-step error (the measured
   // state minus the updated model's prediction of it), filtered with factor offset_filter in
@@ -101,9 +92,8 @@ struct NmpcSettings {
   int speed_margin_samples = 10;
 };
 
-// Reads every key of [controllers.nmpc] (see models/scenes/README.md) and rejects unknown ones:
-// `nmpc` and `nmpc-model` share the table and each uses its part. `joints` (the arm's n) chooses
-// the default of posture_weight.
+// Reads the optimiser's keys of [controllers.nmpc] (see models/scenes/README.md); the prediction
+// models read theirs (nmpc_table.h). `joints` (the arm's n) chooses the default of posture_weight.
 // `defaults` are the values of absent keys (nmpc-plus passes its own; posture_weight's default is
 // the joint count's, as above).
 NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3, const NmpcSettings& defaults = {});
@@ -117,13 +107,12 @@ class NmpcController : public Controller {
                  std::unique_ptr<PredictionModel> model);
   double sample_time() const override { return settings_.sample_time; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
-  std::vector<std::string> diagnostic_names() const override;
-  std::vector<std::string> diagnostic_units() const override;
+  // cost .. speed_violation, then the prediction model's.
+  Diagnostics diagnostics() const override;
   // The paper's figures from the diagnostics: how often dV(k) <= 0 before and after the transition
   // (figs. 12-13) and within the bound (39), solver fallbacks, the worst predicted speed violation.
   void summarise(const std::vector<double>& sample_times, const std::vector<std::vector<double>>& diagnostics,
                  double reach_time, std::vector<std::pair<std::string, double>>& metrics) const override;
-  void diagnostics(std::vector<double>& values) const override;
   std::vector<std::string> timing_names() const override { return {"solve_us", "update_us"}; }
   void timings(std::vector<double>& values) const override { values.assign({solve_us_, update_us_}); }
 

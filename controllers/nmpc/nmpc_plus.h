@@ -46,6 +46,8 @@ namespace armsim {
 
 // nmpc-plus's defaults: NmpcSettings{} with the changes above.
 NmpcSettings nmpc_plus_defaults();
+// For `armsim list`, with those defaults.
+std::string nmpc_plus_summary();
 std::unique_ptr<Controller> make_neuro_nmpc_plus(const ControllerSetup& setup);
 
 }  // namespace armsim

@@ -1,8 +1,9 @@
 // An armsim plug-in: a joint PD controller with the nominal model's feed-forward, registered as
 // "gravity-pd". Build it against the installed package (examples/cpp/CMakeLists.txt), then
 //   armsim compare rectangle --controllers ctc,gravity-pd --plugin build/libgravity_pd.so --out cmp
-// Its scene table is [controllers.gravity-pd] (kp, kd, sample_time_s), checked here like a
-// built-in controller's: a typo is an error naming the file and the field.
+// Its scene table is [controllers.gravity-pd] (kp, kd, sample_time_s), each key read once with its
+// default and range; armsim then refuses any other key, as for a built-in controller: a typo is an
+// error naming the file and the field.
 #include <mujoco/mujoco.h>
 
 #include <memory>
@@ -16,16 +17,18 @@ namespace {
 
 class GravityPd : public armsim::Controller {
  public:
+  static constexpr armsim::NumberKey kKp{"kp", 400.0, armsim::Range::nonnegative(1e6)};  // 1/s^2
+  static constexpr armsim::NumberKey kKd{"kd", 40.0, armsim::Range::nonnegative(1e4)};   // 1/s
+  static constexpr armsim::NumberKey kSampleTime{"sample_time_s", 0.001, armsim::Range::positive(1.0)};
+
   explicit GravityPd(const armsim::ControllerSetup& s)
       : model_(s.nominal_model),
         data_(mj_makeData(s.nominal_model), mj_deleteData),
         task_(s),
-        kp_(armsim::require_nonnegative(s.params, "kp", s.params.number("kp", 400.0), 1e6)),
-        kd_(armsim::require_nonnegative(s.params, "kd", s.params.number("kd", 40.0), 1e4)),
-        sample_time_(armsim::require_positive(s.params, "sample_time_s", s.params.number("sample_time_s", 0.001), 1.0)),
-        error_(Eigen::VectorXd::Zero(task_.joints())) {
-    s.params.reject_unknown_keys();  // every key read above; any other is the user's typo
-  }
+        kp_(s.params.number(kKp)),
+        kd_(s.params.number(kKd)),
+        sample_time_(s.params.number(kSampleTime)),
+        error_(Eigen::VectorXd::Zero(task_.joints())) {}
 
   double sample_time() const override { return sample_time_; }
 
@@ -44,17 +47,12 @@ class GravityPd : public armsim::Controller {
     return volts;
   }
 
-  // One diag_* column per name in the time series, one value per sample.
-  std::vector<std::string> diagnostic_names() const override {
-    std::vector<std::string> names;
-    for (int i = 1; i <= task_.joints(); ++i) names.push_back("error_mrad_" + std::to_string(i));
-    names.push_back("saturated");
-    return names;
-  }
-  void diagnostics(std::vector<double>& values) const override {
-    values.clear();
-    for (Eigen::Index i = 0; i < error_.size(); ++i) values.push_back(1e3 * error_[i]);
-    values.push_back(saturated_ ? 1.0 : 0.0);
+  // One diag_* column each in the time series: name, unit, and the value read after every sample.
+  armsim::Diagnostics diagnostics() const override {
+    armsim::Diagnostics list;
+    armsim::add_per_joint(list, "error_mrad_", "mrad", task_.joints(), [this](int i) { return 1e3 * error_[i]; });
+    list.push_back(armsim::flag_diagnostic("saturated", saturated_));
+    return list;
   }
 
  private:
@@ -70,6 +68,9 @@ class GravityPd : public armsim::Controller {
 
 ARMSIM_PLUGIN(gravity_pd) {
   armsim::register_controller(
-      "gravity-pd", "plug-in example: joint PD (kp 400 /s^2, kd 40 /s, x M_ii) on the nominal inverse dynamics, 1 kHz",
+      "gravity-pd",
+      "plug-in example: joint PD (kp " + armsim::number_text(GravityPd::kKp.fallback) + " /s^2, kd " +
+          armsim::number_text(GravityPd::kKd.fallback) + " /s, x M_ii) on the nominal inverse dynamics, " +
+          armsim::sample_rate_text(GravityPd::kSampleTime.fallback),
       [](const armsim::ControllerSetup& s) { return std::make_unique<GravityPd>(s); });
 }

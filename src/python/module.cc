@@ -127,7 +127,7 @@ class PySetup {
 
 // A Python object driving the arm through the Controller interface: sample_time (s), compute(t,
 // q, qdot) -> volts, and optionally diagnostic_names() / diagnostics() / diagnostic_units(). Each
-// call takes the GIL;
+// call takes the GIL; diagnostics() is called once per sample, at the first value the run reads.
 // a Python exception travels up through the run as error_already_set and is raised again, with
 // its traceback, by the function that started the run.
 class PythonController : public Controller {
@@ -142,16 +142,14 @@ class PythonController : public Controller {
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override {
     py::gil_scoped_acquire gil;
+    values_fresh_ = false;
     return py::cast<Eigen::VectorXd>(obj_.attr("compute")(x.time, x.q, x.qdot));
   }
-  std::vector<std::string> diagnostic_names() const override { return names_; }
-  std::vector<std::string> diagnostic_units() const override { return units_; }
-  void diagnostics(std::vector<double>& values) const override {
-    if (names_.empty()) return values.clear();
-    py::gil_scoped_acquire gil;
-    values = py::cast<std::vector<double>>(obj_.attr("diagnostics")());
-    if (values.size() != names_.size())
-      throw std::runtime_error(fmt::format("diagnostics() returned {} values for {} diagnostic_names()", values.size(), names_.size()));
+  Diagnostics diagnostics() const override {
+    Diagnostics list;
+    for (size_t i = 0; i < names_.size(); ++i)
+      list.push_back({names_[i], i < units_.size() ? units_[i] : "", [this, i] { return sample_values()[i]; }});
+    return list;
   }
   ~PythonController() override {
     py::gil_scoped_acquire gil;
@@ -159,9 +157,22 @@ class PythonController : public Controller {
   }
 
  private:
+  // The object's diagnostics() of the last sample, asked for once.
+  const std::vector<double>& sample_values() const {
+    if (values_fresh_) return values_;
+    py::gil_scoped_acquire gil;
+    values_ = py::cast<std::vector<double>>(obj_.attr("diagnostics")());
+    if (values_.size() != names_.size())
+      throw std::runtime_error(fmt::format("diagnostics() returned {} values for {} diagnostic_names()", values_.size(), names_.size()));
+    values_fresh_ = true;
+    return values_;
+  }
+
   py::object obj_;
   double sample_time_ = 0;
   std::vector<std::string> names_, units_;
+  mutable std::vector<double> values_;
+  mutable bool values_fresh_ = false;
 };
 
 std::string python_name(const py::object& obj) {

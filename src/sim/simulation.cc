@@ -51,6 +51,7 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
   b.parameters = std::make_shared<ParameterLog>();
   setup.params.record_into(b.parameters);
   b.controller = entry.make(setup);
+  setup.params.reject_unknown_keys();  // here, so that no controller has to remember it
   steps_per(b.controller->sample_time(), scene.model->opt.timestep,
             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table));
   return b;
@@ -246,13 +247,12 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   result.sample_time = controller.sample_time();
   const int joints = plant.dofs();
   add_base_columns(joints, result.series);
-  const std::vector<std::string> diag_names = controller.diagnostic_names();
-  const std::vector<std::string> diag_units = controller.diagnostic_units();
+  const Diagnostics diagnostics = controller.diagnostics();
   result.timing_columns = controller.timing_names();
   std::vector<double> timing_values;
-  for (size_t i = 0; i < diag_names.size(); ++i) {
-    result.series.columns.push_back("diag_" + diag_names[i]);
-    result.series.docs.push_back({i < diag_units.size() ? diag_units[i] : "", "the controller's diagnostic " + diag_names[i]});
+  for (const Diagnostic& d : diagnostics) {
+    result.series.columns.push_back("diag_" + d.name);
+    result.series.docs.push_back({d.unit, "the controller's diagnostic " + d.name});
   }
   // Only beside non-ideal sensors, so that an ideal scene's series keeps its columns.
   const bool log_sensors = !scene.sensors.ideal();
@@ -277,7 +277,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   long logged = 0, above_speed_limit = 0;
   applied.reserve(steps / control_every + 1);
   std::vector<double> compute_us;
-  std::vector<double> diag(diag_names.size(), NAN);
+  std::vector<double> diag(diagnostics.size(), NAN);
   const auto wall_start = std::chrono::steady_clock::now();
 
   long k = 0;
@@ -297,8 +297,8 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
           controller.timings(timing_values);
           result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
         }
-        if (!diag_names.empty()) {
-          controller.diagnostics(diag);
+        if (!diagnostics.empty()) {
+          read_diagnostics(diagnostics, diag);
           result.sample_diagnostics.push_back(diag);
         }
       }
