@@ -51,6 +51,7 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
   b.parameters = std::make_shared<ParameterLog>();
   setup.params.record_into(b.parameters);
   b.controller = entry.make(setup);
+  setup.params.reject_unknown_keys();  // here, so that no controller has to remember it
   steps_per(b.controller->sample_time(), scene.model->opt.timestep,
             fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table));
   return b;
@@ -125,17 +126,11 @@ struct LoggedInstant {
   Eigen::VectorXd q_measured, qdot_measured, volts_commanded;
 };
 
-// What the columns are called: the controller's diagnostics' names and units.
-struct SeriesNames {
-  const std::vector<std::string>& diagnostic_names;
-  const std::vector<std::string>& diagnostic_units;
-};
-
 // The columns of timeseries.csv and a row's values, defined together: each call names a group
 // of columns, with its unit and meaning, and gives its values. Sink is ColumnNamer (the header
 // and timeseries.columns.csv) or RowWriter (one row).
 template <typename Sink>
-void series_row(Sink& out, const SeriesNames& names, const LoggedInstant& x) {
+void series_row(Sink& out, const Diagnostics& diagnostic_columns, const LoggedInstant& x) {
   out.one("t", "s", "simulated time", x.t);
   out.per_joint("q{}", "rad", "joint {} angle", x.q);
   out.per_joint("qd{}", "rad/s", "joint {} velocity", x.qdot);
@@ -150,10 +145,8 @@ void series_row(Sink& out, const SeriesNames& names, const LoggedInstant& x) {
   out.one("path_distance", "m", "distance from the end-effector to the nearest point of the path",
           x.tracking.path_distance);
   out.one("payload_kg", "kg", "payload carried", x.payload_kg);
-  const std::vector<double>& diagnostics = *x.diagnostics;
-  for (size_t i = 0; i < names.diagnostic_names.size(); ++i)
-    out.diagnostic(names.diagnostic_names[i], i < names.diagnostic_units.size() ? names.diagnostic_units[i] : "",
-                   diagnostics[i]);
+  for (size_t i = 0; i < diagnostic_columns.size(); ++i)
+    out.diagnostic(diagnostic_columns[i].name, diagnostic_columns[i].unit, (*x.diagnostics)[i]);
   if (!x.sensed) return;
   out.per_joint("qm{}", "rad", "joint {} angle, as measured", x.q_measured);
   out.per_joint("qdm{}", "rad/s", "joint {} velocity, as measured", x.qdot_measured);
@@ -339,17 +332,15 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
   RunResult result;
   describe_run(stepper, scene, result);
   const int joints = plant.dofs();
-  const std::vector<std::string> diag_names = controller.diagnostic_names();
-  const std::vector<std::string> diag_units = controller.diagnostic_units();
-  const SeriesNames names{diag_names, diag_units};
-  std::vector<double> diag(diag_names.size(), NAN);
+  const Diagnostics diagnostics = controller.diagnostics();
+  std::vector<double> diag(diagnostics.size(), NAN);
   LoggedInstant instant;
   instant.diagnostics = &diag;
   instant.sensed = !scene.sensors.ideal();
   instant.q = instant.qdot = instant.volts = Eigen::VectorXd::Zero(joints);
   instant.q_measured = instant.qdot_measured = instant.volts_commanded = instant.q;
   ColumnNamer namer(result.series);
-  series_row(namer, names, instant);
+  series_row(namer, diagnostics, instant);
   result.series.values.reserve(result.series.columns.size() * (steps / log_every + 2));
   RowWriter row(result.series.values);
   result.timing_columns = controller.timing_names();
@@ -382,8 +373,8 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
           controller.timings(timing_values);
           result.timing_values.insert(result.timing_values.end(), timing_values.begin(), timing_values.end());
         }
-        if (!diag_names.empty()) {
-          controller.diagnostics(diag);
+        if (!diagnostics.empty()) {
+          read_diagnostics(diagnostics, diag);
           result.sample_diagnostics.push_back(diag);
         }
       }
@@ -392,7 +383,7 @@ RunResult run_scene(SceneStepper& stepper, const Scene& scene, const RunOptions&
       if (k % log_every == 0) {
         observe(stepper, scene, t, instant);
         metrics.log(instant.tracking, instant.qdot);
-        series_row(row, names, instant);
+        series_row(row, diagnostics, instant);
         if (options.observer) options.observer(plant, instant.ref);
       }
       if (options.progress && k % progress_every == 0) options.progress(static_cast<double>(k) / steps);
