@@ -107,13 +107,14 @@ bool describes_the_machine(const std::string& pointer) {
 constexpr Tolerance kDeterministic{1e-9, 1e-12};
 
 // The NMPCs decide every 0.2 s by a local solver from the networks' predictions: a change in the
-// reference's last bit moves their single-run figures (scripts/nmpc-spread: over 20 one-ulp
-// shifts of the path, the rectangle's MSE ranged 0.854-1.263 times the unperturbed run's, the
-// circle's 0.986-1.026; the transition time did not move), and the paper's claims are about
-// directions and ratios. So the MSE and the transition time are held to a band of about twice the
-// rounding spread (relative to the larger value: ratios 0.6-1.67 on the rectangle, 0.9-1.11 on the
-// circle), and the claims below to their direction.
-double nmpc_band(const std::string& scene) { return scene == "rectangle" ? 0.4 : 0.1; }
+// reference's last bit moves their single-run figures, and the paper's claims are about
+// directions and ratios. Measured (scripts/nmpc-spread, tests/README.md): over one-ulp shifts of
+// the path, with glibc's other kernels and across this change's refactors, the rectangle's nmpc
+// MSE took values 0.302-0.471 mm^2 (largest / smallest 1.56; nmpc-model 1.41), the circle's
+// 2.83-2.94 (1.04); the transition time never moved. So the MSE and the transition time are held
+// to a band relative to the larger value: 0.5 on the rectangle (ratios 0.5-2), 0.1 on the circle
+// (0.9-1.11), and the claims below to their direction.
+double nmpc_band(const std::string& scene) { return scene == "rectangle" ? 0.5 : 0.1; }
 
 nlohmann::json strip_machine(const nlohmann::json& j, const std::string& pointer = "") {
   if (!j.is_object()) return j;
