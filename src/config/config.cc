@@ -115,6 +115,8 @@ double TableReader::number(const std::string& key, double fallback, const Range&
   return range.check(*this, key, number(key, fallback));
 }
 
+double TableReader::number(const std::string& key, const Range& range) const { return range.check(*this, key, number(key)); }
+
 std::int64_t TableReader::integer(const std::string& key, std::int64_t fallback, std::int64_t min,
                                   std::int64_t max) const {
   const toml::node* n = node(key);

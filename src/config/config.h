@@ -63,6 +63,7 @@ class TableReader {
   double number(const std::string& key) const;                  // required
   double number(const std::string& key, double fallback) const;  // optional
   double number(const std::string& key, double fallback, const Range& range) const;  // optional, in range
+  double number(const std::string& key, const Range& range) const;                   // required, in range
   double number(const NumberKey& key) const { return number(key.name, key.fallback, key.range); }
   // Read as 64 bits and checked against [min, max]: never truncated to a smaller type.
   std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;

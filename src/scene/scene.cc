@@ -52,16 +52,16 @@ constexpr double kMaxPayloadKg = 100.0, kMaxDisturbanceNm = 1000.0;
 // time order.
 SceneEvent read_event(const TableReader& r, int joints) {
   SceneEvent e;
-  e.time = require_nonnegative(r, "time_s", r.number("time_s"), kMaxDurationS);
+  e.time = r.number("time_s", Range::nonnegative(kMaxDurationS));
   if (r.has("payload_kg")) {
     e.sets_payload = true;
-    e.payload_kg = require_nonnegative(r, "payload_kg", r.number("payload_kg"), kMaxPayloadKg);
+    e.payload_kg = r.number("payload_kg", Range::nonnegative(kMaxPayloadKg));
   }
   if (r.has("disturbance_nm")) {
     e.sets_disturbance = true;
     e.disturbance_nm = r.vector("disturbance_nm", joints);
     for (int i = 0; i < joints; ++i) require_between(r, "disturbance_nm", e.disturbance_nm[i], -kMaxDisturbanceNm, kMaxDisturbanceNm);
-    e.disturbance_duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
+    e.disturbance_duration = r.number("duration_s", Range::positive(kMaxDurationS));
   } else if (r.has("duration_s")) {
     r.fail("duration_s", "only a disturbance_nm event has a duration");
   }
@@ -161,7 +161,7 @@ void read_identity(const TableReader& r, const std::string& file_bytes, Scene& s
 // kinematics it selects, and the log interval.
 void read_start(const TableReader& r, Scene& s) {
   const int n = s.model->nu;  // one motor per joint (load_arm_model)
-  s.duration = require_positive(r, "duration_s", r.number("duration_s"), kMaxDurationS);
+  s.duration = r.number("duration_s", Range::positive(kMaxDurationS));
   const Eigen::VectorXd q0_deg = r.vector("initial_q_deg", n);
   const Eigen::VectorXd qdot0_deg = r.vector("initial_qdot_deg_s", Eigen::VectorXd::Zero(n));
   const Eigen::VectorXd rest_deg = r.vector("rest_q_deg", q0_deg);
@@ -180,7 +180,7 @@ void read_start(const TableReader& r, Scene& s) {
                                        s.file, j + 1, q0_deg[j], s.model->jnt_range[2 * j] / kDeg,
                                        s.model->jnt_range[2 * j + 1] / kDeg));
   if (r.has("joint_speed_limit_deg_s"))
-    s.joint_speed_limit = require_positive(r, "joint_speed_limit_deg_s", r.number("joint_speed_limit_deg_s"), 3600.0) * kDeg;
+    s.joint_speed_limit = r.number("joint_speed_limit_deg_s", Range::positive(3600.0)) * kDeg;
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
   IkSettings ik;
@@ -195,7 +195,7 @@ void read_start(const TableReader& r, Scene& s) {
     r.fail("elbow", fmt::format("only the paper's arm (bodies 'waist', 'upper_arm', 'forearm' of arm3.xml's geometry) "
                                 "has elbow branches; {} is another arm, whose inverse kinematics continues along "
                                 "the path from rest_q_deg", s.model_file));
-  s.log_interval = require_positive(r, "log_interval_s", r.number("log_interval_s", 0.01), s.duration);
+  s.log_interval = r.number("log_interval_s", 0.01, Range::positive(s.duration));
   const double dt = s.model->opt.timestep;
   if (std::abs(s.log_interval / dt - std::round(s.log_interval / dt)) > 1e-9)
     r.fail("log_interval_s", fmt::format("must be a multiple of the model timestep {} s", dt));
@@ -216,9 +216,9 @@ void read_voltage_limit(const TableReader& r, Scene& s) {
 
 // [metrics]: when the path counts as reached, and the settling time.
 void read_metrics(const TableReader& m, Scene& s) {
-  s.reach_tolerance = require_positive(m, "reach_tolerance_m", m.number("reach_tolerance_m", 0.002), 1.0);
-  s.reach_hold = require_nonnegative(m, "reach_hold_s", m.number("reach_hold_s", 1.0), s.duration);
-  s.settle_time = require_nonnegative(m, "settle_time_s", m.number("settle_time_s", 5.0), s.duration);
+  s.reach_tolerance = m.number("reach_tolerance_m", 0.002, Range::positive(1.0));
+  s.reach_hold = m.number("reach_hold_s", 1.0, Range::nonnegative(s.duration));
+  s.settle_time = m.number("settle_time_s", 5.0, Range::nonnegative(s.duration));
   m.reject_unknown_keys();
 }
 

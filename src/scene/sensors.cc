@@ -59,7 +59,7 @@ SensorSettings read_sensor_settings(const TableReader& r, const mjModel* model) 
   if (velocity == "differentiated") {
     s.velocity = VelocitySource::kDifferentiated;
     const double nyquist = 0.5 / dt;
-    s.velocity_cutoff_hz = require_positive(r, "velocity_cutoff_hz", r.number("velocity_cutoff_hz", s.velocity_cutoff_hz), nyquist);
+    s.velocity_cutoff_hz = r.number("velocity_cutoff_hz", s.velocity_cutoff_hz, Range::positive(nyquist));
     if (r.has("qdot_noise_deg_s"))
       r.fail("qdot_noise_deg_s", "a differentiated velocity has no noise of its own (it carries the angle's)");
   } else if (velocity == "measured") {

@@ -57,7 +57,7 @@ std::unique_ptr<Path> make_circle(const Eigen::Vector3d& center, const Eigen::Ve
 // [path] keys: center, normal, start_direction (3 numbers each), radius_m (m, in (0, 5]).
 std::unique_ptr<Path> read_circle(const TableReader& r, double speed) {
   return make_circle(r.vector("center", 3), r.vector("normal", 3), r.vector("start_direction", 3),
-                     require_positive(r, "radius_m", r.number("radius_m"), kMaxPathSizeM), speed);
+                     r.number("radius_m", Range::positive(kMaxPathSizeM)), speed);
 }
 
 }  // namespace armsim

@@ -46,9 +46,9 @@ std::unique_ptr<Path> make_helix(const Eigen::Vector3d& center, const Eigen::Vec
 // (m per turn, in [-5, 5]), turns (in (0, 100]).
 std::unique_ptr<Path> read_helix(const TableReader& r, double speed) {
   return make_helix(r.vector("center", 3), r.vector("axis", 3), r.vector("start_direction", 3),
-                    require_positive(r, "radius_m", r.number("radius_m"), kMaxPathSizeM),
-                    require_between(r, "pitch_m", r.number("pitch_m"), -kMaxPathSizeM, kMaxPathSizeM),
-                    require_positive(r, "turns", r.number("turns"), kMaxTurns), speed);
+                    r.number("radius_m", Range::positive(kMaxPathSizeM)),
+                    r.number("pitch_m", Range::between(-kMaxPathSizeM, kMaxPathSizeM)),
+                    r.number("turns", Range::positive(kMaxTurns)), speed);
 }
 
 }  // namespace armsim

@@ -50,11 +50,11 @@ std::unique_ptr<Path> make_lissajous(const Eigen::Vector3d& center, const Eigen:
 // (deg, in [-360, 360], default 0).
 std::unique_ptr<Path> read_lissajous(const TableReader& r, double speed) {
   return make_lissajous(r.vector("center", 3), r.vector("u", 3), r.vector("v", 3),
-                        require_positive(r, "amplitude_u_m", r.number("amplitude_u_m"), kMaxPathSizeM),
-                        require_positive(r, "amplitude_v_m", r.number("amplitude_v_m"), kMaxPathSizeM),
+                        r.number("amplitude_u_m", Range::positive(kMaxPathSizeM)),
+                        r.number("amplitude_v_m", Range::positive(kMaxPathSizeM)),
                         static_cast<int>(r.integer("frequency_u", 1, 1, kMaxFrequency)),
                         static_cast<int>(r.integer("frequency_v", 2, 1, kMaxFrequency)),
-                        require_between(r, "phase_deg", r.number("phase_deg", 0.0), -360.0, 360.0) * kPi / 180.0, speed);
+                        r.number("phase_deg", 0.0, Range::between(-360.0, 360.0)) * kPi / 180.0, speed);
 }
 
 }  // namespace armsim

@@ -41,10 +41,10 @@ std::unique_ptr<Path> read_path(const TableReader& r) {
       if (r.has(key)) r.fail(key, "does not apply to kind '" + kind + "': its data set the timing");
   } else {
     // Upper bound: a path the arm could never follow (its motors reach ~0.34 rad/s at the joints).
-    speed = require_positive(r, "speed_mps", r.number("speed_mps"), 1.0);
+    speed = r.number("speed_mps", Range::positive(1.0));
     const std::string profile = r.string("profile", "constant");
     if (profile == "trapezoid")
-      acceleration = require_positive(r, "accel_mps2", r.number("accel_mps2"), kMaxProfileAccelerationMps2);
+      acceleration = r.number("accel_mps2", Range::positive(kMaxProfileAccelerationMps2));
     else if (profile != "constant")
       r.fail("profile", "must be \"constant\" or \"trapezoid\" (got '" + profile + "')");
     else if (r.has("accel_mps2"))

@@ -155,7 +155,7 @@ std::unique_ptr<Path> make_polyline(const Eigen::MatrixX3d& waypoints, bool clos
 std::unique_ptr<Path> read_polyline(const TableReader& r, double speed) {
   const bool closed = r.boolean("closed", false);
   const Eigen::MatrixX3d waypoints = r.rows("waypoints", 3, closed ? 3 : 2, kMaxWaypoints);
-  const double blend_radius = require_nonnegative(r, "blend_radius_m", r.number("blend_radius_m", 0.0), kMaxPathSizeM);
+  const double blend_radius = r.number("blend_radius_m", 0.0, Range::nonnegative(kMaxPathSizeM));
   return make_polyline(waypoints, closed, blend_radius, speed);
 }
 

@@ -71,8 +71,8 @@ std::unique_ptr<Path> make_rectangle(const Eigen::Vector3d& corner, const Eigen:
 // [path] keys: corner, u, v (3 numbers each), size_u_m, size_v_m (m, in (0, 5]).
 std::unique_ptr<Path> read_rectangle(const TableReader& r, double speed) {
   return make_rectangle(r.vector("corner", 3), r.vector("u", 3), r.vector("v", 3),
-                        require_positive(r, "size_u_m", r.number("size_u_m"), kMaxPathSizeM),
-                        require_positive(r, "size_v_m", r.number("size_v_m"), kMaxPathSizeM), speed);
+                        r.number("size_u_m", Range::positive(kMaxPathSizeM)),
+                        r.number("size_v_m", Range::positive(kMaxPathSizeM)), speed);
 }
 
 }  // namespace armsim

@@ -35,12 +35,12 @@ TrainingSettings read_training_settings(const Scene& scene) {
   TableReader top(scene.document.get(), scene.file, "");
   const auto r = top.optional_table("training");
   if (!r) return s;
-  s.duration = require_positive(*r, "duration_s", r->number("duration_s", s.duration), 36000.0);
-  s.sample_time = require_positive(*r, "sample_time_s", r->number("sample_time_s", s.sample_time), 10.0);
+  s.duration = r->number("duration_s", s.duration, Range::positive(36000.0));
+  s.sample_time = r->number("sample_time_s", s.sample_time, Range::positive(10.0));
   steps_per(s.sample_time, scene.model->opt.timestep, fmt::format("{}: field '{}'", scene.file, r->field("sample_time_s")));
   if (s.duration / s.sample_time > 1e6) r->fail("duration_s", "asks for more than a million samples");
   s.errors = read_parameter_errors(*r, n, s.errors);
-  s.friction_scale = require_nonnegative(*r, "friction_scale", r->number("friction_scale", s.friction_scale), 100.0);
+  s.friction_scale = r->number("friction_scale", s.friction_scale, Range::nonnegative(100.0));
   s.initial_q_deg = r->vector("initial_q_deg", s.initial_q_deg);
   const std::string excitation = r->string("excitation", n == 3 ? "paper" : "operating_point");
   if (excitation == "operating_point") s.excitation = TrainingSettings::Excitation::kOperatingPoint;
