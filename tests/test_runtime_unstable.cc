@@ -18,25 +18,8 @@ namespace armsim {
 namespace {
 namespace fs = std::filesystem;
 
-// A legal scene that blows up at a known time: a stiff elbow spring (2e5 N m/rad) that the 1 ms
-// semi-implicit Euler step integrates only while a 100 kg payload adds inertia; the payload is
-// released at 1.5 s and the elbow's accelerations pass MuJoCo's 1e10 limit a few steps later.
-// (Scenes refuse out-of-range disturbances and starts, so these cannot make a blow-up any more.)
-constexpr const char* kBlowUp = "[[events]]\ntime_s = 0.0\npayload_kg = 100.0\n[[events]]\ntime_s = 1.5\npayload_kg = 0.0\n";
-
-std::string blowup_scene(const std::string& dir) {
-  std::string arm = test::read_file(test::arm_model_path());
-  const std::string elbow = "<joint name=\"elbow\" type=\"hinge\"";
-  arm.replace(arm.find(elbow), elbow.size(), elbow + " stiffness=\"2e5\"");
-  std::ofstream(dir + "/stiff_arm.xml") << arm;
-  std::string scene = test::read_file(test::scene_copy("rectangle", kBlowUp, dir, "blowup.toml"));
-  const std::string model = "model = \"" + test::arm_model_path() + "\"";
-  scene.replace(scene.find(model), model.size(), "model = \"stiff_arm.xml\"");
-  std::ofstream(dir + "/blowup.toml") << scene;
-  return dir + "/blowup.toml";
-}
-
-// The time the kBlowUp scene becomes unstable: just after the release, on the step MuJoCo flags.
+// The time the blow-up scene (test::blowup_scene) becomes unstable: just after the release, on
+// the step MuJoCo flags.
 const std::regex kBlowUpTime("t = 1\\.50[0-9] s");
 
 TEST(RuntimeUnstable, PlantStepThrowsNamingTimeAndQuantity) {
@@ -57,7 +40,7 @@ TEST(RuntimeUnstable, PlantStepThrowsNamingTimeAndQuantity) {
 
 TEST(RuntimeUnstable, RunSceneEndsEarlyAndSaysWhy) {
   const std::string dir = test::temp_dir("scene");
-  const Scene s = load_validated_scene(blowup_scene(dir));
+  const Scene s = load_validated_scene(test::blowup_scene(dir));
   RunOptions o;
   o.duration = 3;
   const RunResult r = run_scene(s, "ctc", o);
@@ -75,7 +58,7 @@ TEST(RuntimeUnstable, RunSceneEndsEarlyAndSaysWhy) {
 
 TEST(RuntimeUnstable, CliExitsOneKeepsOutputsMarkedIncompleteAndMuJoCoWritesNoLog) {
   const std::string dir = test::temp_dir("cwd");
-  const std::string scene = blowup_scene(dir);
+  const std::string scene = test::blowup_scene(dir);
   const test::Outcome r = test::run_in(dir, "run " + scene + " -c ctc --duration 3 -q --out out");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_TRUE(std::regex_search(r.err, std::regex("plant became unstable at t = 1\\.50[0-9] s: MuJoCo warning 'bad qacc'")))
@@ -95,7 +78,7 @@ TEST(RuntimeUnstable, CliExitsOneKeepsOutputsMarkedIncompleteAndMuJoCoWritesNoLo
 
 TEST(RuntimeUnstable, CompareStopsAtTheUnstableRunWithoutATable) {
   const std::string dir = test::temp_dir("cwd");
-  const std::string scene = blowup_scene(dir);
+  const std::string scene = test::blowup_scene(dir);
   const test::Outcome r = test::run_in(dir, "compare " + scene + " --controllers ctc,constant --duration 3 -q --out c");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_TRUE(fs::exists(dir + "/c/ctc/INCOMPLETE"));

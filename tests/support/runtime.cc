@@ -88,4 +88,17 @@ std::string scene_copy(const std::string& name, const std::string& extra, const 
   return path;
 }
 
+std::string blowup_scene(const std::string& dir) {
+  const std::string blow_up = "[[events]]\ntime_s = 0.0\npayload_kg = 100.0\n[[events]]\ntime_s = 1.5\npayload_kg = 0.0\n";
+  std::string arm = read_file(arm_model_path());
+  const std::string elbow = "<joint name=\"elbow\" type=\"hinge\"";
+  arm.replace(arm.find(elbow), elbow.size(), elbow + " stiffness=\"2e5\"");
+  std::ofstream(dir + "/stiff_arm.xml") << arm;
+  std::string scene = read_file(scene_copy("rectangle", blow_up, dir, "blowup.toml"));
+  const std::string model = "model = \"" + arm_model_path() + "\"";
+  scene.replace(scene.find(model), model.size(), "model = \"stiff_arm.xml\"");
+  std::ofstream(dir + "/blowup.toml") << scene;
+  return dir + "/blowup.toml";
+}
+
 }  // namespace armsim::test

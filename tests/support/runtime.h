@@ -31,4 +31,11 @@ std::vector<std::string> partials(const std::string& dir);
 std::string scene_copy(const std::string& name, const std::string& extra, const std::string& dir,
                        const std::string& file);
 
+// A legal scene that blows up at a known time, written to `dir` (blowup.toml and stiff_arm.xml):
+// a stiff elbow spring (2e5 N m/rad) that the 1 ms semi-implicit Euler step integrates only while
+// a 100 kg payload adds inertia; the payload is released at 1.5 s and the elbow's accelerations
+// pass MuJoCo's 1e10 limit a few steps later ("t = 1.50x s"). (Scenes refuse out-of-range
+// disturbances and starts, so these cannot make a blow-up any more.) Returns the scene's path.
+std::string blowup_scene(const std::string& dir);
+
 }  // namespace armsim::test
