@@ -171,6 +171,9 @@ armsim_layer(sim LAYERS controllers scene PRIVATE fmt::fmt)
 armsim_layer(training LAYERS scene neural PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 armsim_layer(report LAYERS sim OWNS boost PRIVATE nlohmann_json::nlohmann_json fmt::fmt Boost::headers OpenSSL::Crypto)
 armsim_layer(render LAYERS report OWNS GLFW EGL GL PRIVATE glfw fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+# The experiments (compare, league, ...) as library functions with option structs and result
+# types: the command and the Python module are adapters over them, so the two behave alike.
+armsim_layer(experiment LAYERS render PRIVATE fmt::fmt)
 armsim_front_end(cli src/cli OWNS CLI)
 armsim_front_end(python src/python OWNS pybind11)
 get_property(records GLOBAL PROPERTY ARMSIM_LAYER_RECORDS)
@@ -208,7 +211,7 @@ target_link_libraries(armsim PRIVATE armsim_lib CLI11::CLI11 fmt::fmt)
 set_target_properties(armsim PROPERTIES ENABLE_EXPORTS ON)
 armsim_warnings(armsim)
 # Every command file includes CLI11 (header only), by far the longest part of each under ASan: two
-# unity groups (bench_commands and league_commands each have their own all_controllers).
+# unity groups, so that the two cores of a small machine each compile one.
 armsim_unity_groups(armsim ${PROJECT_SOURCE_DIR}/src/cli
   "bench_commands.cc commands.cc main.cc render_commands.cc"
   "league_commands.cc sweep_commands.cc train_commands.cc")

@@ -10,10 +10,10 @@
 #include <map>
 #include <sstream>
 
-#include <armsim/report/comparison.h>
 #include <armsim/controllers/controller.h>
 #include <armsim/controllers/plugin.h>
 #include <armsim/core/errors.h>
+#include <armsim/experiment/compare.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
@@ -106,85 +106,37 @@ int command_run() {
 
 int command_compare() {
   const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
+  CompareOptions o;
+  o.duration = opt.duration;
+  o.out = opt.out;
+  o.figures = !opt.no_figures;
+  o.baseline = opt.baseline;
+  o.video = opt.video;
+  o.video_layout = opt.video_layout;
+  o.quiet = opt.quiet;
   const std::vector<std::string> names = controller_list(opt.controllers);
-  if (!opt.baseline.empty() && std::find(names.begin(), names.end(), opt.baseline) == names.end())
-    throw InputError(fmt::format("--baseline {}: not one of --controllers ({})", opt.baseline, join_names(names)));
-  const double duration = checked_duration(opt.duration);
-  std::vector<std::unique_ptr<SceneStepper>> steppers;
-  for (const std::string& n : names) steppers.push_back(std::make_unique<SceneStepper>(scene, n));
-  if (!opt.no_figures) find_plot_program();
-  // The video replays the runs just made (no second simulation): its options are checked now.
-  VideoOptions video;
-  video.controllers = names;
-  video.out = opt.out + "/video.mp4";
-  video.duration = duration;
-  video.quiet = opt.quiet;
-  video.frame.layout = parse_layout(opt.video_layout);
-  if (opt.video) validate_video_options(scene, video);
-  Staged out(opt.out, Staged::Kind::kDirectory);
-  std::vector<RunResult> runs;
-  for (size_t i = 0; i < names.size(); ++i) {
-    RunOptions ro;
-    ro.duration = duration;
-    ro.progress = progress_printer(scene.name + " / " + names[i], opt.quiet);
-    runs.push_back(run_scene(*steppers[i], scene, ro));
-    steppers[i].reset();
-    write_run(runs.back(), out.path() + "/" + names[i]);
-    if (!runs.back().complete) {
-      // No table from a partial comparison: the runs done so far, the partial one, and why.
-      std::string why = fmt::format("{}: {}\n", names[i], runs.back().incomplete_reason);
-      for (size_t j = i + 1; j < names.size(); ++j) why += fmt::format("{}: not run\n", names[j]);
-      write_file(out.path() + "/" + kIncompleteName, why);
-      out.commit("armsim compare", true);
-      return incomplete_exit(runs.back(), opt.out);
-    }
-  }
-  if (opt.video) {
-    std::vector<RunRecorder> recorders;
-    for (const RunResult& r : runs) recorders.push_back(RunRecorder::from_series(r.series, r.controller + "/timeseries.csv"));
-    video.out = out.path() + "/video.mp4";
-    render_recordings(scene, recorders, video);
-  }
-  size_t figure_count = 0;
-  const std::string table =
-      write_comparison(scene, runs, out.path(), !opt.no_figures, &figure_count, opt.baseline, opt.video ? "video.mp4" : "");
+  const CompareResult r = run_compare(scene, build_controllers(scene, names), o);
+  if (!r.complete()) return incomplete_exit(r.runs.back(), opt.out);
   const std::string figures =
-      opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", figure_count, opt.out);
-  out.commit("armsim compare");
-  fmt::print("{}{}{}Report: {}/report.html\n", table, figures, opt.video ? fmt::format("Video: {}/video.mp4\n", opt.out) : "", opt.out);
+      opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", r.figures, opt.out);
+  fmt::print("{}{}{}Report: {}/report.html\n", r.table, figures, r.video.empty() ? "" : fmt::format("Video: {}\n", r.video), opt.out);
   return 0;
 }
 
 }  // namespace
 
 std::vector<std::string> controller_list(const std::string& s) {
-  std::vector<std::string> out;
+  std::vector<std::string> names;
   std::stringstream in(s);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (item.empty()) continue;
-    find_controller(item);
-    // Each run gets a sub-directory named after its controller: twice would overwrite.
-    if (std::find(out.begin(), out.end(), item) != out.end())
-      throw InputError(fmt::format("--controllers: '{}' is named twice", item));
-    out.push_back(item);
-  }
-  if (out.empty()) throw InputError("--controllers: give at least one controller name");
-  return out;
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) names.push_back(item);
+  return checked_controller_names(names, "--controllers");
 }
 
 int incomplete_exit(const RunResult& r, const std::string& where) {
   fmt::print(stderr, "armsim: {}: {}; outputs so far in {} (marked INCOMPLETE)\n",
              r.stop_signal ? "stopped" : "run-time failure", r.incomplete_reason, where);
   return r.stop_signal ? 128 + r.stop_signal : 1;
-}
-
-// The scene, its warnings printed on stderr (they go into summary.json too).
-Scene load_checked_scene(const std::string& name, bool check_controllers, const std::vector<std::string>& overrides) {
-  check_path_option(name, "scene");
-  const std::string path = resolve_scene_path(name);
-  Scene scene = check_controllers ? load_validated_scene(path, overrides) : load_scene(path, overrides);
-  for (const std::string& w : scene.warnings) fmt::print(stderr, "armsim: warning: {}\n", w);
-  return scene;
 }
 
 CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& overrides) {
@@ -272,12 +224,6 @@ void load_plugin_arguments(int argc, char** argv) {
       load_plugin(word.substr(flag.size() + 1));
     }
   }
-}
-
-std::vector<std::string> plugin_arguments() {
-  std::vector<std::string> args;
-  for (const std::string& p : loaded_plugins()) args.insert(args.end(), {"--plugin", p});
-  return args;
 }
 
 static CommandActions actions;

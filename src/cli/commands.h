@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include <armsim/experiment/inputs.h>
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 
@@ -23,15 +24,9 @@ void add_sweep_commands(CLI::App& app, CommandActions& actions);  // sweep, merg
 void add_bench_commands(CLI::App& app, CommandActions& actions);  // bench (bench_commands.cc)
 void register_commands(CLI::App& app);
 
-// Shared by the commands, so each checks its values the same way before writing anything:
-// the scene (its name checked as a path; loading builds every controller whose [controllers.X]
-// table it has; its warnings printed on stderr), and --duration if given (finite, in range; -1
+// Shared by the commands, so each checks its values the same way before writing anything: the
+// scene (load_checked_scene, experiment/inputs.h) and --duration if given (finite, in range; -1
 // when absent: the scene's). Each command then builds the controllers it runs before any output.
-// `armsim train` skips the controller tables: it runs none, and an nmpc table may name the very
-// weights file it is about to write.
-// `overrides` are the command's --set assignments (add_set_option), applied before any check.
-Scene load_checked_scene(const std::string& name, bool check_controllers = true,
-                         const std::vector<std::string>& overrides = {});
 // Adds --set KEY=VALUE (repeatable) to `command`.
 CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& overrides);
 double checked_duration(const std::optional<double>& seconds);
@@ -43,10 +38,8 @@ int run_selected_command(CLI::App& app);
 void add_plugin_option(CLI::App* command);
 // Loads the library of every `--plugin LIB` / `--plugin=LIB` in argv (up to a "--").
 void load_plugin_arguments(int argc, char** argv);
-// ["--plugin", LIB, ...] for every plug-in loaded: what an armsim child process needs to be told.
-std::vector<std::string> plugin_arguments();
-// "a,b,c" as controller names, each registered and named once (InputError otherwise, naming
-// --controllers).
+// "a,b,c" as controller names, each registered and named once (checked_controller_names: an
+// InputError otherwise, naming --controllers).
 std::vector<std::string> controller_list(const std::string& list);
 // Exit status and message of a run that ended early (its outputs are kept, marked INCOMPLETE):
 // 128 + the signal when stopped by one, else 1.

@@ -24,11 +24,14 @@
 #include <armsim/core/errors.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/version.h>
+#include <armsim/experiment/bench.h>
+#include <armsim/experiment/compare.h>
+#include <armsim/experiment/league.h>
+#include <armsim/experiment/sweep.h>
 #include <armsim/training/training_pipeline.h>
 #include <armsim/render/render.h>
 #include <armsim/report/comparison.h>
 #include <armsim/report/outputs.h>
-#include <armsim/report/plots.h>
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 
@@ -190,13 +193,18 @@ struct PyResult {
 // `duration`: simulated seconds, checked as the command's --duration; none: the scene's.
 double checked_duration(const std::optional<double>& seconds) { return optional_duration(seconds, "duration"); }
 
-PyResult run_stepper(const ScenePtr& scene, SceneStepper& stepper, const std::optional<double>& duration) {
-  RunOptions o;
-  o.duration = checked_duration(duration);
-  o.progress = [](double) {
+// RunOptions::progress of a run from Python: Ctrl-C (a pending signal) ends it with KeyboardInterrupt.
+std::function<void(double)> python_progress() {
+  return [](double) {
     py::gil_scoped_acquire gil;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
   };
+}
+
+PyResult run_stepper(const ScenePtr& scene, SceneStepper& stepper, const std::optional<double>& duration) {
+  RunOptions o;
+  o.duration = checked_duration(duration);
+  o.progress = python_progress();
   PyResult r{scene, {}};
   {
     py::gil_scoped_release nogil;
@@ -220,6 +228,12 @@ py::dict series_dict(const RunResult& r) {
 
 py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
+}
+
+// A merged sweep as armsim.merge() returns it.
+py::dict merge_dict(const MergeResult& r) {
+  return py::dict(py::arg("out") = r.out, py::arg("cases") = r.cases, py::arg("controllers") = r.controllers,
+                  py::arg("incomplete") = r.incomplete, py::arg("complete") = r.complete(), py::arg("summary") = r.summary);
 }
 
 // Env: the scene's plant stepped by the caller's voltages at a fixed sample time.
@@ -405,41 +419,129 @@ PYBIND11_MODULE(_armsim, m) {
     return run_stepper(scene, *stepper, duration);
   }, py::arg("scene"), py::arg("controller"), py::arg("duration"));
 
+  // The experiments (src/experiment/): run with the GIL released; armsim/__init__.py turns what
+  // they return into Results and raises IncompleteError (carrying it) when `complete` is false.
   m.def("compare", [](const ScenePtr& scene, const std::vector<py::object>& controllers, const std::optional<double>& duration,
                       const std::string& out, bool figures, const std::string& baseline) {
-    // Every controller built (its table and files checked) and the output checked before any run.
     std::vector<std::unique_ptr<SceneStepper>> steppers;
-    std::vector<std::string> names;
-    for (const py::object& c : controllers) {
-      steppers.push_back(make_stepper(scene, c));
-      for (const std::string& n : names)
-        if (n == steppers.back()->name()) throw InputError(fmt::format("controllers: '{}' is named twice", n));
-      names.push_back(steppers.back()->name());
+    for (const py::object& c : controllers) steppers.push_back(make_stepper(scene, c));
+    CompareOptions o;
+    o.duration = duration;
+    o.out = out;
+    o.figures = figures;
+    o.baseline = baseline;
+    o.progress = [](const std::string&) { return python_progress(); };
+    o.option_prefix = "";
+    CompareResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = run_compare(*scene, std::move(steppers), o);
     }
-    if (names.empty()) throw InputError("controllers: give at least one controller");
-    if (!baseline.empty() && std::find(names.begin(), names.end(), baseline) == names.end())
-      throw InputError(fmt::format("baseline {}: not one of the controllers ({})", baseline, fmt::join(names, ", ")));
-    if (!out.empty() && figures) find_plot_program();
-    std::optional<Staged> staged;
-    if (!out.empty()) staged.emplace(out, Staged::Kind::kDirectory, "out");
-    std::vector<PyResult> results;
-    for (auto& s : steppers) {
-      results.push_back(run_stepper(scene, *s, duration));
-      s.reset();
-    }
-    if (staged) {
-      std::vector<RunResult> runs;
-      for (const PyResult& r : results) {
-        if (!r.run.complete)
-          throw std::runtime_error(fmt::format("{}: {} (nothing written to {})", r.run.controller, r.run.incomplete_reason, out));
-        runs.push_back(r.run);
-        write_run(r.run, staged->path() + "/" + r.run.controller);
-      }
-      write_comparison(*scene, runs, staged->path(), figures, nullptr, baseline);
-      staged->commit("armsim compare");
-    }
-    return results;
+    std::vector<PyResult> runs;
+    for (RunResult& run : r.runs) runs.push_back({scene, std::move(run)});
+    return py::dict(py::arg("runs") = runs, py::arg("complete") = r.complete(), py::arg("not_run") = r.not_run,
+                    py::arg("table") = r.table, py::arg("out") = r.out);
   }, py::arg("scene"), py::arg("controllers"), py::arg("duration"), py::arg("out"), py::arg("figures"), py::arg("baseline"));
+
+  m.def("league", [](const std::vector<std::string>& scenes, bool with_shipped, const std::vector<std::string>& controllers,
+                     const std::vector<std::string>& overrides, const std::string& out, const std::optional<double>& duration,
+                     int jobs, bool figures, bool quiet) {
+    LeagueOptions o;
+    o.scenes = scenes;
+    o.with_shipped = with_shipped;
+    o.controllers = controllers;
+    o.overrides = overrides;
+    o.out = out;
+    o.duration = duration;
+    o.jobs = jobs;
+    o.figures = figures;
+    o.quiet = quiet;
+    o.option_prefix = "";
+    LeagueResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = run_league(o);
+    }
+    py::dict d = r.json.is_null() ? py::dict() : py::cast<py::dict>(json_to_python(r.json));
+    d["table"] = r.table;
+    d["out"] = r.out;
+    d["figure"] = r.figure;
+    d["complete"] = r.complete();
+    d["stop_reason"] = r.stop_reason;
+    return d;
+  }, py::arg("scenes"), py::arg("with_shipped"), py::arg("controllers"), py::arg("overrides"), py::arg("out"),
+     py::arg("duration"), py::arg("jobs"), py::arg("figures"), py::arg("quiet"));
+
+  m.def("sweep", [](const std::string& spec, const std::string& out, const std::string& shard, int jobs, bool resume,
+                    bool series, bool figures, bool quiet) {
+    SweepOptions o;
+    o.spec = spec;
+    o.out = out;
+    o.shard = shard;
+    o.jobs = jobs;
+    o.resume = resume;
+    o.series = series;
+    o.figures = figures;
+    o.quiet = quiet;
+    o.option_prefix = "";
+    o.spec_name = "spec";
+    SweepResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = run_sweep(o);
+    }
+    py::dict d(py::arg("out") = out, py::arg("shard") = r.shard, py::arg("shards") = r.shards, py::arg("cases") = r.cases,
+               py::arg("runs") = r.runs, py::arg("done_before") = r.done_before, py::arg("complete") = r.complete());
+    d["merged"] = r.merged ? merge_dict(*r.merged) : py::object(py::none());
+    return d;
+  }, py::arg("spec"), py::arg("out"), py::arg("shard"), py::arg("jobs"), py::arg("resume"), py::arg("series"),
+     py::arg("figures"), py::arg("quiet"));
+
+  m.def("merge", [](const std::string& dir, bool figures) {
+    MergeOptions o;
+    o.dir = dir;
+    o.figures = figures;
+    o.dir_name = "out";
+    MergeResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = merge_sweep(o);
+    }
+    return merge_dict(r);
+  }, py::arg("out"), py::arg("figures"));
+
+  m.def("bench", [](const std::vector<std::string>& scenes, const std::vector<std::string>& controllers,
+                    const std::vector<std::string>& overrides, const std::string& out, const std::string& compare,
+                    double threshold, double compute_threshold, const std::optional<double>& duration, int jobs,
+                    const std::string& executable, bool quiet) {
+    BenchOptions o;
+    o.scenes = scenes;
+    o.controllers = controllers;
+    o.overrides = overrides;
+    o.out = out;
+    o.compare = compare;
+    o.thresholds.tracking_pct = threshold;
+    o.thresholds.compute_pct = compute_threshold;
+    o.duration = duration;
+    o.jobs = jobs;
+    o.executable = executable;
+    o.quiet = quiet;
+    o.option_prefix = "";
+    BenchResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = run_bench(o);
+    }
+    py::dict d = py::cast<py::dict>(json_to_python(bench_json(r.bench)));
+    d["table"] = r.table;
+    d["comparison"] = r.comparison;
+    d["regressed"] = r.regressed;
+    d["out"] = r.out;
+    d["complete"] = r.complete();
+    return d;
+  }, py::arg("scenes"), py::arg("controllers"), py::arg("overrides"), py::arg("out"), py::arg("compare"),
+     py::arg("threshold"), py::arg("compute_threshold"), py::arg("duration"), py::arg("jobs"), py::arg("executable"),
+     py::arg("quiet"));
 
   m.def("comparison_table", [](const ScenePtr& scene, const std::vector<PyResult>& results, const std::string& baseline) {
     std::vector<RunResult> runs;

@@ -8,11 +8,16 @@
     result.save("out/ctc")       # what `armsim run` writes
 
 Controllers in Python subclass armsim.Controller; armsim.Env steps the plant by hand. Bad input
-raises armsim.InputError (a ValueError) with the command's message.
+raises armsim.InputError (a ValueError) with the command's message, before anything is written.
+The experiments (compare, league) are the command's own: the same files, and when a run does not
+complete (the plant became unstable) the same outcome: what was written is kept, marked
+INCOMPLETE, and armsim.IncompleteError (a RuntimeError carrying the result) is raised where the
+command exits 1.
 """
 import math as _math
 import numbers as _numbers
 import os as _os
+import shutil as _shutil
 import sys as _sys
 
 # Loaded with its symbols global, so that controller plug-ins (load_plugin) resolve against it.
@@ -32,8 +37,9 @@ NominalModel = _armsim.NominalModel
 
 __version__ = _armsim.version().split()[1]
 
-__all__ = ["InputError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env", "load_scene", "run",
-           "compare", "comparison_table", "render", "train", "controllers", "scenes", "load_plugin", "version"]
+__all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render", "train",
+           "controllers", "scenes", "load_plugin", "version"]
 
 
 def version():
@@ -61,6 +67,25 @@ def _toml(value, key):
     raise TypeError(f"override {key!r}: {type(value).__name__} is not a TOML value (bool, number, str, list)")
 
 
+class IncompleteError(RuntimeError):
+    """An experiment whose runs did not all complete: its outputs are kept, marked INCOMPLETE, as
+    the command keeps them (and exits 1). `result` is what the call would have returned (for
+    compare, the runs done so far, the incomplete one last); the message is the command's."""
+
+    def __init__(self, message, result):
+        super().__init__(message)
+        self.result = result
+
+
+def _incomplete(reason, out, result):
+    where = f"; outputs so far in {out} (marked INCOMPLETE)" if out else ""
+    return IncompleteError(f"run-time failure: {reason}{where}", result)
+
+
+def _assignments(overrides):
+    return [f"{k}={_toml(v, k)}" for k, v in (overrides or {}).items()]
+
+
 def load_scene(name_or_path, **overrides):
     """The scene of a shipped name ("circle") or a file, with scene keys changed by dotted name.
 
@@ -68,8 +93,7 @@ def load_scene(name_or_path, **overrides):
     **{"controllers.ctc.kp": 20, "plant.ra_scale": [1.2, 1.0, 1.0]}). Every value is checked as
     `armsim run --set` checks it; a bad scene, key or value raises InputError with its message.
     """
-    assignments = [f"{k}={_toml(v, k)}" for k, v in overrides.items()]
-    return _armsim.load_scene(_os.fspath(name_or_path), assignments)
+    return _armsim.load_scene(_os.fspath(name_or_path), _assignments(overrides))
 
 
 def _scene(scene):
@@ -158,19 +182,88 @@ def run(scene, controller="nmpc", duration=None):
 
 
 def compare(scene, controllers=("nmpc", "ctc"), duration=None, out=None, figures=True, baseline=None):
-    """Runs several controllers on one scene; returns {name: Result} in order. With `out`, writes
-    what `armsim compare --out OUT` writes (figures too unless figures=False; the table's ratio
-    columns over `baseline` when given, as --baseline)."""
+    """Runs several controllers on one scene, as `armsim compare`; returns {name: Result} in order.
+    With `out`, writes what `armsim compare --out OUT` writes (figures too unless figures=False;
+    the table's ratio columns over `baseline` when given, as --baseline). A run that does not
+    complete ends the comparison: IncompleteError, whose `result` is the {name: Result} so far."""
     s = _scene(scene)
     raw = _armsim.compare(s, list(controllers), _duration(duration), "" if out is None else _os.fspath(out), figures,
                           baseline or "")
-    return {r.controller: Result(r) for r in raw}
+    results = {r.controller: Result(r) for r in raw["runs"]}
+    if not raw["complete"]:
+        raise _incomplete(raw["runs"][-1].incomplete_reason, raw["out"], results)
+    return results
 
 
 def comparison_table(scene, results, baseline=None):
     """The Markdown table `armsim compare` prints, for Results of one scene (ratio columns over
     `baseline` when given, else the first over the second)."""
     return _armsim.comparison_table(_scene(scene), [r._raw for r in results], baseline or "")
+
+
+def league(out, scenes=None, controllers=None, duration=None, jobs=None, with_shipped=False, figures=True,
+           overrides=None, quiet=True):
+    """Every controller on every scene in parallel, ranked per metric, as `armsim league`: writes
+    OUT/league.md, OUT/league.json, OUT/figures/ and each run in OUT/<scene>/<controller>/.
+    `scenes`: names or files (default: every shipped scene; with_shipped adds them); `controllers`:
+    names (default: every registered one but the open-loop `constant`); `overrides`: {key: value}
+    applied to every scene (as --set). Returns league.json as a dict plus table (league.md), out
+    and figure; IncompleteError (carrying it) if a run did not complete."""
+    result = _armsim.league([_os.fspath(s) for s in scenes or []], with_shipped, list(controllers or []),
+                            _assignments(overrides), _os.fspath(out), _duration(duration), int(jobs or 0), figures, quiet)
+    if not result["complete"]:
+        raise _incomplete("some runs did not complete (league.md lists them)", result["out"], result)
+    return result
+
+
+def sweep(spec, out, shard=None, jobs=None, resume=False, series=False, figures=True, quiet=True):
+    """Every controller of a sweep spec (models/sweeps/*.toml) on every case of it, as `armsim sweep`:
+    OUT/cases/ (each case's scene and each run's summary; `resume` continues an interrupted sweep),
+    then, unsharded, OUT/results.csv, OUT/timing.csv and OUT/report/ (merged). `shard` "I/N" runs
+    cases I, I+N, ... only (then merge(out)). Returns {out, shard, shards, cases, runs,
+    done_before, complete, merged} (merged: what merge returns, or None for a shard);
+    IncompleteError (carrying it) if runs did not complete."""
+    result = _armsim.sweep(_os.fspath(spec), _os.fspath(out), shard or "", int(jobs or 0), resume, series, figures, quiet)
+    if not result["complete"]:
+        merged = result["merged"]
+        raise _incomplete(f"{merged['incomplete']} runs did not complete (the plant became unstable; results.csv says "
+                          "which: complete = false)", out, result)
+    return result
+
+
+def merge(out, figures=True):
+    """Combines a sweep's cases (all its shards) into OUT/results.csv, OUT/timing.csv and
+    OUT/report/, as `armsim merge`: the same bytes as an unsharded sweep. Returns {out, cases,
+    controllers, incomplete, complete, summary}; IncompleteError (carrying it) if runs did not
+    complete; RuntimeError naming the runs that are missing."""
+    result = _armsim.merge(_os.fspath(out), figures)
+    if not result["complete"]:
+        raise _incomplete(f"{result['incomplete']} runs did not complete (the plant became unstable; results.csv "
+                          "says which: complete = false)", out, result)
+    return result
+
+
+def bench(out, scenes=None, controllers=None, duration=None, jobs=None, compare=None, threshold=10.0,
+          compute_threshold=25.0, overrides=None, executable=None, quiet=True):
+    """Every controller on every scene, each run a child `armsim run` measured for its metrics,
+    compute per sample, peak memory and wall clock, as `armsim bench`: writes OUT/bench.json,
+    OUT/bench.md and each run in OUT/runs/. `controllers` default: every registered one, the
+    open-loop `constant` included. With `compare` (an earlier bench.json), OUT/compare.md and
+    `regressed` (a tracking metric worse by more than `threshold` %, the median compute slower by
+    more than `compute_threshold` %, a run no longer completing: where the command exits 1).
+    `executable`: the armsim command (default: $ARMSIM_BINARY, else armsim on PATH). Returns
+    bench.json as a dict plus table, comparison, regressed and out; IncompleteError (carrying it)
+    if a run did not complete."""
+    program = executable or _os.environ.get("ARMSIM_BINARY") or _shutil.which("armsim")
+    if not program:
+        raise InputError("executable: each run of a bench is a child `armsim run`: give the armsim command "
+                         "(executable=, $ARMSIM_BINARY) or put it on PATH")
+    result = _armsim.bench([_os.fspath(s) for s in scenes or []], list(controllers or []), _assignments(overrides),
+                           _os.fspath(out), "" if compare is None else _os.fspath(compare), float(threshold),
+                           float(compute_threshold), _duration(duration), int(jobs or 0), _os.fspath(program), quiet)
+    if not result["complete"]:
+        raise _incomplete("some runs did not complete (bench.md lists them)", result["out"], result)
+    return result
 
 
 def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, width=1280, height=720, fps=25,

@@ -7,8 +7,9 @@ import numpy.typing as npt
 
 __version__: str
 
-__all__ = ["InputError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env", "load_scene", "run",
-           "compare", "comparison_table", "render", "train", "controllers", "scenes", "load_plugin", "version"]
+__all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render", "train",
+           "controllers", "scenes", "load_plugin", "version"]
 
 _Array = npt.NDArray[np.float64]
 _StrPath = Union[os.PathLike[str], str]
@@ -41,6 +42,12 @@ class _RenderResult(TypedDict):
 
 class InputError(ValueError):
     """Bad input (scene, key, value, option), with the armsim command's message."""
+
+
+class IncompleteError(RuntimeError):
+    """Runs that did not complete: outputs kept, marked INCOMPLETE; `result` is what the call returns otherwise."""
+    result: Any
+    def __init__(self, message: str, result: Any) -> None: ...
 
 
 class Scene:
@@ -244,8 +251,23 @@ def compare(scene: _SceneLike, controllers: Iterable[_ControllerLike] = ("nmpc",
             duration: Optional[float] = None, out: Optional[_StrPath] = None, figures: bool = True,
             baseline: Optional[str] = None) -> dict[str, Result]:
     """Runs several controllers on one scene: {name: Result} in order; with out, writes `armsim compare`'s files."""
+def league(out: _StrPath, scenes: Optional[Iterable[_StrPath]] = None, controllers: Optional[Iterable[str]] = None,
+           duration: Optional[float] = None, jobs: Optional[int] = None,
+           with_shipped: bool = False, figures: bool = True, overrides: Optional[dict[str, Any]] = None,
+           quiet: bool = True) -> dict[str, Any]:
+    """Every controller on every scene, ranked, as `armsim league`: league.json plus table, out, figure."""
 def comparison_table(scene: _SceneLike, results: Iterable[Result], baseline: Optional[str] = None) -> str:
     """The Markdown table `armsim compare` prints, for Results of one scene."""
+def sweep(spec: _StrPath, out: _StrPath, shard: Optional[str] = None, jobs: Optional[int] = None, resume: bool = False,
+          series: bool = False, figures: bool = True, quiet: bool = True) -> dict[str, Any]:
+    """A sweep spec's runs, as `armsim sweep`: {out, shard, shards, cases, runs, done_before, complete, merged}."""
+def merge(out: _StrPath, figures: bool = True) -> dict[str, Any]:
+    """A sweep's shards merged, as `armsim merge`: {out, cases, controllers, incomplete, complete, summary}."""
+def bench(out: _StrPath, scenes: Optional[Iterable[_StrPath]] = None, controllers: Optional[Iterable[str]] = None,
+          duration: Optional[float] = None, jobs: Optional[int] = None, compare: Optional[_StrPath] = None,
+          threshold: float = 10.0, compute_threshold: float = 25.0, overrides: Optional[dict[str, Any]] = None,
+          executable: Optional[_StrPath] = None, quiet: bool = True) -> dict[str, Any]:
+    """Each run a child `armsim run`, measured, as `armsim bench`: bench.json plus table, comparison, regressed, out."""
 def render(scene: _SceneLike, controllers: Iterable[Union[str, Result]] = ("nmpc", "ctc"), out: _StrPath = "armsim.mp4",
            duration: Optional[float] = None, width: int = 1280, height: int = 720, fps: int = 25,
            layout: str = "side-by-side", camera: str = "path", quiet: bool = True) -> _RenderResult:
