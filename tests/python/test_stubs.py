@@ -85,7 +85,8 @@ def instances():
     controller = armsim.Controller()
     controller.reset(box["setup"])
     return {"Scene": scene, "Setup": box["setup"], "NominalModel": box["setup"].model, "Controller": controller,
-            "Result": result, "Env": armsim.Env(scene, duration=0.1), "InputError": armsim.InputError("x")}
+            "Result": result, "Env": armsim.Env(scene, duration=0.1), "InputError": armsim.InputError("x"),
+            "IncompleteError": armsim.IncompleteError("x", None)}
 
 
 def test_py_typed_marks_the_package():
