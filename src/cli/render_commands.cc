@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include <armsim/core/errors.h>
+#include <armsim/experiment/replay.h>
 #include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
 #include <armsim/render/render.h>
@@ -37,10 +38,6 @@ struct RenderCli {
   bool overlay = true, high_quality = false, quiet = false;
 };
 
-bool is_run_directory(const std::string& path) {
-  return std::filesystem::is_regular_file(std::filesystem::path(path) / "summary.json");
-}
-
 VideoOptions video_options(const RenderCli& c) {
   VideoOptions o;
   o.out = c.out;
@@ -58,38 +55,14 @@ VideoOptions video_options(const RenderCli& c) {
   return o;
 }
 
-// Saved runs replayed (what `compare` and `run` wrote): their scene is loaded again from the file
-// their summary.json names, with its --set assignments, and must hash as it did then.
+// Saved runs replayed (experiment/replay.h): they name their controllers and their scene.
 int command_render_runs(const RenderCli& c) {
   if (c.controllers_option->count() || c.set_option->count())
     throw InputError("--controllers, --set: render of run directories replays them as they ran (their "
                      "controllers, their scene); give a scene instead to simulate afresh");
-  std::vector<SavedRun> runs;
-  for (const std::string& dir : c.sources) {
-    check_path_option(dir, "run directory");
-    if (!is_run_directory(dir))
-      throw InputError(fmt::format("{}: not a run directory (no summary.json): give one scene, or run directories", dir));
-    runs.push_back(read_saved_run(dir));
-    const SavedRun& r = runs.back();
-    if (!r.complete) throw InputError(fmt::format("{}: the run ended early (INCOMPLETE): only complete runs are replayed", dir));
-    const SavedRun& first = runs.front();
-    if (r.scene_file != first.scene_file || r.scene_sha256 != first.scene_sha256 || r.overrides != first.overrides)
-      throw InputError(fmt::format("{}: ran scene {} ({}), not the scene of {} ({}): one video shows one scene", dir,
-                                   r.scene, r.scene_file, first.dir, first.scene_file));
-  }
-  const Scene scene = load_checked_scene(runs.front().scene_file, false, runs.front().overrides);
-  if (scene.file_sha256 != runs.front().scene_sha256)
-    throw InputError(fmt::format("{}/summary.json: field 'scene_sha256': {} has changed since the run", runs.front().dir,
-                                 scene.file));
-  VideoOptions o = video_options(c);
-  std::vector<RunRecorder> recorders;
-  for (const SavedRun& r : runs) {
-    o.controllers.push_back(r.controller);
-    recorders.push_back(RunRecorder::from_series(r.series, r.dir + "/timeseries.csv"));
-  }
-  const VideoResult v = render_recordings(scene, recorders, o);
+  const VideoResult v = render_saved_runs(c.sources, video_options(c));
   fmt::print("{}: {} frames, {}x{} at {} fps from {} saved runs ({:.1f} s rendering and encoding)\n", v.path, v.frames,
-             c.width, c.height, c.fps, runs.size(), v.render_seconds);
+             c.width, c.height, c.fps, c.sources.size(), v.render_seconds);
   return 0;
 }
 

@@ -27,6 +27,7 @@
 #include <armsim/experiment/bench.h>
 #include <armsim/experiment/compare.h>
 #include <armsim/experiment/league.h>
+#include <armsim/experiment/replay.h>
 #include <armsim/experiment/sweep.h>
 #include <armsim/training/training_pipeline.h>
 #include <armsim/render/render.h>
@@ -228,6 +229,25 @@ py::dict series_dict(const RunResult& r) {
 
 py::object json_to_python(const nlohmann::json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
+}
+
+// What armsim.render and armsim.render_runs take, checked as the command's options are.
+VideoOptions video_options(const std::string& out, const std::optional<double>& duration, int width, int height, int fps,
+                           const std::string& layout, const std::string& camera, bool quiet) {
+  VideoOptions o;
+  o.out = out;
+  o.duration = checked_duration(duration);
+  o.fps = fps;
+  o.quiet = quiet;
+  o.frame.width = width;
+  o.frame.height = height;
+  o.frame.camera = camera;
+  o.frame.layout = parse_layout(layout);
+  return o;
+}
+
+py::dict video_dict(const VideoResult& r) {
+  return py::dict(py::arg("path") = r.path, py::arg("frames") = r.frames, py::arg("gl") = r.gl);
 }
 
 // A merged sweep as armsim.merge() returns it.
@@ -553,38 +573,44 @@ PYBIND11_MODULE(_armsim, m) {
                      const std::optional<double>& duration, int width, int height, int fps, const std::string& layout, const std::string& camera,
                      bool quiet) {
     // Names are simulated; Results (of this scene) are replayed from their series, as `render RUN_DIR...`.
-    VideoOptions o;
+    std::vector<std::string> names;
     std::vector<RunRecorder> recorders;
     for (const py::object& c : controllers) {
       if (py::isinstance<py::str>(c)) {
-        o.controllers.push_back(py::cast<std::string>(c));
+        names.push_back(py::cast<std::string>(c));
       } else {
         const PyResult& r = py::cast<const PyResult&>(c);
         if (r.scene.get() != scene.get())
           throw InputError(fmt::format("controllers: the result of {} / {} ran another scene object", r.run.scene, r.run.controller));
-        o.controllers.push_back(r.run.controller);
+        names.push_back(r.run.controller);
         recorders.push_back(RunRecorder::from_series(r.run.series, r.run.controller));
       }
     }
     if (!recorders.empty() && recorders.size() != controllers.size())
       throw InputError("controllers: give names (simulated) or results (replayed), not both");
-    o.out = out;
-    o.duration = checked_duration(duration);
-    o.fps = fps;
-    o.quiet = quiet;
-    o.frame.width = width;
-    o.frame.height = height;
-    o.frame.camera = camera;
-    o.frame.layout = parse_layout(layout);
+    VideoOptions o = video_options(out, duration, width, height, fps, layout, camera, quiet);
+    o.controllers = names;
     validate_video_options(*scene, o, recorders.empty());
     VideoResult r;
     {
       py::gil_scoped_release nogil;
       r = recorders.empty() ? render_video(*scene, o) : render_recordings(*scene, recorders, o);
     }
-    return py::dict(py::arg("path") = r.path, py::arg("frames") = r.frames, py::arg("gl") = r.gl);
+    return video_dict(r);
   }, py::arg("scene"), py::arg("controllers"), py::arg("out"), py::arg("duration"), py::arg("width"), py::arg("height"),
      py::arg("fps"), py::arg("layout"), py::arg("camera"), py::arg("quiet"));
+
+  m.def("render_runs", [](const std::vector<std::string>& run_dirs, const std::string& out, const std::optional<double>& duration,
+                          int width, int height, int fps, const std::string& layout, const std::string& camera, bool quiet) {
+    const VideoOptions o = video_options(out, duration, width, height, fps, layout, camera, quiet);
+    VideoResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = render_saved_runs(run_dirs, o);
+    }
+    return video_dict(r);
+  }, py::arg("run_dirs"), py::arg("out"), py::arg("duration"), py::arg("width"), py::arg("height"), py::arg("fps"),
+     py::arg("layout"), py::arg("camera"), py::arg("quiet"));
 
   m.def("train", [](const ScenePtr& scene, const std::string& out, const std::string& csv_dir,
                     const std::optional<std::int64_t>& seed, const std::optional<int>& epochs, const std::string& excitation,

@@ -38,8 +38,8 @@ NominalModel = _armsim.NominalModel
 __version__ = _armsim.version().split()[1]
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
-           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render", "train",
-           "controllers", "scenes", "load_plugin", "version"]
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render",
+           "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
 
 
 def version():
@@ -273,6 +273,15 @@ def render(scene, controllers=("nmpc", "ctc"), out="armsim.mp4", duration=None, 
     items = [c._raw if isinstance(c, Result) else c for c in controllers]
     return _armsim.render(_scene(scene), items, _os.fspath(out), _duration(duration), width, height, fps,
                           layout, camera, quiet)
+
+
+def render_runs(runs, out="armsim.mp4", duration=None, width=1280, height=720, fps=25, layout="side-by-side",
+                camera="path", quiet=True):
+    """An MP4 replaying saved run directories (what `armsim run`, `armsim compare` and Result.save
+    write), as `armsim render RUN_DIR...`: no simulation, the runs' own frames; the scene is loaded
+    again from the file their summary.json names and must hash as it did then."""
+    return _armsim.render_runs([_os.fspath(r) for r in runs], _os.fspath(out), _duration(duration), width, height, fps,
+                               layout, camera, quiet)
 
 
 def train(scene, out=None, seed=None, epochs=None, excitation=None, csv_dir=None, quiet=True):

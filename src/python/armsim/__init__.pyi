@@ -8,8 +8,8 @@ import numpy.typing as npt
 __version__: str
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
-           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render", "train",
-           "controllers", "scenes", "load_plugin", "version"]
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render",
+           "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
 
 _Array = npt.NDArray[np.float64]
 _StrPath = Union[os.PathLike[str], str]
@@ -272,6 +272,10 @@ def render(scene: _SceneLike, controllers: Iterable[Union[str, Result]] = ("nmpc
            duration: Optional[float] = None, width: int = 1280, height: int = 720, fps: int = 25,
            layout: str = "side-by-side", camera: str = "path", quiet: bool = True) -> _RenderResult:
     """An MP4 of controllers (names simulated, Results replayed) on a scene, as `armsim render`: {path, frames, gl}."""
+def render_runs(runs: Iterable[_StrPath], out: _StrPath = "armsim.mp4", duration: Optional[float] = None,
+                width: int = 1280, height: int = 720, fps: int = 25, layout: str = "side-by-side", camera: str = "path",
+                quiet: bool = True) -> _RenderResult:
+    """An MP4 replaying saved run directories, as `armsim render RUN_DIR...`: {path, frames, gl}."""
 def train(scene: _SceneLike, out: Optional[_StrPath] = None, seed: Optional[int] = None, epochs: Optional[int] = None,
           excitation: Optional[str] = None, csv_dir: Optional[_StrPath] = None, quiet: bool = True) -> dict[str, Any]:
     """Trains the neural model as `armsim train` does; table1.json plus weights_file, csv_dir, table_text."""
