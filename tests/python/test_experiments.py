@@ -163,3 +163,34 @@ def test_merge_of_a_partial_sweep_names_the_missing_runs(tmp_path):
         armsim.merge(tmp_path / "py", figures=False)
     with pytest.raises(armsim.InputError, match="not a sweep's output directory"):
         armsim.merge(tmp_path, figures=False)
+
+
+def test_bench_from_python_measures_each_run_as_a_child_of_the_command(armsim_binary, tmp_path):
+    result = armsim.bench(tmp_path / "py", ["rectangle"], ["ctc", "constant"], duration=0.5, jobs=2,
+                          executable=armsim_binary)
+    assert result["complete"] and not result["regressed"]
+    assert [(r["scene"], r["controller"]) for r in result["runs"]] == [("rectangle", "ctc"), ("rectangle", "constant")]
+    assert all(r["peak_rss_mib"] > 0 for r in result["runs"])
+    assert (tmp_path / "py" / "bench.md").read_text() == result["table"]
+    assert (tmp_path / "py" / "runs" / "rectangle" / "ctc" / "timeseries.csv").is_file()
+    # Checked against itself: no regression, compare.md written.
+    again = armsim.bench(tmp_path / "again", ["rectangle"], ["ctc"], duration=0.5, compare=tmp_path / "py" / "bench.json",
+                         compute_threshold=1e6, executable=armsim_binary)
+    assert not again["regressed"] and (tmp_path / "again" / "compare.md").read_text() == again["comparison"]
+    with pytest.raises(armsim.InputError, match="compare"):
+        armsim.bench(tmp_path / "bad", ["rectangle"], ["ctc"], compare=tmp_path / "none.json", executable=armsim_binary)
+    assert not os.path.exists(tmp_path / "bad")
+
+
+def test_render_runs_replays_what_the_command_replays(cli, tmp_path):
+    code, _, err = cli(f"compare rectangle --controllers ctc,pid --duration 0.2 -q --no-figures --out {tmp_path}/runs")
+    assert code == 0, err
+    runs = f"{tmp_path}/runs/ctc {tmp_path}/runs/pid"
+    code, _, err = cli(f"render {runs} --width 320 --height 240 -q --out {tmp_path}/cli.mp4")
+    assert code == 0, err
+    video = armsim.render_runs([tmp_path / "runs" / "ctc", tmp_path / "runs" / "pid"], out=tmp_path / "py.mp4",
+                               width=320, height=240)
+    assert video["frames"] == 5
+    assert (tmp_path / "cli.mp4").read_bytes() == (tmp_path / "py.mp4").read_bytes()
+    with pytest.raises(armsim.InputError, match="not a run directory"):
+        armsim.render_runs([tmp_path], out=tmp_path / "bad.mp4")
