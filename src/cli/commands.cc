@@ -28,13 +28,25 @@
 namespace armsim {
 namespace {
 
-struct Options {
-  std::string scene, controller = "ctc", controllers = "ctc", out, baseline;
+// The words of one command line; each subcommand has its own (bound by add_run_commands).
+struct CheckCli {
+  std::string scene;
+  std::vector<std::string> overrides;
+};
+
+struct RunCli {
+  std::string scene, controller = "ctc", out;
   std::vector<std::string> overrides;
   std::optional<double> duration;
-  bool quiet = false, no_figures = false, video = false;
-  std::string video_layout = "side-by-side";
-} opt;
+  bool quiet = false;
+};
+
+struct CompareCli {
+  std::string scene, controllers = "ctc";
+  std::vector<std::string> overrides;
+  CompareOptions options;
+  bool no_figures = false;
+};
 
 int command_list() {
   // One broken scene must not hide the others: whatever loading it throws, it is listed as
@@ -56,8 +68,8 @@ int command_list() {
   return status;
 }
 
-int command_check() {
-  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
+int command_check(const CheckCli& c) {
+  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
   fmt::print("{}: {} (model {})\n", scene.file, scene.description, scene.model_file);
   if (const toml::table* tables = scene.document->get_as<toml::table>("controllers"))
     for (const auto& [table, value] : *tables)
@@ -89,37 +101,30 @@ int command_check() {
   return ok ? 0 : 1;
 }
 
-int command_run() {
-  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
+int command_run(const RunCli& c) {
+  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
   RunOptions ro;
-  ro.duration = checked_duration(opt.duration);
-  SceneStepper stepper(scene, opt.controller);  // reads its table and weights before any output exists
-  Staged out(opt.out, Staged::Kind::kDirectory);
-  ro.progress = progress_printer(scene.name + " / " + opt.controller, opt.quiet);
+  ro.duration = checked_duration(c.duration);
+  SceneStepper stepper(scene, c.controller);  // reads its table and weights before any output exists
+  Staged out(c.out, Staged::Kind::kDirectory);
+  ro.progress = progress_printer(scene.name + " / " + c.controller, c.quiet);
   const RunResult r = run_scene(stepper, scene, ro);
   write_run(r, out.path());
   out.commit("armsim run", !r.complete);
-  if (!r.complete) return incomplete_exit(r, opt.out);
+  if (!r.complete) return incomplete_exit(r, c.out);
   fmt::print("{}\n", one_line_summary(r));
   return 0;
 }
 
-int command_compare() {
-  const Scene scene = load_checked_scene(opt.scene, true, opt.overrides);
-  CompareOptions o;
-  o.duration = opt.duration;
-  o.out = opt.out;
-  o.figures = !opt.no_figures;
-  o.baseline = opt.baseline;
-  o.video = opt.video;
-  o.video_layout = opt.video_layout;
-  o.quiet = opt.quiet;
-  const std::vector<std::string> names = controller_list(opt.controllers);
-  const CompareResult r = run_compare(scene, build_controllers(scene, names), o);
-  if (!r.complete()) return incomplete_exit(r.runs.back(), opt.out);
+int command_compare(CompareCli& c) {
+  const Scene scene = load_checked_scene(c.scene, true, c.overrides);
+  CompareOptions& o = c.options;
+  o.figures = !c.no_figures;
+  const CompareResult r = run_compare(scene, build_controllers(scene, controller_list(c.controllers)), o);
+  if (!r.complete()) return incomplete_exit(r.runs.back(), o.out);
   const std::string figures =
-      opt.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", r.figures, opt.out);
-  fmt::print("{}{}{}Report: {}/report.html\n", r.table, figures, r.video.empty() ? "" : fmt::format("Video: {}\n", r.video), opt.out);
+      c.no_figures ? "" : fmt::format("\n{} figures in {}/figures (gnuplot script: plots.gp)\n", r.figures, o.out);
+  fmt::print("{}{}{}Report: {}/report.html\n", r.table, figures, r.video.empty() ? "" : fmt::format("Video: {}\n", r.video), o.out);
   return 0;
 }
 
@@ -164,42 +169,46 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   add_plugin_option(list);
   actions[list] = command_list;
 
+  auto kc = std::make_shared<CheckCli>();
   CLI::App* check = app.add_subcommand("check", "Validate a scene and check that the motors can follow its path (payload included)");
-  check->add_option("scene", opt.scene, "Scene file or name")->required();
-  add_set_option(check, opt.overrides);
+  check->add_option("scene", kc->scene, "Scene file or name")->required();
+  add_set_option(check, kc->overrides);
   add_plugin_option(check);
-  actions[check] = command_check;
+  actions[check] = [kc] { return command_check(*kc); };
 
+  auto rc = std::make_shared<RunCli>();
   CLI::App* run = app.add_subcommand("run", "Run one controller on one scene; writes timeseries.csv, timing.csv, summary.json");
-  run->add_option("scene", opt.scene, "Scene file or name (e.g. rectangle)")->required();
-  run->add_option("--controller,-c", opt.controller, "Controller name (see `armsim list`)")->capture_default_str();
-  run->add_option("--out,-o", opt.out, "Output directory")->required();
-  add_duration_option(run, opt.duration);
-  add_set_option(run, opt.overrides);
-  run->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
+  run->add_option("scene", rc->scene, "Scene file or name (e.g. rectangle)")->required();
+  run->add_option("--controller,-c", rc->controller, "Controller name (see `armsim list`)")->capture_default_str();
+  run->add_option("--out,-o", rc->out, "Output directory")->required();
+  add_duration_option(run, rc->duration);
+  add_set_option(run, rc->overrides);
+  run->add_flag("--quiet,-q", rc->quiet, "No progress on stderr");
   add_plugin_option(run);
-  actions[run] = command_run;
+  actions[run] = [rc] { return command_run(*rc); };
 
+  auto cc = std::make_shared<CompareCli>();
+  CompareOptions& co = cc->options;
   CLI::App* compare = app.add_subcommand("compare", "Run several controllers on the same scene and print the paper's table 5");
-  compare->add_option("scene", opt.scene, "Scene file or name")->required();
-  compare->add_option("--controllers", opt.controllers, "Comma-separated controller names")->capture_default_str();
-  compare->add_option("--out,-o", opt.out, "Output directory (one sub-directory per controller)")->required();
-  add_duration_option(compare, opt.duration);
-  add_set_option(compare, opt.overrides);
-  compare->add_flag("--quiet,-q", opt.quiet, "No progress on stderr");
-  compare->add_flag("--no-figures", opt.no_figures, "Do not draw the paper's figures (needs gnuplot)");
-  compare->add_option("--baseline", opt.baseline,
+  compare->add_option("scene", cc->scene, "Scene file or name")->required();
+  compare->add_option("--controllers", cc->controllers, "Comma-separated controller names")->capture_default_str();
+  compare->add_option("--out,-o", co.out, "Output directory (one sub-directory per controller)")->required();
+  add_duration_option(compare, co.duration);
+  add_set_option(compare, cc->overrides);
+  compare->add_flag("--quiet,-q", co.quiet, "No progress on stderr");
+  compare->add_flag("--no-figures", cc->no_figures, "Do not draw the paper's figures (needs gnuplot)");
+  compare->add_option("--baseline", co.baseline,
                       "Controller the others are divided by in the table's ratio columns (default: the first over "
                       "the second)");
-  CLI::Option* video = compare->add_flag("--video", opt.video,
+  CLI::Option* video = compare->add_flag("--video", co.video,
                                          "Also render OUT/video.mp4 from the runs (no second simulation; needs ffmpeg) "
                                          "and embed it in report.html");
-  compare->add_option("--video-layout", opt.video_layout, "With --video: side-by-side (a panel each) or overlay")
+  compare->add_option("--video-layout", co.video_layout, "With --video: side-by-side (a panel each) or overlay")
       ->check(CLI::IsMember({"side-by-side", "overlay"}))
       ->capture_default_str()
       ->needs(video);
   add_plugin_option(compare);
-  actions[compare] = command_compare;
+  actions[compare] = [cc] { return command_compare(*cc); };
 }
 
 void add_plugin_option(CLI::App* command) {
