@@ -517,6 +517,32 @@ PYBIND11_MODULE(_armsim, m) {
   }, py::arg("spec"), py::arg("out"), py::arg("shard"), py::arg("jobs"), py::arg("resume"), py::arg("series"),
      py::arg("figures"), py::arg("quiet"));
 
+  m.def("slurm_jobs", [](const std::string& spec, const std::string& out, int shards, int jobs, const std::string& partition,
+                         const std::string& time_limit, bool figures, const std::string& executable, bool quiet) {
+    SweepOptions o;
+    o.spec = spec;
+    o.out = out;
+    o.jobs = jobs;
+    o.figures = figures;
+    o.quiet = quiet;
+    o.option_prefix = "";
+    o.spec_name = "spec";
+    SlurmOptions so;
+    so.shards = shards;
+    so.partition = partition;
+    so.time_limit = time_limit;
+    so.executable = executable;
+    so.notice = [](const std::string&) {};  // the paths are returned
+    SlurmResult r;
+    {
+      py::gil_scoped_release nogil;
+      r = write_slurm_jobs(o, so);
+    }
+    return py::dict(py::arg("out") = r.out, py::arg("shards") = r.shards,
+                    py::arg("array_script") = r.out + "/slurm/sweep.sbatch", py::arg("merge_script") = r.out + "/slurm/merge.sbatch");
+  }, py::arg("spec"), py::arg("out"), py::arg("shards"), py::arg("jobs"), py::arg("partition"), py::arg("time_limit"),
+     py::arg("figures"), py::arg("executable"), py::arg("quiet"));
+
   m.def("merge", [](const std::string& dir, bool figures) {
     MergeOptions o;
     o.dir = dir;

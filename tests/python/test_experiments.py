@@ -194,3 +194,19 @@ def test_render_runs_replays_what_the_command_replays(cli, tmp_path):
     assert (tmp_path / "cli.mp4").read_bytes() == (tmp_path / "py.mp4").read_bytes()
     with pytest.raises(armsim.InputError, match="not a run directory"):
         armsim.render_runs([tmp_path], out=tmp_path / "bad.mp4")
+
+
+def test_slurm_jobs_are_the_commands_scripts(cli, armsim_binary, tmp_path):
+    code, out, err = cli(f"sweep {SMALL_SWEEP} --slurm --shards 2 -j 3 --partition short --time 0:10:00 -q "
+                         f"--out {tmp_path}/cli")
+    assert code == 0, err
+    jobs = armsim.slurm_jobs(SMALL_SWEEP, tmp_path / "py", shards=2, jobs=3, partition="short", time="0:10:00",
+                             executable=os.path.realpath(armsim_binary))
+    assert jobs["shards"] == 2 and jobs["out"] == str(tmp_path / "py")
+    cli_files, py_files = tree(tmp_path / "cli"), tree(tmp_path / "py")
+    assert sorted(cli_files) == sorted(py_files) == ["slurm/merge.sbatch", "slurm/sweep.sbatch", "sweep.json", "sweep.toml"]
+    # The same scripts but for the directory they write to.
+    for name in cli_files:
+        assert cli_files[name].replace(str(tmp_path / "cli").encode(), b"OUT") == \
+            py_files[name].replace(str(tmp_path / "py").encode(), b"OUT"), name
+    assert f"{tmp_path}/cli/slurm/sweep.sbatch (2 array tasks)" in out

@@ -38,8 +38,8 @@ NominalModel = _armsim.NominalModel
 __version__ = _armsim.version().split()[1]
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
-           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render",
-           "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "slurm_jobs", "merge", "bench",
+           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
 
 
 def version():
@@ -80,6 +80,14 @@ class IncompleteError(RuntimeError):
 def _incomplete(reason, out, result):
     where = f"; outputs so far in {out} (marked INCOMPLETE)" if out else ""
     return IncompleteError(f"run-time failure: {reason}{where}", result)
+
+
+def _armsim_command(executable, why):
+    """The armsim command a child process or a job runs: `executable`, else $ARMSIM_BINARY, else PATH's."""
+    program = executable or _os.environ.get("ARMSIM_BINARY") or _shutil.which("armsim")
+    if not program:
+        raise InputError(f"executable: {why}: give the armsim command (executable=, $ARMSIM_BINARY) or put it on PATH")
+    return _os.fspath(program)
 
 
 def _assignments(overrides):
@@ -231,6 +239,16 @@ def sweep(spec, out, shard=None, jobs=None, resume=False, series=False, figures=
     return result
 
 
+def slurm_jobs(spec, out, shards=None, jobs=None, partition=None, time=None, figures=True, executable=None, quiet=True):
+    """The sweep as a Slurm job array, as `armsim sweep SPEC --slurm` writes it (not submitted):
+    every case checked, then OUT/sweep.toml, OUT/sweep.json, OUT/slurm/sweep.sbatch (`shards` array
+    tasks, default 8, each running one shard with resume on `jobs` CPUs) and OUT/slurm/merge.sbatch.
+    `executable`: the armsim the jobs run (default: $ARMSIM_BINARY, else armsim on PATH). Returns
+    {out, shards, array_script, merge_script}."""
+    return _armsim.slurm_jobs(_os.fspath(spec), _os.fspath(out), int(shards or 0), int(jobs or 0), partition or "",
+                              time or "", figures, _armsim_command(executable, "the jobs run the armsim command"), quiet)
+
+
 def merge(out, figures=True):
     """Combines a sweep's cases (all its shards) into OUT/results.csv, OUT/timing.csv and
     OUT/report/, as `armsim merge`: the same bytes as an unsharded sweep. Returns {out, cases,
@@ -254,13 +272,10 @@ def bench(out, scenes=None, controllers=None, duration=None, jobs=None, compare=
     `executable`: the armsim command (default: $ARMSIM_BINARY, else armsim on PATH). Returns
     bench.json as a dict plus table, comparison, regressed and out; IncompleteError (carrying it)
     if a run did not complete."""
-    program = executable or _os.environ.get("ARMSIM_BINARY") or _shutil.which("armsim")
-    if not program:
-        raise InputError("executable: each run of a bench is a child `armsim run`: give the armsim command "
-                         "(executable=, $ARMSIM_BINARY) or put it on PATH")
     result = _armsim.bench([_os.fspath(s) for s in scenes or []], list(controllers or []), _assignments(overrides),
                            _os.fspath(out), "" if compare is None else _os.fspath(compare), float(threshold),
-                           float(compute_threshold), _duration(duration), int(jobs or 0), _os.fspath(program), quiet)
+                           float(compute_threshold), _duration(duration), int(jobs or 0),
+                           _armsim_command(executable, "each run of a bench is a child `armsim run`"), quiet)
     if not result["complete"]:
         raise _incomplete("some runs did not complete (bench.md lists them)", result["out"], result)
     return result

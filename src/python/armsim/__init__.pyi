@@ -8,8 +8,8 @@ import numpy.typing as npt
 __version__: str
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
-           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "merge", "bench", "render",
-           "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
+           "load_scene", "run", "compare", "comparison_table", "league", "sweep", "slurm_jobs", "merge", "bench",
+           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
 
 _Array = npt.NDArray[np.float64]
 _StrPath = Union[os.PathLike[str], str]
@@ -261,6 +261,10 @@ def comparison_table(scene: _SceneLike, results: Iterable[Result], baseline: Opt
 def sweep(spec: _StrPath, out: _StrPath, shard: Optional[str] = None, jobs: Optional[int] = None, resume: bool = False,
           series: bool = False, figures: bool = True, quiet: bool = True) -> dict[str, Any]:
     """A sweep spec's runs, as `armsim sweep`: {out, shard, shards, cases, runs, done_before, complete, merged}."""
+def slurm_jobs(spec: _StrPath, out: _StrPath, shards: Optional[int] = None, jobs: Optional[int] = None,
+               partition: Optional[str] = None, time: Optional[str] = None, figures: bool = True,
+               executable: Optional[_StrPath] = None, quiet: bool = True) -> dict[str, Any]:
+    """The sweep's Slurm job scripts, as `armsim sweep --slurm`: {out, shards, array_script, merge_script}."""
 def merge(out: _StrPath, figures: bool = True) -> dict[str, Any]:
     """A sweep's shards merged, as `armsim merge`: {out, cases, controllers, incomplete, complete, summary}."""
 def bench(out: _StrPath, scenes: Optional[Iterable[_StrPath]] = None, controllers: Optional[Iterable[str]] = None,
