@@ -16,8 +16,6 @@
 #include <armsim/experiment/compare.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/report/outputs.h>
-#include <armsim/report/plots.h>
-#include <armsim/render/render.h>
 #include <armsim/scene/scene.h>
 #include <armsim/sim/simulation.h>
 #include <armsim/core/staging.h>

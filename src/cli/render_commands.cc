@@ -1,7 +1,6 @@
 // The commands that show runs: render (side-by-side or overlaid MP4), plot (the paper's figures), view.
 #include <fmt/format.h>
 
-#include <filesystem>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -9,7 +8,6 @@
 #include "commands.h"
 #include <armsim/core/errors.h>
 #include <armsim/experiment/replay.h>
-#include <armsim/report/outputs.h>
 #include <armsim/report/plots.h>
 #include <armsim/render/render.h>
 #include <armsim/scene/scene.h>

@@ -7,7 +7,6 @@
 #include <pybind11/stl.h>
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
