@@ -210,3 +210,33 @@ def test_slurm_jobs_are_the_commands_scripts(cli, armsim_binary, tmp_path):
         assert cli_files[name].replace(str(tmp_path / "cli").encode(), b"OUT") == \
             py_files[name].replace(str(tmp_path / "py").encode(), b"OUT"), name
     assert f"{tmp_path}/cli/slurm/sweep.sbatch (2 array tasks)" in out
+
+
+def test_an_incomplete_league_has_one_outcome(cli, tmp_path):
+    scene = blowup_scene(tmp_path)
+    code, out, err = cli(f"league {scene} --controllers ctc,pid --duration 3 -q --no-figures --out {tmp_path}/cli")
+    assert code == 1
+    with pytest.raises(armsim.IncompleteError) as info:
+        armsim.league(tmp_path / "py", [scene], ["ctc", "pid"], duration=3, figures=False)
+    files = same_outputs(tmp_path / "cli", tmp_path / "py")
+    assert {"league.md", "rectangle/ctc/INCOMPLETE"} <= set(files)  # the scene is named rectangle still
+    message = err.strip().split("\n")[-1]
+    assert str(info.value) == message.replace(f"{tmp_path}/cli", str(tmp_path / "py"))[len("armsim: "):]
+    assert info.value.result["table"] == (tmp_path / "py" / "league.md").read_text()
+
+
+def test_an_incomplete_sweep_has_one_outcome(cli, tmp_path):
+    spec = tmp_path / "blowup_sweep.toml"
+    spec.write_text(f'name = "blowup"\nscene = "{blowup_scene(tmp_path)}"\ncontrollers = ["ctc"]\nduration_s = 3.0\n'
+                    '[[vary]]\nkey = "path.speed_mps"\nvalues = [0.01, 0.02]\n')
+    code, _, err = cli(f"sweep {spec} -q --no-figures --out {tmp_path}/cli")
+    assert code == 1
+    with pytest.raises(armsim.IncompleteError) as info:
+        armsim.sweep(spec, tmp_path / "py", figures=False)
+    files = same_outputs(tmp_path / "cli", tmp_path / "py")
+    assert b"false" in files["results.csv"]
+    message = err.strip().split("\n")[-1]
+    assert str(info.value) == message.replace(f"{tmp_path}/cli", str(tmp_path / "py"))[len("armsim: "):]
+    assert info.value.result["merged"]["incomplete"] == 2
+    with pytest.raises(armsim.IncompleteError):  # merging again: the same outcome
+        armsim.merge(tmp_path / "py", figures=False)

@@ -77,9 +77,13 @@ class IncompleteError(RuntimeError):
         self.result = result
 
 
-def _incomplete(reason, out, result):
-    where = f"; outputs so far in {out} (marked INCOMPLETE)" if out else ""
-    return IncompleteError(f"run-time failure: {reason}{where}", result)
+def _incomplete(reason, result):
+    return IncompleteError(f"run-time failure: {reason}", result)
+
+
+def _unfinished_runs(count, out, result):
+    return _incomplete(f"{count} runs did not complete (the plant became unstable; results.csv says "
+                       f"which: complete = false); outputs in {out}", result)
 
 
 def _armsim_command(executable, why):
@@ -199,7 +203,8 @@ def compare(scene, controllers=("nmpc", "ctc"), duration=None, out=None, figures
                           baseline or "")
     results = {r.controller: Result(r) for r in raw["runs"]}
     if not raw["complete"]:
-        raise _incomplete(raw["runs"][-1].incomplete_reason, raw["out"], results)
+        where = f"; outputs so far in {raw['out']} (marked INCOMPLETE)" if raw["out"] else ""
+        raise _incomplete(raw["runs"][-1].incomplete_reason + where, results)
     return results
 
 
@@ -220,7 +225,7 @@ def league(out, scenes=None, controllers=None, duration=None, jobs=None, with_sh
     result = _armsim.league([_os.fspath(s) for s in scenes or []], with_shipped, list(controllers or []),
                             _assignments(overrides), _os.fspath(out), _duration(duration), int(jobs or 0), figures, quiet)
     if not result["complete"]:
-        raise _incomplete("some runs did not complete (league.md lists them)", result["out"], result)
+        raise _incomplete(f"some runs did not complete (league.md lists them); outputs in {result['out']}", result)
     return result
 
 
@@ -233,9 +238,7 @@ def sweep(spec, out, shard=None, jobs=None, resume=False, series=False, figures=
     IncompleteError (carrying it) if runs did not complete."""
     result = _armsim.sweep(_os.fspath(spec), _os.fspath(out), shard or "", int(jobs or 0), resume, series, figures, quiet)
     if not result["complete"]:
-        merged = result["merged"]
-        raise _incomplete(f"{merged['incomplete']} runs did not complete (the plant became unstable; results.csv says "
-                          "which: complete = false)", out, result)
+        raise _unfinished_runs(result["merged"]["incomplete"], _os.fspath(out), result)
     return result
 
 
@@ -256,8 +259,7 @@ def merge(out, figures=True):
     complete; RuntimeError naming the runs that are missing."""
     result = _armsim.merge(_os.fspath(out), figures)
     if not result["complete"]:
-        raise _incomplete(f"{result['incomplete']} runs did not complete (the plant became unstable; results.csv "
-                          "says which: complete = false)", out, result)
+        raise _unfinished_runs(result["incomplete"], _os.fspath(out), result)
     return result
 
 
@@ -277,7 +279,7 @@ def bench(out, scenes=None, controllers=None, duration=None, jobs=None, compare=
                            float(compute_threshold), _duration(duration), int(jobs or 0),
                            _armsim_command(executable, "each run of a bench is a child `armsim run`"), quiet)
     if not result["complete"]:
-        raise _incomplete("some runs did not complete (bench.md lists them)", result["out"], result)
+        raise _incomplete(f"some runs did not complete (bench.md lists them); outputs in {result['out']}", result)
     return result
 
 
