@@ -207,7 +207,7 @@ BenchResult run_bench(const BenchOptions& o) {
   BenchResult result;
   result.out = o.out;
   Bench& bench = result.bench;
-  bench.jobs = pool_size(o.jobs);
+  bench.jobs = checked_pool_size(o.jobs, o.option_prefix + "jobs");
   bench.cores = std::thread::hardware_concurrency();
   bench.date = utc_now();
   char host[256] = {};

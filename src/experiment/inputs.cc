@@ -9,6 +9,7 @@
 #include <armsim/controllers/controller.h>
 #include <armsim/controllers/plugin.h>
 #include <armsim/core/errors.h>
+#include <armsim/core/parallel.h>
 #include <armsim/core/progress.h>
 #include <armsim/core/staging.h>
 
@@ -32,6 +33,11 @@ std::vector<std::string> checked_controller_names(const std::vector<std::string>
   }
   if (out.empty()) throw InputError(fmt::format("{}: give at least one controller name", option));
   return out;
+}
+
+std::size_t checked_pool_size(int jobs, const std::string& option) {
+  if (jobs < 0 || jobs > 1024) throw InputError(fmt::format("{}: {} is not in [1, 1024] (0: one per core)", option, jobs));
+  return pool_size(jobs);
 }
 
 Scene load_checked_scene(const std::string& name, bool check_controllers, const std::vector<std::string>& overrides) {

@@ -29,6 +29,10 @@ std::vector<std::string> default_controllers(Roster roster);
 // `names` checked: each registered and named once, at least one (InputError naming `option`).
 std::vector<std::string> checked_controller_names(const std::vector<std::string>& names, const std::string& option);
 
+// Threads for `jobs` runs at once (0: one per core; pool_size), InputError naming `option` unless
+// 0 <= jobs <= 1024 (the command's --jobs range; Python passes what the caller gave).
+std::size_t checked_pool_size(int jobs, const std::string& option);
+
 // The scene of a name or path (checked as a path named "scene"); its warnings are printed on
 // stderr (they go into summary.json too). With `check_controllers`, every controller whose
 // [controllers.X] table it has is built. `armsim train` skips that: it runs none, and an nmpc

@@ -51,7 +51,7 @@ LeagueResult run_league(const LeagueOptions& o) {
   league.controllers = checked_controller_names(o.controllers.empty() ? default_controllers(Roster::kLeague) : o.controllers,
                                                 o.option_prefix + "controllers");
   const double duration = optional_duration(o.duration, o.option_prefix + "duration");
-  const size_t jobs = pool_size(o.jobs);
+  const size_t jobs = checked_pool_size(o.jobs, o.option_prefix + "jobs");
   // Every controller built on every scene (its table, its files, its sample time) before any output.
   std::vector<std::unique_ptr<SceneStepper>> steppers;
   for (const std::unique_ptr<Scene>& s : scenes) {

@@ -273,6 +273,7 @@ SweepResult run_sweep(const SweepOptions& o) {
   result.cases = cases.size();
   // A shard draws no figures: merge does, once every shard is done.
   if (o.figures && checked.shards == 1) find_plot_program();
+  const std::size_t jobs = checked_pool_size(o.jobs, o.option_prefix + "jobs");
 
   // The runs of this shard, and which of them are done already.
   struct Task {
@@ -309,7 +310,7 @@ SweepResult run_sweep(const SweepOptions& o) {
                          fmt::format("sweep {}{}", spec.name,
                                      checked.shards > 1 ? fmt::format(" {}/{}", checked.shard, checked.shards) : ""),
                          o.quiet, result.done_before);
-  parallel_for(tasks.size(), pool_size(o.jobs), [&](std::size_t i) {
+  parallel_for(tasks.size(), jobs, [&](std::size_t i) {
     const PreparedCase& p = cases[tasks[i].case_slot];
     const std::string& controller = spec.controllers[tasks[i].controller];
     const RunResult r = run_sweep_case(spec, p.index, controller);

@@ -240,3 +240,11 @@ def test_an_incomplete_sweep_has_one_outcome(cli, tmp_path):
     assert info.value.result["merged"]["incomplete"] == 2
     with pytest.raises(armsim.IncompleteError):  # merging again: the same outcome
         armsim.merge(tmp_path / "py", figures=False)
+
+
+def test_jobs_out_of_range_are_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(armsim.InputError, match="^jobs: -1 is not in"):
+        armsim.league(tmp_path / "league", ["rectangle"], ["ctc"], jobs=-1)
+    with pytest.raises(armsim.InputError, match="^jobs: 2000 is not in"):
+        armsim.sweep(SMALL_SWEEP, tmp_path / "sweep", jobs=2000, figures=False)
+    assert os.listdir(tmp_path) == []
