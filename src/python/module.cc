@@ -353,16 +353,8 @@ class PyEnv {
   bool done_ = false;
 };
 
-}  // namespace
-}  // namespace armsim
-
-PYBIND11_MODULE(_armsim, m) {
-  using namespace armsim;
-  m.doc() = "armsim's core, bound with pybind11 (import armsim, not this module)";
-  install_motor_callbacks();
-  install_mujoco_handlers();
-  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
-
+// The version, the scene files found, the controllers registered, plug-ins.
+void bind_registry(py::module_& m) {
   m.def("version", [] { return version_line(mj_versionString()); });
   m.def("scene_files", &list_scene_files, "Paths of the scenes found (shipped and in the data directories)");
   m.def("controller_entries", [] {
@@ -372,7 +364,10 @@ PYBIND11_MODULE(_armsim, m) {
     return out;
   });
   m.def("load_plugin", &load_plugin, py::arg("path"));
+}
 
+// Scenes and the nominal model.
+void bind_scenes(py::module_& m) {
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene", "A loaded, validated scene (armsim.load_scene)")
       .def_readonly("name", &Scene::name)
       .def_readonly("description", &Scene::description)
@@ -419,7 +414,10 @@ PYBIND11_MODULE(_armsim, m) {
       .def("voltages", &NominalModel::voltages, py::arg("tau"), py::arg("qdot"),
            "the motors' inverse model: armature voltages giving joint torques tau at joint speeds qdot")
       .def_property_readonly("motors", &NominalModel::motors);
+}
 
+// One run: the setup a Python controller gets, the result, armsim.run.
+void bind_runs(py::module_& m) {
   py::class_<PySetup, std::shared_ptr<PySetup>>(m, "Setup", "What Controller.reset(setup) receives")
       .def_property_readonly("name", &PySetup::name)
       .def_property_readonly("model", &PySetup::model)
@@ -448,7 +446,9 @@ PYBIND11_MODULE(_armsim, m) {
     std::unique_ptr<SceneStepper> stepper = make_stepper(scene, controller);
     return run_stepper(scene, *stepper, duration);
   }, py::arg("scene"), py::arg("controller"), py::arg("duration"));
+}
 
+void bind_compare_and_league(py::module_& m) {
   // The experiments (src/experiment/): run with the GIL released; armsim/__init__.py turns what
   // they return into Results and raises IncompleteError (carrying it) when `complete` is false.
   m.def("compare", [](const ScenePtr& scene, const std::vector<py::object>& controllers, const std::optional<double>& duration,
@@ -501,7 +501,10 @@ PYBIND11_MODULE(_armsim, m) {
     return d;
   }, py::arg("scenes"), py::arg("with_shipped"), py::arg("controllers"), py::arg("overrides"), py::arg("out"),
      py::arg("duration"), py::arg("jobs"), py::arg("figures"), py::arg("quiet"));
+}
 
+// Sweeps: on one machine, in shards, and as a Slurm array; their merge.
+void bind_sweeps(py::module_& m) {
   m.def("sweep", [](const std::string& spec, const std::string& out, const std::string& shard, int jobs, bool resume,
                     bool series, bool figures, bool quiet) {
     SweepOptions o;
@@ -565,7 +568,10 @@ PYBIND11_MODULE(_armsim, m) {
     }
     return merge_dict(r);
   }, py::arg("out"), py::arg("figures"));
+}
 
+// The bench of every scene and controller, and its regression check.
+void bind_bench(py::module_& m) {
   m.def("bench", [](const std::vector<std::string>& scenes, const std::vector<std::string>& controllers,
                     const std::vector<std::string>& overrides, const std::string& out, const std::string& compare,
                     double threshold, double compute_threshold, const std::optional<double>& duration, int jobs,
@@ -598,7 +604,10 @@ PYBIND11_MODULE(_armsim, m) {
   }, py::arg("scenes"), py::arg("controllers"), py::arg("overrides"), py::arg("out"), py::arg("compare"),
      py::arg("threshold"), py::arg("compute_threshold"), py::arg("duration"), py::arg("jobs"), py::arg("executable"),
      py::arg("quiet"));
+}
 
+// The comparison table and videos, from new runs or saved ones.
+void bind_comparisons(py::module_& m) {
   m.def("comparison_table", [](const ScenePtr& scene, const std::vector<PyResult>& results, const std::string& baseline) {
     std::vector<RunResult> runs;
     for (const PyResult& r : results) runs.push_back(r.run);
@@ -647,7 +656,10 @@ PYBIND11_MODULE(_armsim, m) {
     return video_dict(r);
   }, py::arg("run_dirs"), py::arg("out"), py::arg("duration"), py::arg("width"), py::arg("height"), py::arg("fps"),
      py::arg("layout"), py::arg("camera"), py::arg("quiet"));
+}
 
+// Off-line training (armsim.train).
+void bind_training(py::module_& m) {
   m.def("train", [](const ScenePtr& scene, const std::string& out, const std::string& csv_dir,
                     const std::optional<std::int64_t>& seed, const std::optional<int>& epochs, const std::string& excitation,
                     bool quiet) {
@@ -671,7 +683,10 @@ PYBIND11_MODULE(_armsim, m) {
     return d;
   }, py::arg("scene"), py::arg("out"), py::arg("csv_dir"), py::arg("seed"), py::arg("epochs"), py::arg("excitation"),
      py::arg("quiet"));
+}
 
+// The step-by-step environment (armsim.Env).
+void bind_env(py::module_& m) {
   py::class_<PyEnv>(m, "Env")
       .def(py::init<const ScenePtr&, double, const std::optional<double>&>(), py::arg("scene"), py::arg("sample_time"), py::arg("duration"))
       .def("reset", &PyEnv::reset, py::arg("seed") = py::none())
@@ -680,4 +695,25 @@ PYBIND11_MODULE(_armsim, m) {
       .def_property_readonly("observation_size", &PyEnv::observation_size)
       .def_property_readonly("action_size", &PyEnv::action_size)
       .def_property_readonly("voltage_limit", &PyEnv::voltage_limit);
+}
+
+}  // namespace
+}  // namespace armsim
+
+PYBIND11_MODULE(_armsim, m) {
+  using namespace armsim;
+  m.doc() = "armsim's core, bound with pybind11 (import armsim, not this module)";
+  install_motor_callbacks();
+  install_mujoco_handlers();
+  py::register_exception<InputError>(m, "InputError", PyExc_ValueError);
+
+  bind_registry(m);
+  bind_scenes(m);
+  bind_runs(m);
+  bind_compare_and_league(m);
+  bind_sweeps(m);
+  bind_bench(m);
+  bind_comparisons(m);
+  bind_training(m);
+  bind_env(m);
 }
