@@ -86,7 +86,7 @@ TEST(Plugin, CommandAndLibraryRunsAreIdenticalAndTheControllerReachesThePath) {
   EXPECT_EQ(summary["controller_plugin"], fs::canonical(kPlugin).string());
 }
 
-TEST(Plugin, ItsSceneTableIsCheckedByItAndRefusedWithoutIt) {
+TEST(Plugin, ItsSceneTableIsCheckedAndRefusedWithoutIt) {
   const std::string dir = test::temp_dir("plugin_tables");
   test::CommandResult r = test::run_armsim("run rectangle -c gravity-pd -q --plugin " + kPlugin +
                                            " --set controllers.gravity-pd.kpp=1 --out " + dir + "/typo");
