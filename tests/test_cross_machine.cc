@@ -161,18 +161,17 @@ std::vector<std::string> paper_figure_differences(const nlohmann::json& referenc
   if (!runs.contains("rectangle") || !runs.contains("circle") || !runs["rectangle"].contains("nmpc") ||
       !runs["rectangle"].contains("ctc"))
     return out;
-  const auto& rect = runs["rectangle"];
-  const auto& circle = runs["circle"];
   // Table 5's transition times: the NMPC reaches the path first on both scenes, by the ratio
   // the reference runs give (the paper's: 0.607 and 0.667) within the band.
-  for (const auto* s : {&rect, &circle}) {
-    const char* name = s == &rect ? "rectangle" : "circle";
-    const double ratio = transition_of((*s)["nmpc"]) / transition_of((*s)["ctc"]);
+  for (const char* name : {"rectangle", "circle"}) {
+    const double ratio = transition_of(runs[name]["nmpc"]) / transition_of(runs[name]["ctc"]);
     const double ref = transition_of(reference[name]["nmpc"]) / transition_of(reference[name]["ctc"]);
     if (!(ratio < 1)) out.push_back(fmt::format("{}: the NMPC no longer reaches the path first (ratio {:.3f})", name, ratio));
     if (!test::within(ratio, ref, {nmpc_band(name), 0}))
       out.push_back(fmt::format("{}: transition-time ratio nmpc/ctc {:.3f} against {:.3f}", name, ratio, ref));
   }
+  const auto& rect = runs["rectangle"];
+  const auto& circle = runs["circle"];
   // The circle's MSE: the NMPC tracks far better once the payload is on (the paper's claim holds).
   if (!(mse_of(circle["nmpc"]) < 0.01 * mse_of(circle["ctc"])))
     out.push_back(fmt::format("circle: nmpc MSE {:.4g} is not below 1 % of ctc's {:.4g}", mse_of(circle["nmpc"]),
@@ -223,6 +222,7 @@ std::vector<std::string> table_differences(const test::MarkdownTable& shipped, c
     out.push_back(shipped.heading + ": other columns or rows");
     return out;
   }
+  const double band = nmpc_band(shipped.heading.find("`rectangle`") != std::string::npos ? "rectangle" : "circle");
   for (size_t r = 0; r < shipped.rows.size(); ++r) {
     const auto& a = shipped.rows[r];
     const auto& b = made.rows[r];
@@ -231,6 +231,10 @@ std::vector<std::string> table_differences(const test::MarkdownTable& shipped, c
       continue;
     }
     if (timing_row(a[0])) continue;
+    // Deterministic columns: equal to their printed precision (two printings of values 1e-9
+    // apart differ by at most one unit of the last digit). NMPC columns: the headline rows in
+    // the band, the others printed only.
+    const bool headline = a[0].rfind("Mean of squared errors", 0) == 0 || a[0].rfind("Transition time", 0) == 0;
     for (size_t c = 1; c < a.size(); ++c) {
       // A ratio column ("nmpc/ctc") and an NMPC's column move with the NMPC.
       const std::string& column = shipped.columns[c];
@@ -240,11 +244,6 @@ std::vector<std::string> table_differences(const test::MarkdownTable& shipped, c
         if (a[c] != b[c]) out.push_back(fmt::format("{} | {} | {}: '{}' against '{}'", shipped.heading, a[0], column, b[c], a[c]));
         continue;
       }
-      // Deterministic columns: equal to their printed precision (two printings of values 1e-9
-      // apart differ by at most one unit of the last digit). NMPC columns: the headline rows in
-      // the band, the others printed only.
-      const bool headline = a[0].rfind("Mean of squared errors", 0) == 0 || a[0].rfind("Transition time", 0) == 0;
-      const double band = nmpc_band(shipped.heading.find("`rectangle`") != std::string::npos ? "rectangle" : "circle");
       const Tolerance t = nmpc ? Tolerance{band, x->resolution} : Tolerance{1e-9, x->resolution * 1.000001};
       if ((!nmpc || headline) && !test::within(x->value, y->value, t))
         out.push_back(fmt::format("{} | {} | {}: {} against {}", shipped.heading, a[0], column, b[c], a[c]));

@@ -49,7 +49,7 @@ Shell shell(const std::string& cmd) {
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
-bool have_ffmpeg() { return !find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(); }
+bool have_ffmpeg() { return test::have_tool("ffmpeg") && test::have_tool("ffprobe"); }
 
 #define REQUIRE_FFMPEG() \
   ARMSIM_SKIP_WITHOUT(have_ffmpeg(), "ffmpeg/ffprobe not installed (Debian package ffmpeg): video tests skipped")
@@ -630,7 +630,7 @@ TEST(PlotCommand, BadRunDirectoriesExitWithTwo) {
 // ---- armsim view (needs an X server: Xvfb through xvfb-run)
 
 TEST(ViewCommand, OpensRunsScriptedKeysAndCloses) {
-  ARMSIM_SKIP_WITHOUT(!find_executable("xvfb-run").empty(), "xvfb-run not installed (Debian package xvfb)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("xvfb-run"), "xvfb-run not installed (Debian package xvfb)");
   // Every key once (speed, payload, next controller, pause, step, resume, reset, help), then close.
   const Shell r = shell(std::string("xvfb-run -a -s '-screen 0 800x600x24' ") + ARMSIM_BINARY +
                         " view rectangle --width 640 --height 480 --frames 40 "
@@ -640,7 +640,7 @@ TEST(ViewCommand, OpensRunsScriptedKeysAndCloses) {
 
 // The viewer on the arms of 6 and 2 joints (the same keys).
 TEST(ViewCommand, OpensArmsOfSixAndTwoJoints) {
-  ARMSIM_SKIP_WITHOUT(!find_executable("xvfb-run").empty(), "xvfb-run not installed (Debian package xvfb)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("xvfb-run"), "xvfb-run not installed (Debian package xvfb)");
   // Under ASan, Mesa's X driver leaves two 56-byte blocks from a library it has already unloaded
   // (LeakSanitizer cannot name it, so no suppression can match): the viewer's own memory is
   // checked by OpensRunsScriptedKeysAndCloses there, these arms in the normal build.

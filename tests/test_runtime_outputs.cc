@@ -176,7 +176,7 @@ TEST(RuntimeOutputs, FullDiskDuringPlotLeavesNothing) {
 }
 
 TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
-  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("ffmpeg") && test::have_tool("ffprobe"), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const std::string dir = test::temp_dir("cwd");
   // 20 KiB: less than the 2-second clip; ffmpeg may still exit 0 ("Error writing trailer").
   const test::Outcome r = test::run_in(
@@ -186,7 +186,7 @@ TEST(RuntimeOutputs, FullDiskDuringVideoLeavesNothing) {
 }
 
 TEST(RuntimeOutputs, VideoIsCheckedAndRenamedOnlyWhenComplete) {
-  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("ffmpeg") && test::have_tool("ffprobe"), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const std::string dir = test::temp_dir("cwd");
   const test::Outcome r =
       test::run_in(dir, "render rectangle --controllers ctc --duration 1 --width 160 --height 120 -q --out clip.mp4");

@@ -38,7 +38,7 @@ TEST_P(RuntimeSignals, DuringCompareTheRunsSoFarAreKeptAndMarkedIncomplete) {
 }
 
 TEST_P(RuntimeSignals, DuringRenderNothingIsLeft) {
-  ARMSIM_SKIP_WITHOUT(!find_executable("ffmpeg").empty() && !find_executable("ffprobe").empty(), "no ffmpeg/ffprobe (Debian package ffmpeg)");
+  ARMSIM_SKIP_WITHOUT(test::have_tool("ffmpeg") && test::have_tool("ffprobe"), "no ffmpeg/ffprobe (Debian package ffmpeg)");
   const int sig = GetParam();
   const std::string dir = test::temp_dir("cwd");
   // The whole rectangle (900 frames): several seconds of rendering and encoding.
