@@ -4,11 +4,7 @@
 # lists the registry and loads the shipped neural weights, and the link interface it gets names
 # neither scene, training nor OpenSSL.   Usage: consumer.sh BUILD_DIR
 set -euo pipefail
-build=$1
-work=$(mktemp -d "${TMPDIR:-/tmp}/armsim-package.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+. "$(dirname "$0")/common.sh" "$1" package
 share="$work/prefix/share/armsim"
 mkdir "$work/consumer"
 cat > "$work/consumer/CMakeLists.txt" <<'EOF'

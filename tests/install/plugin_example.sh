@@ -4,11 +4,7 @@
 # controller beside a built-in one through the installed `armsim compare` and `armsim render`.
 # Usage: plugin_example.sh BUILD_DIR
 set -euo pipefail
-build=$1
-work=$(mktemp -d "${TMPDIR:-/tmp}/armsim-plugin.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; exit 1; }
-cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+. "$(dirname "$0")/common.sh" "$1" plugin
 cp -a "$work/prefix/share/armsim/examples/cpp" "$work/example"
 cmake -S "$work/example" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" 2>&1 ||
   { cat "$work/configure.log"; fail "the example does not configure against the installed package"; }

@@ -4,10 +4,7 @@
 # `armsim list` and a short scene with each copy. Each must find the scenes of its own prefix,
 # never the source tree's.   Usage: relocated.sh BUILD_DIR
 set -euo pipefail
-build=$1
-work=$(mktemp -d "${TMPDIR:-/tmp}/armsim-install.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
+. "$(dirname "$0")/common.sh" "$1" install
 cp -a "$work/prefix" "$work/moved"
 rm -rf "$work/prefix"
 DESTDIR="$work/staged" cmake --install "$build" --prefix /opt/armsim-test > "$work/staged.log"
