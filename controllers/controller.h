@@ -37,6 +37,8 @@ struct ControllerSetup {
   // The scene's rest posture (rad, one per joint): where a redundant arm's free joints should stay.
   Eigen::VectorXd rest_q;
   double voltage_limit = 12.0;
+  // The scene's limits, which bind every controller alike (rad/s, rad/s^2; 0: the scene states none).
+  double joint_speed_limit = 0, joint_acceleration_limit = 0;
   // [controllers.NAME] of the scene. Read each key once, with its default and range
   // (params.number(NumberKey) ...); once the controller is built, armsim refuses every key it did
   // not read (a typo must not fall back to a default silently).

@@ -181,6 +181,8 @@ void read_start(const TableReader& r, Scene& s) {
                                        s.model->jnt_range[2 * j + 1] / kDeg));
   if (r.has("joint_speed_limit_deg_s"))
     s.joint_speed_limit = r.number("joint_speed_limit_deg_s", Range::positive(3600.0)) * kDeg;
+  if (r.has("joint_acceleration_limit_deg_s2"))
+    s.joint_acceleration_limit = r.number("joint_acceleration_limit_deg_s2", Range::positive(1e6)) * kDeg;
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
   IkSettings ik;

@@ -46,8 +46,10 @@ struct Scene {
   std::shared_ptr<const mjModel> plant_model;    // the simulated truth (nominal with [plant] errors)
   ParameterErrors plant_errors;                  // [plant]'s factors (empty fields: 1)
   // The arm's rated joint speed (rad/s), which `armsim check` holds the path's joint speeds to;
-  // 0: not stated. The NMPC's constraint is its own (qdot_max_deg_s).
+  // 0: not stated. Every controller gets it (ControllerSetup) and every run is judged by it.
   double joint_speed_limit = 0;
+  // The arm's joint acceleration limit (rad/s^2, joint_acceleration_limit_deg_s2); 0: not stated.
+  double joint_acceleration_limit = 0;
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the arm
   std::shared_ptr<const Path> path;
   double duration = 0;
