@@ -164,6 +164,8 @@ armsim_layer(arm LAYERS task PUBLIC mujoco::mujoco PRIVATE fmt::fmt)
 # plain Eigen, so a controller that predicts with it needs no scene.
 armsim_layer(neural PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 armsim_layer(scene LAYERS arm PRIVATE fmt::fmt OpenSSL::Crypto)
+# Small dense convex QPs for the predictive controllers (Debian 12 packages no OSQP or qpOASES).
+armsim_layer(optim PUBLIC Eigen3::Eigen)
 armsim_layer(controllers LAYERS arm neural OWNS nlopt.hpp PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
 armsim_layer(sim LAYERS controllers scene PRIVATE fmt::fmt)
 # Training the neural model on the scene's approximate arm (`armsim train`): the controllers need

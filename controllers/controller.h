@@ -30,6 +30,7 @@ struct MeasuredState {
 struct ControllerSetup {
   std::string scene_file;        // for files named relative to the scene (e.g. network weights)
   std::string model_file;        // the arm's MJCF file (its default network weights lie beside it)
+  std::string model_sha256;      // of model_file's bytes as read (hex): what weights trained on it record
   const mjModel* nominal_model;  // the controller's own copy; it may make its own mjData from it
   const Path* path;              // the task: reference at any time, present or future
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the nominal arm

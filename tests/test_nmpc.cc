@@ -323,8 +323,8 @@ struct PlanarArm {
         kinematics(std::make_shared<PlanarKinematics>(std::move(lengths), Eigen::Vector3d(0, 0, 0.5))),
         path(circle_through(kinematics->position(rest_q))),
         rest(std::move(rest_q)),
-        setup{"planar_test.toml", "", model.get(), path.get(), kinematics,
-              motor_params(model.get()), rest, 12.0,
+        setup{"planar_test.toml", "", "", model.get(), path.get(), kinematics,
+              motor_params(model.get()), rest, 12.0, 0, 0,
               TableReader(nullptr, "planar_test.toml", "controllers.nmpc")} {}
 
   // A circle in the arm's plane through the end-effector's rest position, at 2 cm/s.
