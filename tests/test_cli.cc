@@ -75,6 +75,18 @@ TEST(Cli, CompareWritesTableFiveForEachController) {
   EXPECT_TRUE(j.contains("paper_table5"));
 }
 
+// Progress into a file or a pipe comes as whole lines (no carriage returns), few of them, and ends
+// with each network's last epoch; on a terminal it is one line redrawn.
+TEST(Cli, ProgressIntoAFileIsWholeLines) {
+  const std::string out = test::temp_dir("train_progress");
+  const test::CommandResult r = test::run_armsim("train rectangle --epochs 40 --out " + out + "/w.json 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos) << r.output;
+  EXPECT_LT(std::count(r.output.begin(), r.output.end(), '\n'), 40) << r.output;
+  for (int i = 1; i <= 6; ++i)
+    EXPECT_NE(r.output.find(fmt::format("({}/6) epoch", i)), std::string::npos) << i << "\n" << r.output;
+}
+
 TEST(Cli, HelpExplainsEveryCommand) {
   const test::CommandResult r = test::run_armsim("--help");
   EXPECT_EQ(r.exit_code, 0);

@@ -73,15 +73,13 @@ void BatchProgress::done(const std::string& line) {
   last_draw_ = now;
   constexpr int kWidth = 30;
   const int filled = static_cast<int>(kWidth * static_cast<double>(done_) / static_cast<double>(std::max<std::size_t>(total_, 1)));
-  fmt::print(stderr, "\r  {} [{}{}] {}/{}, {:.2f}/s, about {:.0f} s left   ", label_, std::string(filled, '#'),
-             std::string(kWidth - filled, '.'), done_, total_, rate, left);
-  bar_drawn_ = true;
+  bar_.update(fmt::format("  {} [{}{}] {}/{}, {:.2f}/s, about {:.0f} s left   ", label_, std::string(filled, '#'),
+                          std::string(kWidth - filled, '.'), done_, total_, rate, left));
 }
 
 void BatchProgress::finish() {
   const std::lock_guard<std::mutex> lock(mutex_);
-  if (bar_drawn_) fmt::print(stderr, "\n");
-  bar_drawn_ = false;
+  bar_.finish();
 }
 
 }  // namespace armsim

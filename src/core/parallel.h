@@ -8,6 +8,8 @@
 #include <mutex>
 #include <string>
 
+#include <armsim/core/progress.h>
+
 namespace armsim {
 
 // The pool size for --jobs: `requested` if positive, else one thread per core.
@@ -31,8 +33,9 @@ class BatchProgress {
   std::mutex mutex_;
   std::size_t total_, done_, start_done_;
   std::string label_;
-  bool quiet_, bar_drawn_ = false;
+  bool quiet_;
   std::chrono::steady_clock::time_point start_, last_draw_;
+  ProgressLine bar_;
 };
 
 }  // namespace armsim

@@ -76,16 +76,17 @@ void encode_recordings(const Scene& scene, const std::vector<RunRecorder>& recor
                            frame.height, o.fps, result.gl);
   std::vector<unsigned char> rgb(static_cast<size_t>(3) * frame.width * frame.height);
   VideoEncoder encoder(video.path(), frame.width, frame.height, o.fps, o.ffmpeg);
+  ProgressLine progress;
   for (long k = 0; k < frames; ++k) {
     throw_if_interrupted();
     renderer.draw(static_cast<double>(k) / o.fps);
     renderer.read_rgb(rgb.data());
     encoder.write(rgb.data());
     if (!o.quiet && (k % 10 == 9 || k + 1 == frames))
-      fmt::print(stderr, "\r  frame {:>6}/{} ({:.1f} frames/s)", k + 1, frames, (k + 1) / seconds_since(t_render));
+      progress.update(fmt::format("  frame {:>6}/{} ({:.1f} frames/s)", k + 1, frames, (k + 1) / seconds_since(t_render)));
   }
   encoder.finish();
-  if (!o.quiet) fmt::print(stderr, "\n");
+  if (!o.quiet) progress.finish();
   result.render_seconds = seconds_since(t_render);
 
   // The file must hold every frame sent: a full disk can leave a truncated file behind an exit 0.

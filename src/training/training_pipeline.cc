@@ -16,6 +16,7 @@
 
 #include <armsim/core/errors.h>
 #include <armsim/core/interrupt.h>
+#include <armsim/core/progress.h>
 #include <armsim/neural/neural_model.h>
 #include <armsim/neural/neural_training.h>
 #include <armsim/core/staging.h>
@@ -254,16 +255,17 @@ TrainOutcome train_and_write(const Scene& scene, const TrainOptions& o) {
     fmt::print(stderr, "Training {} networks of {} neurons on {} transitions ({} s at {} s, {} excitation) of {}\n",
                2 * joints, settings.hidden, data.size(), settings.duration, settings.sample_time, excitation_name(settings),
                scene.name);
+  ProgressLine progress;
   opts.progress = [&](int i, const LmEpoch& e) {
     throw_if_interrupted();  // every epoch: SIGINT / SIGTERM stop training, nothing is written
     if (o.quiet) return;
-    if (e.epoch == 0 && i > 0) fmt::print(stderr, "\n");
-    fmt::print(stderr, "\r  {:<6} ({}/{}) epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}",
-               state_name(i, joints), i + 1, 2 * joints, e.epoch, settings.max_epochs, e.mu, e.train_mse,
-               e.validation_mse, state_unit(i, joints));
+    if (e.epoch == 0 && i > 0) progress.finish();  // the last epoch of the network before
+    progress.update(fmt::format("  {:<6} ({}/{}) epoch {:4d}/{}  mu {:8.1e}  train {:10.4g}  validation {:10.4g} {}",
+                                state_name(i, joints), i + 1, 2 * joints, e.epoch, settings.max_epochs, e.mu,
+                                e.train_mse, e.validation_mse, state_unit(i, joints)));
   };
   const OfflineReport report = train_offline(model, data, opts);
-  if (!o.quiet) fmt::print(stderr, "\n");
+  if (!o.quiet) progress.finish();
 
   save_weights(model, weights);
   write_whole_file(trajectory_file, trajectory_csv(traj));
