@@ -122,6 +122,22 @@ TEST(VideoFrames, ZoomInsetTellsControllersApartAtACorner) {
                          << " mm off) look alike at the corner";
 }
 
+// The palette gives a league's controllers (seven or eight) colours of their own: every pair apart
+// in RGB and in chromaticity (what tells overlaid arms apart under shading), repeating after eight.
+TEST(Palette, EightColoursAllApart) {
+  ASSERT_GE(kControllerColours, 8);
+  for (int a = 0; a < kControllerColours; ++a)
+    for (int b = a + 1; b < kControllerColours; ++b) {
+      const float* x = controller_colour(a).rgba;
+      const float* y = controller_colour(b).rgba;
+      const double rgb = std::sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]));
+      EXPECT_GT(rgb, 0.2) << controller_colour(a).name << " and " << controller_colour(b).name;
+      EXPECT_GT(distance(chroma(x), chroma(y)), 0.1) << controller_colour(a).name << " and " << controller_colour(b).name;
+      EXPECT_NE(hex_colour(controller_colour(a)), hex_colour(controller_colour(b)));
+    }
+  EXPECT_STREQ(controller_colour(kControllerColours).name, controller_colour(0).name);
+}
+
 // The palette colour nearest to a seen colour by chromaticity, and how near.
 std::pair<int, double> nearest_controller_colour(const std::array<double, 3>& seen) {
   std::pair<int, double> best{-1, std::numeric_limits<double>::infinity()};
@@ -149,7 +165,7 @@ std::vector<Eigen::Vector3d> arm_points(mjModel* model, mjData* data, const Eige
   return points;
 }
 
-// Overlaid, five arms (the most the overlay draws) turned 23 degrees apart about the waist: points
+// Overlaid, eight arms (the most the overlay draws) fanned evenly about the waist (45 degrees apart): points
 // on each arm's links, projected with the renderer's camera, show that controller's legend colour
 // (chromaticity within 0.08, nearer to it than to any other colour of the palette) wherever no
 // other arm is in front: at least five of each arm's 27.
@@ -162,7 +178,7 @@ TEST(VideoFrames, OverlaidArmsAreDrawnInTheirLegendColours) {
   DataPtr data = make_data(model.get());
   for (int i = 0; i < arms; ++i) {
     Eigen::VectorXd q = scene.q0;
-    q[0] += 0.4 * (i - (arms - 1) / 2.0);
+    q[0] += 2 * M_PI / arms * (i - (arms - 1) / 2.0);
     recs.push_back(record_still(scene, q));
     points.push_back(arm_points(model.get(), data.get(), q));
   }

@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cmath>
 
 namespace armsim {
@@ -13,10 +12,14 @@ constexpr NamedColour kColours[kControllerColours] = {
     {"bluish green", {0.0f, 0.620f, 0.451f, 1.0f}},    // #009E73
     {"reddish purple", {0.8f, 0.475f, 0.655f, 1.0f}},  // #CC79A7
     {"vermillion", {0.835f, 0.369f, 0.0f, 1.0f}},      // #D55E00
+    {"sky blue", {0.337f, 0.706f, 0.914f, 1.0f}},      // #56B4E9
+    {"wine", {0.533f, 0.133f, 0.333f, 1.0f}},          // #882255 (Tol's muted; Okabe-Ito's eighth is black, lost in shade)
+    {"yellow", {0.941f, 0.894f, 0.259f, 1.0f}},        // #F0E442 (last: the faintest on white)
 };
 }  // namespace
 
-const NamedColour& controller_colour(int i) { return kColours[std::clamp(i, 0, kControllerColours - 1)]; }
+// Beyond the eight, colours repeat (the figures tell those apart by their dash pattern).
+const NamedColour& controller_colour(int i) { return kColours[((i % kControllerColours) + kControllerColours) % kControllerColours]; }
 
 std::string hex_colour(const NamedColour& c) {
   auto byte = [](float v) { return static_cast<int>(std::lround(255 * v)); };
