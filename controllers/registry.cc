@@ -86,7 +86,8 @@ const ControllerEntry& find_controller(const std::string& name) {
     if (e.name == base) return e;
     names.push_back(e.name);
   }
-  throw InputError(fmt::format("unknown controller '{}' (known: {}; a variant: NAME@VARIANT)", name, join_names(names)));
+  throw InputError(fmt::format("unknown controller '{}'{} (known: {}; a variant: NAME@VARIANT)", name,
+                               did_you_mean(base, names), join_names(names)));
 }
 
 }  // namespace armsim

@@ -8,6 +8,10 @@ namespace armsim {
 
 // "a, b, c" (empty for no names): the "known: ..." list of an error about an unknown name.
 std::string join_names(const std::vector<std::string>& names);
+// " (did you mean 'x'?)" for the candidate nearest to `name` by edit distance (case-insensitive),
+// if it is near enough to be a typo (at most a third of the name's letters, at least one);
+// otherwise empty. For the messages about an unknown scene, controller, key, ...
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
 // `text` with every occurrence of `from` (not empty) replaced by `to`.
 std::string replace_all(std::string text, const std::string& from, const std::string& to);
 // Whether `s` ends with `suffix` (a file's extension, say).

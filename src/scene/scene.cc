@@ -338,7 +338,10 @@ std::string resolve_scene_path(const std::string& name_or_path) {
     const fs::path candidate = dir / (name_or_path + ".toml");
     if (fs::is_regular_file(candidate)) return candidate.string();
   }
-  throw InputError(name_or_path + ": no such scene file (nor a scene of that name in models/scenes/)");
+  std::vector<std::string> names;
+  for (const std::string& file : list_scene_files()) names.push_back(fs::path(file).stem().string());
+  throw InputError(name_or_path + ": no such scene file (nor a scene of that name in models/scenes/)" +
+                   did_you_mean(name_or_path, names));
 }
 
 std::vector<std::string> list_scene_files() {
