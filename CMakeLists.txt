@@ -339,6 +339,8 @@ install(TARGETS ${ARMSIM_LAYER_TARGETS} EXPORT armsimTargets ARCHIVE DESTINATION
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armsim/models)
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/armsim/examples)
 install(EXPORT armsimTargets NAMESPACE armsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/armsim)
+# The build tree is a package too (cmake -Darmsim_DIR=BUILD): armsim tried without installing it.
+export(EXPORT armsimTargets NAMESPACE armsim:: FILE ${PROJECT_BINARY_DIR}/armsimTargets.cmake)
 include(CMakePackageConfigHelpers)
 file(WRITE ${PROJECT_BINARY_DIR}/armsimConfig.cmake.in [=[
 @PACKAGE_INIT@

@@ -2,7 +2,8 @@
 # The installed CMake package keeps the layers as CMakeLists.txt declares them: a program linking
 # armsim::armsim builds and reads a scene's [training]; one linking only armsim::controllers builds,
 # lists the registry and loads the shipped neural weights, and the link interface it gets names
-# neither scene, training nor OpenSSL.   Usage: consumer.sh BUILD_DIR
+# neither scene, training nor OpenSSL. The build tree itself serves as the package as well
+# (-Darmsim_DIR=BUILD_DIR).   Usage: consumer.sh BUILD_DIR
 set -euo pipefail
 . "$(dirname "$0")/common.sh" "$1" package
 share="$work/prefix/share/armsim"
@@ -68,4 +69,10 @@ if grep -E 'armsim::(scene|training|sim)$|OpenSSL' "$link"; then fail "armsim::c
   fail "the armsim::armsim program does not read the scene's [training]"
 out=$("$work/consumer-build/controllers_only" "$share/models/arm3.neural.json") || fail "the armsim::controllers program"
 grep -q '^networks 6$' <<< "$out" || { echo "$out"; fail "the armsim::controllers program did not load the arm's six networks"; }
-echo "an installed consumer links armsim::armsim, and armsim::controllers alone without scene, training or OpenSSL"
+# The build tree is a package too: the same consumer against -Darmsim_DIR=BUILD_DIR.
+cmake -S "$work/consumer" -B "$work/from-build-tree" -Darmsim_DIR="$(realpath "$build")" > "$work/configure-tree.log" 2>&1 ||
+  { cat "$work/configure-tree.log"; fail "a consumer does not configure against the build tree (-Darmsim_DIR=$build)"; }
+cmake --build "$work/from-build-tree" -j2 > "$work/build-tree.log" 2>&1 || { cat "$work/build-tree.log"; fail "the consumer does not build against the build tree"; }
+out=$("$work/from-build-tree/controllers_only" "$share/models/arm3.neural.json") || fail "the build-tree consumer"
+grep -q '^networks 6$' <<< "$out" || { echo "$out"; fail "the build-tree consumer did not load the arm's six networks"; }
+echo "an installed consumer links armsim::armsim, and armsim::controllers alone without scene, training or OpenSSL; the build tree serves as the package too"
