@@ -255,9 +255,13 @@ void SceneStepper::control(double t) {
   const auto c0 = std::chrono::steady_clock::now();
   volts_ = controller_->compute(measured_);
   compute_us_ = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
-  if (volts_.size() != plant_.dofs() || !volts_.allFinite())
-    throw std::runtime_error(fmt::format("controller '{}' returned {} non-finite or missing voltages at t = {} s",
-                                         name_, volts_.size(), t));
+  if (volts_.size() != plant_.dofs())
+    throw std::runtime_error(fmt::format("controller '{}' returned {} voltages at t = {} s; the arm has {} motors "
+                                         "(one voltage per joint)", name_, volts_.size(), t, plant_.dofs()));
+  for (Eigen::Index i = 0; i < volts_.size(); ++i)
+    if (!std::isfinite(volts_[i]))
+      throw std::runtime_error(fmt::format("controller '{}' returned a non-finite voltage ({}) for joint {} at t = {} s",
+                                           name_, volts_[i], i + 1, t));
   volts_ = volts_.cwiseMax(-scene_.voltage_limit).cwiseMin(scene_.voltage_limit);
   if (!actuation_) {
     plant_.set_voltages(volts_);

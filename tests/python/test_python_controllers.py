@@ -1,4 +1,5 @@
 """Controllers written in Python, beside the built-in ones."""
+import re
 import threading
 import traceback
 
@@ -85,15 +86,16 @@ def test_an_exception_in_a_controller_ends_the_run_with_its_traceback():
 
 
 @pytest.mark.parametrize("volts,message", [
-    (lambda q: np.zeros(len(q) + 1), "non-finite or missing voltages"),
-    (lambda q: np.full(len(q), np.nan), "non-finite or missing voltages"),
+    (lambda q: np.zeros(len(q) + 1), "returned 4 voltages at t = 0 s; the arm has 3 motors"),
+    (lambda q: np.zeros(len(q) - 1), "returned 2 voltages at t = 0 s; the arm has 3 motors"),
+    (lambda q: np.full(len(q), np.nan), "returned a non-finite voltage (nan) for joint 1"),
 ])
 def test_wrong_voltages_are_refused(volts, message):
     class Wrong(armsim.Controller):
         def compute(self, t, q, qdot):
             return volts(q)
 
-    with pytest.raises(RuntimeError, match=message):
+    with pytest.raises(RuntimeError, match=re.escape(message)):
         armsim.run("rectangle", Wrong(), duration=0.1)
 
 
