@@ -40,6 +40,26 @@ TEST(Sweep, AGridEnumeratesEveryCombinationOnceLastVariableFastest) {
   EXPECT_EQ(sweep_case_overrides(s, 4).back(), "initial_q_deg[2]=-75.0");
 }
 
+// A range's points are the decimals the user means (0.8 + 0.4 * 3 / 4 is 1.1000000000000001 in
+// doubles), and still evenly spaced where no short decimal is near (a third of 1).
+TEST(Sweep, RangePointsAreTheShortestDecimalsNearTheGrid) {
+  const SweepSpec s = load_sweep_spec(spec_file("range.toml",
+      "[[vary]]\nkey = \"path.speed_mps\"\nrange = [0.8, 1.2, 5]\n"
+      "[[vary]]\nkey = \"initial_q_deg[2]\"\nrange = [0.0, 1.0, 4]\n"));
+  std::vector<std::string> speeds, angles;
+  for (size_t i = 0; i < s.cases; ++i) {
+    const std::vector<std::string> v = sweep_case_values(s, i);
+    if (i % 4 == 0) speeds.push_back(v[0]);
+    if (i < 4) angles.push_back(v[1]);
+  }
+  EXPECT_EQ(speeds, (std::vector<std::string>{"0.8", "0.9", "1.0", "1.1", "1.2"}));
+  ASSERT_EQ(angles.size(), 4u);
+  EXPECT_EQ(angles[0], "0.0");
+  EXPECT_DOUBLE_EQ(std::stod(angles[1]), 1.0 / 3);
+  EXPECT_DOUBLE_EQ(std::stod(angles[2]), 2.0 / 3);
+  EXPECT_EQ(angles[3], "1.0");
+}
+
 TEST(Sweep, RandomCasesDependOnTheirIndexAndSeedAloneAndFollowTheirDistributions) {
   const std::string body = "sampling = \"random\"\ncases = 4000\n"
                            "[[vary]]\nkey = \"path.speed_mps\"\nuniform = [0.01, 0.03]\n"

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -25,6 +26,21 @@ std::string float_text(double v) {
   std::string t = fmt::format("{}", v);
   if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
   return t;
+}
+
+// Point k of `count` evenly spaced from lo to hi, as the shortest decimal within 2 ulps of the
+// arithmetic's result: 0.8 + 0.4 * 3 / 4 is 1.1000000000000001 in doubles, and the user meant 1.1.
+double grid_point(double lo, double hi, int k, int count) {
+  if (count == 1 || k == 0) return lo;
+  if (k == count - 1) return hi;
+  const double exact = lo + (hi - lo) * k / (count - 1);
+  const double magnitude = std::abs(exact);
+  const double tolerance = 2 * (std::nextafter(magnitude, std::numeric_limits<double>::infinity()) - magnitude);  // 2 ulps
+  for (int digits = 1; digits < 17; ++digits) {
+    const double rounded = std::stod(fmt::format("{:.{}g}", exact, digits));
+    if (std::abs(rounded - exact) <= tolerance) return rounded;
+  }
+  return exact;
 }
 
 std::string node_text(const toml::node& n) {
@@ -64,7 +80,7 @@ SweepVariable read_variable(const TableReader& r, bool random) {
     if (g[2] > 1 && !(g[0] < g[1])) r.fail("range", "needs lo < hi");
     const int count = static_cast<int>(g[2]);
     for (int k = 0; k < count; ++k)
-      v.values.push_back(float_text(count == 1 ? g[0] : k == count - 1 ? g[1] : g[0] + (g[1] - g[0]) * k / (count - 1)));
+      v.values.push_back(float_text(grid_point(g[0], g[1], k, count)));
   } else {
     const bool uniform = r.has("uniform");
     const std::string key = uniform ? "uniform" : "normal";
