@@ -255,7 +255,8 @@ if(ARMSIM_BUILD_TESTS)
   target_compile_definitions(armsim_tests PRIVATE
     ARMSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ARMSIM_BINARY="$<TARGET_FILE:armsim>"
-    ARMSIM_EXAMPLE_PLUGIN="$<TARGET_FILE:armsim_example_plugin>")
+    ARMSIM_EXAMPLE_PLUGIN="$<TARGET_FILE:armsim_example_plugin>"
+    ARMSIM_CONSTRUCTOR_LIBRARY="$<TARGET_FILE:armsim_test_constructor_library>")
   set_target_properties(armsim_tests PROPERTIES ENABLE_EXPORTS ON)  # the tests load plug-ins too
   armsim_warnings(armsim_tests)
   # Build speed (the suite is most of the build, in the release and the ASan tree alike): every
@@ -276,7 +277,9 @@ if(ARMSIM_BUILD_TESTS)
   endif()
   add_test(NAME unity.names COMMAND $<IF:$<BOOL:${Python_EXECUTABLE}>,${Python_EXECUTABLE},/usr/bin/python3>
     ${PROJECT_SOURCE_DIR}/tests/support/check_unity_names.py --self-test ${PROJECT_SOURCE_DIR}/tests)
-  add_dependencies(armsim_tests armsim armsim_example_plugin)
+  # A library whose constructor writes a file: a scene naming it must not run it without consent.
+  add_library(armsim_test_constructor_library MODULE ${PROJECT_SOURCE_DIR}/tests/plugins/constructor_writes_file.cc)
+  add_dependencies(armsim_tests armsim armsim_example_plugin armsim_test_constructor_library)
   include(GoogleTest)
   gtest_discover_tests(armsim_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
   add_subdirectory(tests/slurm)

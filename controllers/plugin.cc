@@ -3,6 +3,7 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <mutex>
 
@@ -24,6 +25,11 @@ std::string& registering() {
   return path;
 }
 
+bool& scene_plugins_consent() {
+  static bool allowed = false;
+  return allowed;
+}
+
 }  // namespace
 
 const std::string& current_plugin() { return registering(); }
@@ -31,6 +37,17 @@ const std::string& current_plugin() { return registering(); }
 std::vector<std::string> loaded_plugins() {
   std::lock_guard<std::mutex> lock(load_mutex());
   return loaded();
+}
+
+void allow_scene_plugins(bool allow) { scene_plugins_consent() = allow; }
+bool scene_plugins_allowed() { return scene_plugins_consent(); }
+
+bool plugin_loaded(const std::string& path) {
+  std::error_code ec;
+  const std::string file = std::filesystem::canonical(path, ec).string();
+  if (ec) return false;
+  std::lock_guard<std::mutex> lock(load_mutex());
+  return std::find(loaded().begin(), loaded().end(), file) != loaded().end();
 }
 
 void load_plugin(const std::string& path) {

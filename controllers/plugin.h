@@ -25,7 +25,8 @@ namespace armsim {
 
 // Bumped whenever Controller, ControllerSetup or what they hold change layout. 3: diagnostics
 // declared once as a Diagnostics list (name, unit, value) in place of three virtual functions.
-constexpr int kPluginAbiVersion = 3;
+// 4: ControllerSetup carries the arm file's hash and the scene's speed and acceleration limits.
+constexpr int kPluginAbiVersion = 4;
 
 // Loads the plug-in at `path` once (a second load of the same file does nothing) and runs its
 // registration. InputError naming the file for a library that cannot be loaded, has no
@@ -33,6 +34,14 @@ constexpr int kPluginAbiVersion = 3;
 void load_plugin(const std::string& path);
 // The plug-ins loaded so far (absolute paths), in load order.
 std::vector<std::string> loaded_plugins();
+// Whether the library at `path` is loaded already (compared as canonical paths).
+bool plugin_loaded(const std::string& path);
+// A scene's or a sweep's `plugins` list is native code a file asks to run: armsim loads such a
+// library only with the user's consent, given where the user speaks, never in the file: the same
+// library named by --plugin (loaded already), or --allow-scene-plugins (Python:
+// armsim.allow_scene_plugins()). Off until allowed, for the whole process.
+void allow_scene_plugins(bool allow);
+bool scene_plugins_allowed();
 // The plug-in whose registration is running (empty otherwise): register_controller's source.
 const std::string& current_plugin();
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include <armsim/controllers/plugin.h>
@@ -104,14 +105,15 @@ TEST(Plugin, ItsSceneTableIsCheckedAndRefusedWithoutIt) {
   for (const char* out : {"typo", "unknown", "unregistered"}) EXPECT_FALSE(fs::exists(dir + "/" + out)) << out;
 }
 
-// A scene's `plugins` list, relative to the scene file, does what --plugin does; a sweep case
+// A scene's `plugins` list, relative to the scene file, does what --plugin does (once allowed); a sweep case
 // written from it names the library absolutely, so it runs from its own folder.
 TEST(Plugin, SceneListsItsPluginsRelativeToItself) {
   const std::string dir = test::temp_dir("plugin_scene");
   fs::copy_file(kPlugin, dir + "/libmine.so");
   const std::string text = test::shipped_scene_text("rectangle");
   const std::string scene = test::write_temp_file("plugin_scene/with_plugin.toml", "plugins = [\"libmine.so\"]\n" + text);
-  test::CommandResult r = test::run_armsim("compare " + scene + " --controllers ctc,gravity-pd --duration 2 -q --no-figures --out " + dir + "/cmp");
+  test::CommandResult r = test::run_armsim("compare " + scene + " --controllers ctc,gravity-pd --duration 2 -q --no-figures "
+                                           "--allow-scene-plugins --out " + dir + "/cmp");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(dir + "/cmp/gravity-pd/timeseries.csv"));
   const std::string missing = test::write_temp_file("plugin_scene/missing.toml", "plugins = [\"nothere.so\"]\n" + text);
@@ -123,10 +125,51 @@ TEST(Plugin, SceneListsItsPluginsRelativeToItself) {
   const std::string spec = test::write_temp_file(
       "plugin_scene/sweep.toml", "name = \"plug\"\nscene = \"with_plugin.toml\"\ncontrollers = [\"gravity-pd\"]\n"
                                  "duration_s = 1\n[[vary]]\nkey = \"controllers.gravity-pd.kp\"\nvalues = [200, 400]\n");
-  r = test::run_armsim("sweep " + spec + " -q --no-figures --out " + dir + "/sweep");
+  r = test::run_armsim("sweep " + spec + " -q --no-figures --plugin " + dir + "/libmine.so --out " + dir + "/sweep");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string case_scene = test::read_file(dir + "/sweep/cases/000001/scene.toml");
   EXPECT_NE(case_scene.find(dir + "/libmine.so"), std::string::npos) << case_scene;
+}
+
+// A scene naming a shared library runs none of it without the user's consent: run, check, compare
+// and sweep refuse the scene (exit 2, naming the library and how to allow it) and list names it,
+// and the library's constructor, which writes a file, never runs; with --allow-scene-plugins or
+// --plugin naming the same file it does run (and is then refused as no armsim plug-in).
+TEST(Plugin, AScenesLibraryRunsOnlyWithConsent) {
+  const std::string dir = test::temp_dir("plugin_consent");
+  const std::string library = dir + "/libsurprise.so";
+  fs::copy_file(ARMSIM_CONSTRUCTOR_LIBRARY, library);
+  fs::create_directories(dir + "/models/scenes");
+  const std::string scene = dir + "/models/scenes/received.toml";
+  std::ofstream(scene) << "plugins = [\"../../libsurprise.so\"]\n"
+                       << test::shipped_scene_text("rectangle");
+  const std::string marker = dir + "/constructor_ran";
+  const std::string env = "ARMSIM_TEST_CONSTRUCTOR_FILE=" + marker + " ";
+  auto armsim = [&](const std::string& args, const std::string& more_env = "") {
+    return test::run_command(env + more_env + ARMSIM_BINARY + " " + args + " 2>&1");
+  };
+  for (const std::string& command : {"check " + scene, "run " + scene + " -c pid --duration 0.2 -q --out " + dir + "/run",
+                                     "compare " + scene + " --controllers pid --duration 0.2 -q --out " + dir + "/cmp"}) {
+    const test::CommandResult r = armsim(command);
+    EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
+    EXPECT_NE(r.output.find("field 'plugins': " + library + " is native code"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--allow-scene-plugins"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(marker)) << command << ": the library's constructor ran";
+  }
+  EXPECT_FALSE(fs::exists(dir + "/run"));
+  EXPECT_FALSE(fs::exists(dir + "/cmp"));
+  // list, over a data folder holding the scene: named, not loaded.
+  const test::CommandResult listed = armsim("list", "ARMSIM_DATA_DIR=" + dir + " ");
+  EXPECT_NE(listed.output.find("plug-ins not loaded: " + library), std::string::npos) << listed.output;
+  EXPECT_FALSE(fs::exists(marker)) << "list ran the library's constructor";
+  // Consent: the library is loaded (its constructor runs) and refused as no armsim plug-in.
+  for (const std::string& consent : {std::string("--allow-scene-plugins"), "--plugin " + library}) {
+    fs::remove(marker);
+    const test::CommandResult r = armsim("check " + scene + " " + consent);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("not an armsim plug-in"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(marker)) << consent << ": the library did not load";
+  }
 }
 
 }  // namespace

@@ -53,6 +53,15 @@ int command_list() {
   fmt::print("Scenes:\n");
   for (const std::string& f : list_scene_files()) {
     try {
+      const Scene unchecked = load_scene(f);
+      std::vector<std::string> blocked;
+      for (const std::string& p : unchecked.plugins)
+        if (!plugin_loaded(p) && !scene_plugins_allowed()) blocked.push_back(p);
+      if (!blocked.empty()) {  // its controllers cannot be checked without running the library
+        fmt::print("  {:<15} {}  ({}, {} joints; plug-ins not loaded: {}; --allow-scene-plugins loads them)\n",
+                   unchecked.name, unchecked.description, f, unchecked.model->nu, join_names(blocked));
+        continue;
+      }
       const Scene s = load_validated_scene(f);
       fmt::print("  {:<15} {}  ({}, {} joints)\n", s.name, s.description, f, s.model->nu);
     } catch (const std::exception& e) {
@@ -151,6 +160,10 @@ CLI::Option* add_set_option(CLI::App* command, std::vector<std::string>& overrid
       ->expected(1)  // one assignment per --set, so that positionals after it stay positionals
       ->allow_extra_args(false)
       ->take_all();
+  static bool allow = false;  // read by load_plugin_arguments before parsing
+  command->add_flag("--allow-scene-plugins", allow,
+                    "Load the shared libraries the scene's (or sweep's) `plugins` names: native code, never run "
+                    "without this or --plugin naming the same file");
 }
 
 // --duration if given (finite, in range), else -1: the scene's.
@@ -217,6 +230,10 @@ void add_plugin_option(CLI::App* command) {
       ->expected(1)
       ->allow_extra_args(false)
       ->take_all();
+  static bool allow = false;  // read by load_plugin_arguments before parsing
+  command->add_flag("--allow-scene-plugins", allow,
+                    "Load the shared libraries the scene's (or sweep's) `plugins` names: native code, never run "
+                    "without this or --plugin naming the same file");
 }
 
 void load_plugin_arguments(int argc, char** argv) {
@@ -224,6 +241,7 @@ void load_plugin_arguments(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
     if (word == "--") break;
+    if (word == "--allow-scene-plugins") allow_scene_plugins(true);
     if (word == flag) {
       if (i + 1 >= argc) throw InputError("--plugin: needs the path of a shared library");
       load_plugin(argv[++i]);

@@ -364,6 +364,7 @@ void bind_registry(py::module_& m) {
     return out;
   });
   m.def("load_plugin", &load_plugin, py::arg("path"));
+  m.def("allow_scene_plugins", &allow_scene_plugins, py::arg("allow"));
 }
 
 // Scenes and the nominal model.

@@ -60,6 +60,10 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
 
 void load_scene_plugins(const Scene& s) {
   for (const std::string& p : s.plugins) {
+    if (!plugin_loaded(p) && !scene_plugins_allowed())
+      throw InputError(fmt::format("{}: field 'plugins': {} is native code the scene asks to run; armsim runs a scene's "
+                                   "plug-in only when asked: name it with --plugin {} or pass --allow-scene-plugins "
+                                   "(Python: armsim.allow_scene_plugins())", s.file, p, p));
     try {
       load_plugin(p);
     } catch (const InputError& e) {

@@ -67,7 +67,9 @@ struct RunResult {
   ParameterLog parameters;
 };
 
-// Loads the scene's `plugins` (load_plugin; InputError naming the file and the field).
+// Loads the scene's `plugins` (load_plugin; InputError naming the file and the field), each only if
+// loaded already (--plugin) or scene plug-ins are allowed (plugin.h): otherwise InputError naming
+// the library and how to allow it, before anything of it runs.
 void load_scene_plugins(const Scene& scene);
 // The scene's plug-ins loaded, then its [controllers.X] tables checked by the
 // controllers that read them: each must be a table some registered controller reads (nmpc-model

@@ -39,7 +39,8 @@ __version__ = _armsim.version().split()[1]
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
            "load_scene", "run", "compare", "comparison_table", "league", "sweep", "slurm_jobs", "merge", "bench",
-           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
+           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "allow_scene_plugins",
+           "version"]
 
 
 def version():
@@ -324,6 +325,12 @@ def scenes():
 def load_plugin(path):
     """Loads a controller plug-in (a shared library built against armsim::plugin; examples/cpp/)."""
     _armsim.load_plugin(_os.fspath(path))
+
+
+def allow_scene_plugins(allow=True):
+    """Lets scenes load the shared libraries their `plugins` name (native code; off by default, as
+    without --allow-scene-plugins on the command line). load_plugin(path) allows one library alone."""
+    _armsim.allow_scene_plugins(bool(allow))
 
 
 class Env:

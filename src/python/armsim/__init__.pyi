@@ -9,7 +9,8 @@ __version__: str
 
 __all__ = ["InputError", "IncompleteError", "Scene", "Setup", "NominalModel", "Controller", "Result", "Env",
            "load_scene", "run", "compare", "comparison_table", "league", "sweep", "slurm_jobs", "merge", "bench",
-           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "version"]
+           "render", "render_runs", "train", "controllers", "scenes", "load_plugin", "allow_scene_plugins",
+           "version"]
 
 _Array = npt.NDArray[np.float64]
 _StrPath = Union[os.PathLike[str], str]
@@ -296,3 +297,5 @@ def scenes() -> list[str]:
     """The names of the scenes found (load_scene takes each)."""
 def load_plugin(path: _StrPath) -> None:
     """Loads a controller plug-in (a shared library built against armsim::plugin)."""
+def allow_scene_plugins(allow: bool = True) -> None:
+    """Lets scenes load the shared libraries their `plugins` name (native code; off by default)."""
