@@ -1,4 +1,5 @@
-// The NMPC calls the model thousands of times per sample: its hot paths must not touch the heap.
+// The NMPC calls the model thousands of times per sample: its hot paths must not touch the heap,
+// nor may the dense QP solver's solve() (its storage is made in its constructor).
 // Checked by interposing malloc in this test binary (glibc: the real one is __libc_malloc) and
 // counting calls made by this thread while a scope is open. Test-only globals, by necessity.
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <memory>
 
 #include <armsim/neural/neural_model.h>
+#include <armsim/optim/dense_qp.h>
 #include <armsim/neural/neural_training.h>
 
 // Sanitizers bring their own malloc, and __libc_malloc is glibc's: count only where it is safe.
@@ -105,6 +107,41 @@ TEST_F(NeuralNoAlloc, OnlineUpdates) {
     }
     EXPECT_EQ(counter.count(), 0) << "window " << window;
   }
+}
+
+using DenseQpNoAlloc = NeuralNoAlloc;
+
+TEST_F(DenseQpNoAlloc, Solve) {
+  const int n = 12, m = 30;
+  DenseQp qp(n, m);
+  const Eigen::MatrixXd M = Eigen::MatrixXd::Random(n, n);
+  qp.H = M * M.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
+  qp.g = 5 * Eigen::VectorXd::Random(n);
+  qp.A = Eigen::MatrixXd::Random(m, n);
+  qp.lower.setConstant(-0.3);
+  qp.upper.setConstant(0.3);
+  qp.constraint_lower.setConstant(-0.2);
+  qp.constraint_upper.setConstant(0.2);
+  qp.constraint_lower(0) = qp.constraint_upper(0) = 0.1;  // an equality
+  DenseQp infeasible = qp;
+  infeasible.constraint_lower(1) = 50;  // |A x| <= 12 * 0.3 within the bounds
+  infeasible.constraint_upper(1) = 60;
+  DenseQp not_convex = qp;
+  not_convex.H(0, 0) = -1;
+  DenseQpSolver solver(n, m);
+  Eigen::VectorXd x(n);
+  AllocationCounter counter;
+  const QpResult cold = solver.solve(qp, x);
+  qp.g(0) += 0.01;
+  const QpResult warm = solver.solve(qp, x);
+  const QpResult none = solver.solve(infeasible, x);
+  const QpResult bad = solver.solve(not_convex, x);
+  EXPECT_EQ(counter.count(), 0);
+  EXPECT_EQ(cold.status, QpStatus::kSolved);
+  EXPECT_GT(cold.iterations, 5);  // an active set was built and factorised
+  EXPECT_GT(warm.warm_start_constraints, 5);
+  EXPECT_EQ(none.status, QpStatus::kInfeasible);
+  EXPECT_EQ(bad.status, QpStatus::kNotConvex);
 }
 
 }  // namespace

@@ -35,14 +35,15 @@ void check_size(const char* field, Eigen::Index size, int expected) {
 void check_sides(const char* lower_field, const Eigen::VectorXd& lower, const char* upper_field,
                  const Eigen::VectorXd& upper) {
   for (Eigen::Index i = 0; i < lower.size(); ++i) {
+    const double lo = lower(i), hi = upper(i);
+    if (lo <= hi && lo != kInfinity && hi != -kInfinity) continue;  // also false on NaN
     const std::string at = "(" + std::to_string(i) + ")";
-    if (std::isnan(lower(i))) invalid(std::string(lower_field) + at + " is NaN");
-    if (std::isnan(upper(i))) invalid(std::string(upper_field) + at + " is NaN");
-    if (lower(i) == kInfinity) invalid(std::string(lower_field) + at + " is +infinity");
-    if (upper(i) == -kInfinity) invalid(std::string(upper_field) + at + " is -infinity");
-    if (lower(i) > upper(i))
-      invalid(std::string(lower_field) + at + " = " + std::to_string(lower(i)) + " exceeds " + upper_field + at +
-              " = " + std::to_string(upper(i)));
+    if (std::isnan(lo)) invalid(lower_field + at + " is NaN");
+    if (std::isnan(hi)) invalid(upper_field + at + " is NaN");
+    if (lo == kInfinity) invalid(lower_field + at + " is +infinity");
+    if (hi == -kInfinity) invalid(upper_field + at + " is -infinity");
+    invalid(lower_field + at + " = " + std::to_string(lo) + " exceeds " + upper_field + at + " = " +
+            std::to_string(hi));
   }
 }
 
