@@ -2,7 +2,8 @@
 # The installed CMake package keeps the layers as CMakeLists.txt declares them: a program linking
 # armsim::armsim builds and reads a scene's [training]; one linking only armsim::controllers builds,
 # lists the registry and loads the shipped neural weights, and the link interface it gets names
-# neither scene, training nor OpenSSL.   Usage: consumer.sh BUILD_DIR
+# neither scene, training nor OpenSSL; one linking only armsim::optim solves a QP.
+# Usage: consumer.sh BUILD_DIR
 set -euo pipefail
 . "$(dirname "$0")/common.sh" "$1" package
 share="$work/prefix/share/armsim"
@@ -16,6 +17,8 @@ add_executable(whole whole.cc)
 target_link_libraries(whole PRIVATE armsim::armsim)
 add_executable(controllers_only controllers_only.cc)
 target_link_libraries(controllers_only PRIVATE armsim::controllers)
+add_executable(optim_only optim_only.cc)
+target_link_libraries(optim_only PRIVATE armsim::optim)
 # Every target armsim::controllers brings, through the interfaces of what it links.
 set(seen "")
 set(todo armsim::controllers)
@@ -58,6 +61,22 @@ int main(int, char** argv) {
   std::cout << "networks " << armsim::NeuralModel::load(argv[1]).networks() << "\n";
 }
 EOF
+cat > "$work/consumer/optim_only.cc" <<'EOF'
+#include <armsim/optim/dense_qp.h>
+
+#include <iostream>
+
+// min 1/2 (x - 1)^2 with x <= 0.5: x = 0.5, the bound's multiplier 0.5.
+int main() {
+  armsim::DenseQp qp(1, 0);
+  qp.g(0) = -1;
+  qp.upper(0) = 0.5;
+  armsim::DenseQpSolver solver(1, 0);
+  Eigen::VectorXd x;
+  const armsim::QpResult r = solver.solve(qp, x);
+  std::cout << armsim::to_string(r.status) << " x " << x(0) << " mu " << solver.bound_multipliers()(0) << "\n";
+}
+EOF
 cmake -S "$work/consumer" -B "$work/consumer-build" -DCMAKE_PREFIX_PATH="$work/prefix" > "$work/configure.log" 2>&1 ||
   { cat "$work/configure.log"; fail "a consumer does not configure against the installed package"; }
 cmake --build "$work/consumer-build" -j2 > "$work/build.log" 2>&1 || { cat "$work/build.log"; fail "the consumer does not build"; }
@@ -68,4 +87,5 @@ if grep -E 'armsim::(scene|training|sim)$|OpenSSL' "$link"; then fail "armsim::c
   fail "the armsim::armsim program does not read the scene's [training]"
 out=$("$work/consumer-build/controllers_only" "$share/models/arm3.neural.json") || fail "the armsim::controllers program"
 grep -q '^networks 6$' <<< "$out" || { echo "$out"; fail "the armsim::controllers program did not load the arm's six networks"; }
-echo "an installed consumer links armsim::armsim, and armsim::controllers alone without scene, training or OpenSSL"
+[[ "$("$work/consumer-build/optim_only")" == "solved x 0.5 mu 0.5" ]] || fail "the armsim::optim program did not solve its QP"
+echo "an installed consumer links armsim::armsim, armsim::controllers alone without scene, training or OpenSSL, and armsim::optim alone"
