@@ -240,137 +240,131 @@ QpResult DenseQpSolver::finish(const DenseQp& qp, QpStatus status, Eigen::Vector
 QpResult DenseQpSolver::solve(const DenseQp& qp, Eigen::VectorXd& x) {
   check(qp);
   if (x.size() != n_) x.resize(n_);
-  const double tolerance = settings_.tolerance;
-  const int max_iterations = settings_.max_iterations > 0 ? settings_.max_iterations : 5 * (n_ + m_) + 10;
+  QpResult counts;
+  QpStatus status = start(qp, counts);
+  int p = -1, side = 0;
+  while (status == QpStatus::kSolved && most_violated(qp, p, side)) status = add_constraint(qp, p, side, counts);
+  QpResult result = finish(qp, status, x);
+  result.iterations = counts.iterations;
+  result.warm_start_constraints = counts.warm_start_constraints;
+  return result;
+}
 
+QpStatus DenseQpSolver::start(const DenseQp& qp, QpResult& counts) {
   cholesky_.triangularView<Eigen::Lower>() = qp.H;
   Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(cholesky_);  // in place: no allocation
   if (n_ > 0) {
     const auto pivots = cholesky_.diagonal();
     if (llt.info() != Eigen::Success || !(pivots.minCoeff() > kPivotRatio * pivots.maxCoeff()))
-      return finish(qp, QpStatus::kNotConvex, x);
+      return QpStatus::kNotConvex;
   }
   J_.setIdentity();
   cholesky_.triangularView<Eigen::Lower>().transpose().solveInPlace(J_);  // J = L^-T
-
   q_ = 0;
   std::fill(side_of_.begin(), side_of_.end(), 0);
   for (int j = 0; j < m_; ++j) {
     row_norm_(j) = qp.A.row(j).norm();
     // A zero row holds 0 between its sides, or nothing does.
-    if (row_norm_(j) == 0 && (qp.constraint_lower(j) > tolerance || qp.constraint_upper(j) < -tolerance)) {
+    if (row_norm_(j) == 0 &&
+        (qp.constraint_lower(j) > settings_.tolerance || qp.constraint_upper(j) < -settings_.tolerance)) {
       x_.setZero();
-      return finish(qp, QpStatus::kInfeasible, x);
+      return QpStatus::kInfeasible;
     }
   }
-  auto is_equality = [&](int k) {
-    return k < n_ ? qp.lower(k) == qp.upper(k) : qp.constraint_lower(k - n_) == qp.constraint_upper(k - n_);
-  };
-  auto activate = [&](int k, int side) {
-    const int i = q_ - 1;
-    active_[i] = k;
-    active_side_[i] = side;
-    is_equality_[i] = is_equality(k);
-    side_of_[k] = side;
-  };
-
-  QpResult counts;
   if (settings_.warm_start) {
     for (std::size_t i = 0; i < previous_.size(); ++i) {
       const int k = previous_[i], side = previous_side_[i];
       if (!std::isfinite(bound_of(qp, k, side)) || (k >= n_ && row_norm_(k - n_) == 0)) continue;
       set_direction(qp, k, side);
       if (!add_to_active_set(kDependence)) continue;
-      activate(k, side);
+      activate(qp, k, side);
       ++counts.warm_start_constraints;
     }
   }
-  // The start: the minimum on the (re-added) active set, dropping constraints whose multipliers
-  // say the point would leave them, until every inequality's multiplier is >= 0.
+  // The minimum on the (re-added) active set, dropping constraints whose multipliers say the
+  // point would leave them, until every inequality's multiplier is >= 0.
   for (;;) {
     equality_constrained_point(qp);
     int most_negative = -1;
     for (int i = 0; i < q_; ++i)
       if (!is_equality_[i] && u_(i) < 0 && (most_negative < 0 || u_(i) < u_(most_negative))) most_negative = i;
-    if (most_negative < 0) break;
+    if (most_negative < 0) return QpStatus::kSolved;
     drop_from_active_set(most_negative);
     ++counts.iterations;
   }
+}
 
+void DenseQpSolver::activate(const DenseQp& qp, int k, int side) {
+  const int i = q_ - 1;
+  active_[i] = k;
+  active_side_[i] = side;
+  is_equality_[i] = k < n_ ? qp.lower(k) == qp.upper(k) : qp.constraint_lower(k - n_) == qp.constraint_upper(k - n_);
+  side_of_[k] = side;
+}
+
+bool DenseQpSolver::most_violated(const DenseQp& qp, int& p, int& p_side) {
+  Ax_.noalias() = qp.A * x_;
+  const double tolerance = settings_.tolerance;
+  p = -1;
+  double worst = 0;  // violation relative to the normal's length
+  auto consider = [&](int k, double value, double norm) {
+    const double lo = k < n_ ? qp.lower(k) : qp.constraint_lower(k - n_);
+    const double hi = k < n_ ? qp.upper(k) : qp.constraint_upper(k - n_);
+    const double above = (value - hi) / norm, below = (lo - value) / norm;
+    if (above > tolerance * (1 + std::abs(hi) / norm) && above > worst) {
+      worst = above;
+      p = k;
+      p_side = 1;
+    } else if (below > tolerance * (1 + std::abs(lo) / norm) && below > worst) {
+      worst = below;
+      p = k;
+      p_side = -1;
+    }
+  };
+  for (int k = 0; k < n_; ++k)
+    if (side_of_[k] == 0) consider(k, x_(k), 1.0);
+  for (int j = 0; j < m_; ++j)
+    if (side_of_[n_ + j] == 0 && row_norm_(j) > 0) consider(n_ + j, Ax_(j), row_norm_(j));
+  return p >= 0;
+}
+
+// Steps towards p: a partial one drops a constraint whose multiplier reaches 0, the full one
+// makes p active (kSolved: go on).
+QpStatus DenseQpSolver::add_constraint(const DenseQp& qp, int p, int p_side, QpResult& counts) {
+  const int max_iterations = settings_.max_iterations > 0 ? settings_.max_iterations : 5 * (n_ + m_) + 10;
+  const double bound = bound_of(qp, p, p_side);
+  double multiplier_p = 0;
   for (;;) {
-    // The most violated constraint, relative to its normal's length.
-    Ax_.noalias() = qp.A * x_;
-    int p = -1, p_side = 0;
-    double worst = 0;
-    auto consider = [&](int k, double value, double norm) {
-      const double lo = k < n_ ? qp.lower(k) : qp.constraint_lower(k - n_);
-      const double hi = k < n_ ? qp.upper(k) : qp.constraint_upper(k - n_);
-      const double above = (value - hi) / norm, below = (lo - value) / norm;
-      if (above > tolerance * (1 + std::abs(hi) / norm) && above > worst) {
-        worst = above;
-        p = k;
-        p_side = 1;
-      } else if (below > tolerance * (1 + std::abs(lo) / norm) && below > worst) {
-        worst = below;
-        p = k;
-        p_side = -1;
+    if (counts.iterations >= max_iterations) return QpStatus::kIterationLimit;
+    set_direction(qp, p, p_side);
+    const int free = n_ - q_;
+    const double free_part = d_.tail(free).squaredNorm();
+    const bool dependent = free_part <= kDependence * kDependence * d_.squaredNorm();
+    if (!dependent) z_.noalias() = J_.rightCols(free) * d_.tail(free);  // the primal step
+    r_.head(q_) = d_.head(q_);                                          // the dual step
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
+    double partial = kInfinity;
+    int drop = -1;
+    for (int i = 0; i < q_; ++i)
+      if (!is_equality_[i] && r_(i) > 0 && u_(i) / r_(i) < partial) {
+        partial = u_(i) / r_(i);
+        drop = i;
       }
-    };
-    for (int k = 0; k < n_; ++k)
-      if (side_of_[k] == 0) consider(k, x_(k), 1.0);
-    for (int j = 0; j < m_; ++j)
-      if (side_of_[n_ + j] == 0 && row_norm_(j) > 0) consider(n_ + j, Ax_(j), row_norm_(j));
-    if (p < 0) {
-      QpResult result = finish(qp, QpStatus::kSolved, x);
-      result.iterations = counts.iterations;
-      result.warm_start_constraints = counts.warm_start_constraints;
-      return result;
+    if (drop < 0 && dependent) return QpStatus::kInfeasible;
+    const double slack = -p_side * (row_dot(qp, p, x_) - bound);  // < 0: violated
+    const double full = dependent ? kInfinity : -slack / free_part;
+    ++counts.iterations;
+    const double step = std::min(partial, full);
+    if (!dependent) x_ += step * z_;
+    u_.head(q_) -= step * r_.head(q_);
+    multiplier_p += step;
+    if (full <= partial) {
+      add_to_active_set(0.0);  // independent: checked above
+      activate(qp, p, p_side);
+      u_(q_ - 1) = multiplier_p;
+      return QpStatus::kSolved;
     }
-    const double bound = bound_of(qp, p, p_side);
-    double multiplier_p = 0;
-    // Steps towards p: partial ones drop a constraint whose multiplier reaches 0, the full one
-    // makes p active.
-    for (;;) {
-      if (counts.iterations >= max_iterations) {
-        QpResult result = finish(qp, QpStatus::kIterationLimit, x);
-        result.iterations = counts.iterations;
-        result.warm_start_constraints = counts.warm_start_constraints;
-        return result;
-      }
-      set_direction(qp, p, p_side);
-      const int free = n_ - q_;
-      const double free_part = d_.tail(free).squaredNorm();
-      const bool dependent = free_part <= kDependence * kDependence * d_.squaredNorm();
-      if (!dependent) z_.noalias() = J_.rightCols(free) * d_.tail(free);
-      r_.head(q_) = d_.head(q_);
-      R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r_.head(q_));
-      double partial = kInfinity;
-      int drop = -1;
-      for (int i = 0; i < q_; ++i)
-        if (!is_equality_[i] && r_(i) > 0 && u_(i) / r_(i) < partial) {
-          partial = u_(i) / r_(i);
-          drop = i;
-        }
-      const double slack = -p_side * (row_dot(qp, p, x_) - bound);  // < 0: violated
-      const double full = dependent ? kInfinity : -slack / free_part;
-      if (drop < 0 && dependent) {
-        QpResult result = finish(qp, QpStatus::kInfeasible, x);
-        result.iterations = counts.iterations;
-        return result;
-      }
-      ++counts.iterations;
-      const double step = std::min(partial, full);
-      if (!dependent) x_ += step * z_;
-      u_.head(q_) -= step * r_.head(q_);
-      multiplier_p += step;
-      if (full <= partial) {
-        add_to_active_set(0.0);  // independent: checked above
-        activate(p, p_side);
-        u_(q_ - 1) = multiplier_p;
-        break;
-      }
-      drop_from_active_set(drop);
-    }
+    drop_from_active_set(drop);
   }
 }
 

@@ -82,6 +82,10 @@ class DenseQpSolver {
  private:
   // Constraint k < n is the bound on x_k, k >= n the row A_(k-n); side +1 its upper, -1 its lower.
   void check(const DenseQp& qp) const;
+  QpStatus start(const DenseQp& qp, QpResult& counts);  // factorise H, the (warm) starting point
+  bool most_violated(const DenseQp& qp, int& p, int& side);
+  QpStatus add_constraint(const DenseQp& qp, int p, int side, QpResult& counts);
+  void activate(const DenseQp& qp, int k, int side);     // the last column of R_ is (k, side)
   double row_dot(const DenseQp& qp, int k, const Eigen::VectorXd& v) const;
   void set_direction(const DenseQp& qp, int k, int side);  // d = J' n for the normal n of (k, side)
   bool add_to_active_set(double dependence_tolerance);     // rotates d_ into J_, appends to R_
