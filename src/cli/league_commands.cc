@@ -27,7 +27,7 @@ int command_league(LeagueCli& c) {
     return 128 + r.stop_signal;
   }
   const std::string figures =
-      r.figure.empty() ? "" : fmt::format("\nfigure: {} (and .svg; gnuplot script league.gp)\n", r.figure);
+      r.figure.empty() ? "" : fmt::format("\nfigures: {} and league_pareto.png beside it (and .svg; gnuplot script league.gp)\n", r.figure);
   fmt::print("{}{}", r.table.substr(0, r.table.find("\n### ")), figures);
   if (!r.complete()) {
     fmt::print(stderr, "armsim: run-time failure: some runs did not complete (league.md lists them); outputs in {}\n", o.out);
@@ -44,7 +44,8 @@ void add_league_commands(CLI::App& app, CommandActions& actions) {
   CLI::App* league = app.add_subcommand(
       "league",
       "Run every controller on every shipped scene (or the scenes given) in parallel and rank them per metric;\n"
-      "writes OUT/league.md, OUT/league.json, OUT/figures/league_mse.png and each run in OUT/<scene>/<controller>/");
+      "writes OUT/league.md, OUT/league.json, OUT/figures/league_mse.png, league_pareto.png and each run in "
+      "OUT/<scene>/<controller>/");
   league->add_option("scenes", lo.scenes, "Scene files or names (default: every shipped scene)");
   league->add_flag("--with-shipped", lo.with_shipped, "Run the shipped scenes as well as those given");
   league->add_option("--controllers", lc->controllers,

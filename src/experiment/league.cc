@@ -87,7 +87,7 @@ LeagueResult run_league(const LeagueOptions& o) {
     out.commit("armsim league", true);
     return result;
   }
-  result.table = league_markdown(league);
+  result.table = league_markdown(league, o.figures);
   result.json = league_json(league);
   write_file(out.path() + "/league.md", result.table);
   write_file(out.path() + "/league.json", result.json.dump(2) + "\n");

@@ -40,7 +40,7 @@ struct LeagueResult {
 
 // Every scene and every controller on it checked (tables, files, sample times) before anything is
 // written; then OUT/<scene>/<controller>/ per run, OUT/league.md, OUT/league.json and, with
-// figures, OUT/figures/league_mse.png (and .svg, league.gp).
+// figures, OUT/figures/league_mse.png and league_pareto.png (and .svg, .pdf, league.gp).
 LeagueResult run_league(const LeagueOptions& options);
 
 }  // namespace armsim

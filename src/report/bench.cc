@@ -56,10 +56,6 @@ const MetricColumn* column_of(const std::string& key) {
   return nullptr;
 }
 
-std::string shown(const MetricColumn& c, double v) {
-  return std::isfinite(v) ? fmt::format(fmt::runtime(c.format), v * c.display_scale) : std::string("n/a");
-}
-
 std::string shown(double v, const char* format) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string("n/a");
 }
@@ -258,7 +254,7 @@ std::string bench_markdown(const Bench& b) {
       for (const BenchRun* r : row) fmt::format_to(out, " {} |", r ? value(*r) : "-");
     };
     line("Completed", [](const BenchRun& r) { return r.complete ? std::string("yes") : std::string("**FAILED**"); });
-    for (const MetricColumn& c : metric_columns()) line(c.label, [&](const BenchRun& r) { return shown(c, metric(r, c.key)); });
+    for (const MetricColumn& c : metric_columns()) line(c.label, [&](const BenchRun& r) { return display_number(c, metric(r, c.key)); });
     for (const char* stat : {"median", "max"})
       line(fmt::format("Compute per sample / sample time, {} (%)", stat),
            [&](const BenchRun& r) {
@@ -327,6 +323,11 @@ BenchComparison compare_benches(const Bench& old_bench, const Bench& new_bench, 
           ch.why = fmt::format("{} by more than {} %", is_compute ? "slower" : "worse", limit);
         }
       }
+      if (judged && key == kBenchComplianceKey && compliance_of(o) == Compliance::kCompliant &&
+          compliance_of(n) == Compliance::kExceeded) {
+        ch.regression = true;
+        ch.why = "no longer keeps the speed limit";
+      }
       rc.changes.push_back(std::move(ch));
     };
     for (const MetricColumn& c : metric_columns()) compare(c.key, metric(*before, c.key), metric(now, c.key), c.better);
@@ -348,9 +349,10 @@ std::string bench_comparison_markdown(const BenchComparison& cmp, const Bench& o
     fmt::format_to(out, "\nThe two benches ran on different hosts: compute times, memory and wall clock are not comparable.\n");
   fmt::format_to(out,
                  "\nRegression: a tracking metric ({}) worse by more than {} %, the compute per sample (median) slower "
-                 "by more than {} %, a metric with no value any more, or a run that no longer completes. The other "
+                 "by more than {} %, a metric with no value any more, a run that no longer keeps the speed limit ({}), or a run "
+                 "that no longer completes. The other "
                  "changes are shown, not judged.\n",
-                 join_names(bench_tracking_keys()), cmp.thresholds.tracking_pct, cmp.thresholds.compute_pct);
+                 join_names(bench_tracking_keys()), cmp.thresholds.tracking_pct, cmp.thresholds.compute_pct, compliance_rule());
   size_t regressions = 0, unchanged = 0;
   bool any_row = false;
   for (const RunComparison& rc : cmp.runs) {
@@ -370,8 +372,8 @@ std::string bench_comparison_markdown(const BenchComparison& cmp, const Bench& o
       std::string label = ch.key, o, n;
       if (const MetricColumn* c = column_of(ch.key)) {
         label = c->label;
-        o = shown(*c, ch.old_value);
-        n = shown(*c, ch.new_value);
+        o = display_number(*c, ch.old_value);
+        n = display_number(*c, ch.new_value);
       } else {
         for (const ExtraRow& e : extra_rows())
           if (e.key == ch.key) label = e.label, o = shown(ch.old_value, e.format.c_str()), n = shown(ch.new_value, e.format.c_str());

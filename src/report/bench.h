@@ -63,10 +63,12 @@ struct BenchThresholds {
 // The metrics held to thresholds.tracking_pct: the tracking errors and the time to reach the path
 // (deterministic: they change only when the code or the scene does). The others (effort,
 // saturation, speeds, timing, memory) are compared and shown but never fail the check, but for
-// the compute median.
+// the compute median and the speed verdict (a run compliant before and not now).
 const std::vector<std::string>& bench_tracking_keys();
 // The compute key held to thresholds.compute_pct.
 inline constexpr const char* kBenchComputeKey = "step_time_us.median";
+// The speed verdict's key (metric_table.h: 1 compliant, 0 not, null without a limit).
+inline constexpr const char* kBenchComplianceKey = "speed_limit_compliant";
 
 struct MetricChange {
   std::string key;

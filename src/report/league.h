@@ -6,6 +6,10 @@
 // never reached the path, so it has no error after reaching) ranks behind every run with one. A
 // scene where no run has a value (e.g. no speed limit stated) is left out of that metric. Each
 // controller's figure for a metric is its mean rank over the scenes ranked, and the scenes it won.
+//
+// Compliance comes first (sim/metrics.h, speed_compliance: the rule): on a scene with a speed
+// limit, every compliant run ranks above every non-compliant one, whatever the metric, and a failed
+// run ranks last; the value decides within each group. A scene without a limit ranks by value.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -41,14 +45,30 @@ struct LeagueStanding {
 // One standing per controller.
 std::vector<LeagueStanding> league_standings(const League& league, const MetricColumn& column);
 
-// Markdown: the standings per metric, then per-scene tables of the main metrics (best in bold).
-std::string league_markdown(const League& league);
+// Ranking group of a run: 0 compliant (or no limit stated), 1 non-compliant, 2 failed.
+int compliance_group(const RunResult& run);
+
+// A controller over the league's scenes: the scenes with a limit where it kept it, the largest
+// ratio of its fastest joint to the limit (NaN when no scene states one), the median over the
+// scenes of its median compute per sample (us).
+struct LeagueCompliance {
+  int kept = 0, scenes_with_limit = 0;
+  double largest_speed_ratio = NAN, median_compute_us = NAN;
+};
+std::vector<LeagueCompliance> league_compliance(const League& league);
+
+// Markdown: the compliance rule, each controller's compliance, the standings per metric, then
+// per-scene tables (compliance, the main metrics; rank 1 in bold). `figures`: list the figures.
+std::string league_markdown(const League& league, bool figures = false);
 // JSON: scenes, controllers, every run's summary (summary.json's keys, with its scene), the ranks
 // and standings per metric.
 nlohmann::json league_json(const League& league);
 
-// Draws OUT/league_mse.{png,svg} (MSE after reaching, scene x controller, log colour scale, runs
-// that never reach the path in grey) with its script OUT/league.gp; returns the figures' paths.
+// Draws OUT/league_mse.{png,svg,pdf} (MSE after reaching, scene x controller, log colour scale, runs
+// that never reach the path in grey) and OUT/league_pareto.{png,svg,pdf} (one panel per scene with
+// a speed limit: MSE after reaching, log axis, against the fastest joint over the limit, one
+// marker per controller labelled with its name and median compute per sample; the rule's
+// 1.05 as a dashed line) with their script OUT/league.gp; returns the figures' paths.
 std::vector<std::string> plot_league(const League& league, const std::string& gnuplot, const std::string& out_dir);
 
 }  // namespace armsim

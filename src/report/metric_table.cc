@@ -36,14 +36,21 @@ const std::vector<MetricColumn>& metric_columns() {
        [](const RunResult& r) { return r.metrics.control_effort_v2s; }},
       {"fraction_at_voltage_limit", "Samples at the voltage limit (%)", "{} at voltage limit", "%", "{:.1f}", 100, Better::kLower,
        [](const RunResult& r) { return r.metrics.fraction_at_voltage_limit; }},
-      {"max_any_joint_speed_deg_s", "Max joint speed, fastest joint (deg/s)", "", "", "{:.1f}", 1, Better::kLower,
-       [](const RunResult& r) {
-         return r.metrics.max_joint_speed.size() ? to_degrees(r.metrics.max_joint_speed.maxCoeff()) : NAN;
-       }},
+      {"max_any_joint_speed_deg_s", "Max joint speed, fastest joint (deg/s)", "fastest joint {}", "deg/s", "{:.1f}", 1, Better::kLower,
+       [](const RunResult& r) { return to_degrees(r.metrics.max_any_joint_speed); }},
       {"max_any_joint_speed_after_settle_deg_s", "Max joint speed after the first second (deg/s)", "", "", "{:.1f}", 1, Better::kLower,
        [](const RunResult& r) { return to_degrees(r.metrics.max_any_joint_speed_after_settle); }},
       {"fraction_above_speed_limit", "Logged instants above the joint speed limit (%)", "{} above speed limit", "%", "{:.1f}", 100, Better::kLower,
        [](const RunResult& r) { return r.metrics.fraction_above_speed_limit; }},
+      {"max_any_joint_speed_after_reach_deg_s", "Max joint speed after reaching the path (deg/s)", "", "", "{:.1f}", 1, Better::kLower,
+       [](const RunResult& r) { return to_degrees(r.metrics.max_any_joint_speed_after_reach); }},
+      {"speed_excess_integral_deg", "Integral of the joint speed above the limit (deg)", "", "", "{:.3g}", 1, Better::kLower,
+       [](const RunResult& r) { return to_degrees(r.metrics.speed_excess_integral); }},
+      {"max_speed_ratio", "Fastest joint over the speed limit (ratio)", "", "", "{:.3g}", 1, Better::kLower,
+       [](const RunResult& r) { return r.metrics.max_speed_ratio; }},
+      {"speed_limit_compliant", fmt::format("Speed limit kept: fastest joint <= {} x limit (% of runs)", kComplianceSpeedFactor), "speed verdict {}", "", "{:.0f}", 100, Better::kHigher,
+       [](const RunResult& r) { return compliance_value(speed_compliance(r.metrics)); }, false,
+       [](double v) { return std::string(compliance_name(compliance_of(v))); }},
       {"step_time_us.median", "Compute per sample, median (us)", "step {} median", "us", "{:.1f}", 1, Better::kLower,
        [](const RunResult& r) { return r.metrics.step_time_us.median; }, true},
       {"step_time_us.p99", "Compute per sample, p99 (us)", "", "", "{:.1f}", 1, Better::kLower,
@@ -69,9 +76,17 @@ std::string brief_value(const MetricColumn& column, const RunResult& r) {
   return fmt::format(fmt::runtime(column.brief), std::isfinite(column.value(r)) && !column.unit.empty() ? v + " " + column.unit : v);
 }
 
-std::string display_value(const MetricColumn& column, const RunResult& r) {
-  const double v = column.value(r);
+std::string display_value(const MetricColumn& column, const RunResult& r) { return display_number(column, column.value(r)); }
+
+std::string display_number(const MetricColumn& column, double v) {
+  if (column.text) return column.text(v);
   return std::isfinite(v) ? fmt::format(fmt::runtime(column.format), v * column.display_scale) : std::string("n/a");
+}
+
+double compliance_value(Compliance c) { return c == Compliance::kNoLimit ? NAN : c == Compliance::kCompliant ? 1.0 : 0.0; }
+
+Compliance compliance_of(double value) {
+  return !std::isfinite(value) ? Compliance::kNoLimit : value > 0.5 ? Compliance::kCompliant : Compliance::kExceeded;
 }
 
 }  // namespace armsim

@@ -28,6 +28,9 @@ struct MetricColumn {
   // Wall-clock figures (compute time, real-time factor): they vary run to run and machine to
   // machine, so sweeps keep them apart from the results that must be bit-identical.
   bool machine_dependent = false;
+  // A run's value as words (a verdict), instead of `format`, NaN included; empty: the number.
+  // Statistics over runs (the sweep's means) still show the number, scaled.
+  std::function<std::string(double)> text = nullptr;
 };
 
 // In the comparison table's order.
@@ -37,8 +40,16 @@ const MetricColumn& metric_column(const std::string& key);
 // Where the column sits in summary.json, as a JSON pointer: "a.b" -> "/a/b".
 std::string metric_json_pointer(const MetricColumn& column);
 
-// The column's value as displayed (scaled and formatted), or "n/a".
+// The column's value as displayed (scaled and formatted, or its text), or "n/a".
 std::string display_value(const MetricColumn& column, const RunResult& r);
+// The same for a run's value read back (bench.json, summary.json).
+std::string display_number(const MetricColumn& column, double value);
+
+// The speed-limit verdict as a number: 1 compliant, 0 not, NaN without a limit (the column
+// "speed_limit_compliant", so that sweeps average it into the share of compliant runs).
+double compliance_value(Compliance c);
+// Back from that number (a value read from summary.json).
+Compliance compliance_of(double value);
 
 // The column's brief phrase with its value and unit, e.g. "RMS 0.326 mm" ("RMS n/a").
 std::string brief_value(const MetricColumn& column, const RunResult& r);

@@ -39,6 +39,9 @@ nlohmann::json summary_json(const RunResult& r) {
   for (const auto& [key, value] : r.parameters) j["parameters"][key] = nlohmann::json::parse(value);
   for (const MetricColumn& c : metric_columns())
     j[nlohmann::json::json_pointer(metric_json_pointer(c))] = number_or_null(c.value(r));
+  // The verdict in words beside its number (speed_limit_compliant), and the rule it follows.
+  j["compliance_verdict"] = compliance_name(speed_compliance(m));
+  j["compliance_rule"] = compliance_rule();
   j["max_joint_speed_deg_s"] = nlohmann::json::array();
   for (Eigen::Index i = 0; i < m.max_joint_speed.size(); ++i) j["max_joint_speed_deg_s"].push_back(to_degrees(m.max_joint_speed[i]));
   j["sample_time_s"] = r.sample_time;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace armsim {
 
 Percentiles percentiles(std::vector<double> v) {
@@ -21,6 +23,7 @@ MetricsAccumulator::MetricsAccumulator(const MetricSettings& settings, int joint
 
 void MetricsAccumulator::reserve(size_t logged_instants, size_t controller_samples) {
   tracking_.reserve(logged_instants);
+  fastest_joint_.reserve(logged_instants);
   voltages_.reserve(controller_samples);
   compute_us_.reserve(controller_samples);
 }
@@ -29,6 +32,7 @@ void MetricsAccumulator::log(const TrackingSample& sample, const Eigen::VectorXd
   tracking_.push_back(sample);
   max_joint_speed_ = max_joint_speed_.cwiseMax(qdot.cwiseAbs());
   const double fastest = qdot.cwiseAbs().maxCoeff();
+  fastest_joint_.push_back(fastest);
   if (sample.time >= kSpeedSettleTime) max_speed_after_settle_ = std::max(max_speed_after_settle_, fastest);
   if (settings_.joint_speed_limit > 0 && fastest > settings_.joint_speed_limit) ++above_speed_limit_;
 }
@@ -99,7 +103,40 @@ Metrics MetricsAccumulator::metrics(double sim_time) const {
   if (sim_time >= kSpeedSettleTime) m.max_any_joint_speed_after_settle = max_speed_after_settle_;
   if (settings_.joint_speed_limit > 0 && !s.empty())
     m.fraction_above_speed_limit = static_cast<double>(above_speed_limit_) / static_cast<double>(s.size());
+  if (!s.empty()) m.max_any_joint_speed = *std::max_element(fastest_joint_.begin(), fastest_joint_.end());
+  if (reach < n) m.max_any_joint_speed_after_reach = *std::max_element(fastest_joint_.begin() + static_cast<long>(reach), fastest_joint_.end());
+  const double limit = settings_.joint_speed_limit;
+  if (limit > 0) m.joint_speed_limit = limit;
+  if (limit > 0 && !s.empty()) {
+    m.max_speed_ratio = m.max_any_joint_speed / limit;
+    m.speed_excess_integral = 0;
+    for (size_t i = 1; i < n; ++i)
+      m.speed_excess_integral += 0.5 * (std::max(0.0, fastest_joint_[i - 1] - limit) + std::max(0.0, fastest_joint_[i] - limit)) *
+                                 (s[i].time - s[i - 1].time);
+  }
   return m;
+}
+
+Compliance speed_compliance(const Metrics& m) {
+  if (!std::isfinite(m.max_speed_ratio)) return Compliance::kNoLimit;
+  return m.max_speed_ratio <= kComplianceSpeedFactor ? Compliance::kCompliant : Compliance::kExceeded;
+}
+
+const char* compliance_name(Compliance c) {
+  switch (c) {
+    case Compliance::kCompliant: return "compliant";
+    case Compliance::kExceeded: return "non-compliant";
+    case Compliance::kNoLimit: break;
+  }
+  return "no limit";
+}
+
+std::string compliance_rule() {
+  return fmt::format("a run is compliant when its fastest joint, over the whole run at every logged instant, never "
+                     "exceeds {} times the scene's joint_speed_limit; a scene without a limit gives no verdict (\"no "
+                     "limit\"); voltages cannot exceed the scene's voltage_limit: the stepper clips every "
+                     "controller's voltages to it",
+                     kComplianceSpeedFactor);
 }
 
 }  // namespace armsim

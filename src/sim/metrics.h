@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace armsim {
@@ -42,7 +43,28 @@ struct Metrics {
   // joint_speed_limit (NaN when the scene states none).
   double max_any_joint_speed_after_settle = NAN;  // rad/s
   double fraction_above_speed_limit = NAN;
+  // Compliance with the speed limit (speed_compliance(): the rule). Over the logged instants:
+  // the fastest joint over the whole run (rad/s); from the transition time on (NaN if the path is
+  // never reached); the integral over time of max(0, fastest joint - limit) (rad, trapezoid rule
+  // between logged instants); the fastest joint over the limit. Those two NaN without a limit.
+  double joint_speed_limit = NAN;  // rad/s, the scene's; NaN when it states none
+  double max_any_joint_speed = NAN;
+  double max_any_joint_speed_after_reach = NAN;
+  double speed_excess_integral = NAN;
+  double max_speed_ratio = NAN;
 };
+
+// The rule a run's speed is judged by: compliant when the fastest joint over the whole run never
+// exceeds kComplianceSpeedFactor times the scene's joint_speed_limit. The voltages need no rule:
+// the stepper clips every controller's voltages to the scene's voltage_limit before the plant
+// sees them (SceneStepper::control), so no run can exceed it.
+constexpr double kComplianceSpeedFactor = 1.05;
+enum class Compliance { kNoLimit, kCompliant, kExceeded };
+Compliance speed_compliance(const Metrics& m);
+// "compliant", "non-compliant", "no limit".
+const char* compliance_name(Compliance c);
+// The rule in one sentence, for reports.
+std::string compliance_rule();
 
 // The start-up excluded from max_any_joint_speed_after_settle (s): the transient from a start off
 // the path, which no controller can shorten much.
@@ -78,6 +100,7 @@ class MetricsAccumulator {
   std::vector<Eigen::VectorXd> voltages_;
   std::vector<double> compute_us_;
   Eigen::VectorXd max_joint_speed_;  // per joint, over the logged instants
+  std::vector<double> fastest_joint_;  // rad/s, the fastest joint at each logged instant
   double max_speed_after_settle_ = 0;
   long above_speed_limit_ = 0;  // logged instants with any joint above the limit
 };
