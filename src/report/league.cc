@@ -47,8 +47,9 @@ std::string pareto_figure(const League& league, const std::string& out_dir) {
         unplotted.push_back(league.controllers[c]);
         continue;
       }
-      rows += fmt::format("{:.17g} {:.17g} {} {} {}\n", x, y, c % kControllerColours + 1, c / kControllerColours * 2 + 7,
-                          gnuplot_string(fmt::format("{} {} us", league.controllers[c], display_value(compute, r))));
+      // A data file's text column is double-quoted (controller names hold no quote: registry names).
+      rows += fmt::format("{:.17g} {:.17g} {} {} \"{} {} us\"\n", x, y, c % kControllerColours + 1,
+                          c / kControllerColours * 2 + 7, league.controllers[c], display_value(compute, r));
     }
     // gnuplot's `index` counts blocks separated by two blank lines; a block without markers
     // holds one point outside the plot.
@@ -68,13 +69,13 @@ std::string pareto_figure(const League& league, const std::string& out_dir) {
     colours += fmt::format("set linetype {} lc rgb '{}'\n", i + 1, hex_colour(controller_colour(i)));
   const std::string body = fmt::format(
       "reset\n{}"
-      "set multiplot layout {},{} title 'Tracking against the speed limit: MSE after reaching (mm^2, log) over the "
-      "fastest joint / limit; dashed: the rule ({} x limit); labels: controller, median compute per sample'\n"
+      "set multiplot layout {},{} title 'MSE after reaching against the fastest joint / limit (dashed: the rule, {}); "
+      "labels: median compute per sample'\n"
       "set logscale y\nset xrange [0:*]\nset offsets 0, graph 0.35, graph 0.1, graph 0.1\nunset key\n"
       "set xlabel 'fastest joint / limit'\nset ylabel 'MSE after reaching (mm^2)'\n"
       "set arrow 1 from {}, graph 0 to {}, graph 1 nohead dt 2 lc rgb '#555555'\n{}unset multiplot\n",
       colours, rows, columns, kComplianceSpeedFactor, kComplianceSpeedFactor, kComplianceSpeedFactor, panels);
-  return gnuplot_figure("league_pareto", 420 * columns, 340 * rows + 40, body);
+  return gnuplot_figure("league_pareto", std::max(900, 420 * columns), 340 * rows + 40, body);
 }
 
 }  // namespace
