@@ -56,6 +56,10 @@ ComparisonTable comparison_table(const Scene& scene, const std::vector<RunResult
     std::vector<std::string> row{column.label};
     for (const RunResult& r : runs) row.push_back(display_value(column, r));
     for (const auto& [num, den] : ratios) {
+      if (column.text) {  // a verdict has no ratio
+        row.push_back("");
+        continue;
+      }
       const double q = column.value(runs[num]) / column.value(runs[den]);
       row.push_back(std::isfinite(q) ? fmt::format("{:.3g}", q) : std::string("n/a"));
     }

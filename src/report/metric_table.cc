@@ -48,7 +48,7 @@ const std::vector<MetricColumn>& metric_columns() {
        [](const RunResult& r) { return to_degrees(r.metrics.speed_excess_integral); }},
       {"max_speed_ratio", "Fastest joint over the speed limit (ratio)", "", "", "{:.3g}", 1, Better::kLower,
        [](const RunResult& r) { return r.metrics.max_speed_ratio; }},
-      {"speed_limit_compliant", fmt::format("Speed limit kept: fastest joint <= {} x limit (% of runs)", kComplianceSpeedFactor), "speed verdict {}", "", "{:.0f}", 100, Better::kHigher,
+      {"speed_limit_compliant", fmt::format("Speed limit verdict: compliant when the fastest joint <= {} x limit (sweeps: % of runs compliant)", kComplianceSpeedFactor), "speed verdict {}", "", "{:.0f}", 100, Better::kHigher,
        [](const RunResult& r) { return compliance_value(speed_compliance(r.metrics)); }, false,
        [](double v) { return std::string(compliance_name(compliance_of(v))); }},
       {"step_time_us.median", "Compute per sample, median (us)", "step {} median", "us", "{:.1f}", 1, Better::kLower,
