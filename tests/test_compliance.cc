@@ -229,6 +229,7 @@ TEST(Compliance, LeagueRanksCompliantRunsFirst) {
   const nlohmann::json j = league_json(l);
   EXPECT_EQ(j["compliance"]["controllers"]["fast"]["scenes_kept"], 0);
   EXPECT_EQ(j["compliance"]["controllers"]["fast"]["largest_speed_ratio"], 6.0);
+  EXPECT_EQ(j["compliance"]["controllers"]["fast"]["step_time_us"]["median_over_scenes"], 60.0);
   EXPECT_EQ(j["compliance"]["scenes"]["limited"]["fast"]["verdict"], "non-compliant");
   EXPECT_EQ(j["compliance"]["scenes"]["free"]["fast"]["verdict"], "no limit");
   EXPECT_EQ(j["metrics"]["mse_after_reach_mm2"]["ranks"]["limited"]["mid"], 1);

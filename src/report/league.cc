@@ -243,7 +243,8 @@ nlohmann::json league_json(const League& league) {
     cj["controllers"][league.controllers[c]] = {{"scenes_kept", lc.kept},
                                                 {"scenes_with_limit", lc.scenes_with_limit},
                                                 {"largest_speed_ratio", number_or_null(lc.largest_speed_ratio)},
-                                                {"median_compute_us", number_or_null(lc.median_compute_us)}};
+                                                // a wall-clock figure: under the key every timing filter knows
+                                                {"step_time_us", {{"median_over_scenes", number_or_null(lc.median_compute_us)}}}};
     for (size_t s = 0; s < league.scenes.size(); ++s) {
       const RunResult& r = league.run(s, c);
       cj["scenes"][league.scenes[s].name][league.controllers[c]] = {
