@@ -82,6 +82,7 @@ TEST(League, CliRunsAreThoseOfArmsimRunWhateverTheJobs) {
   EXPECT_EQ(league["metrics"]["mse_after_reach_mm2"]["standings"]["ctc"]["wins"], 2);
   EXPECT_EQ(league["metrics"]["mse_after_reach_mm2"]["standings"]["constant"]["mean_rank"], 2.0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/j2/figures/league_mse.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/j2/figures/league_pareto.png"));  // both scenes state a limit
   EXPECT_TRUE(std::filesystem::exists(dir + "/j2/figures/league.gp"));
   EXPECT_FALSE(std::filesystem::exists(dir + "/j1/figures"));
   EXPECT_NE(two.output.find("## League: 2 scenes x 2 controllers"), std::string::npos) << two.output;
