@@ -26,7 +26,10 @@ constexpr std::size_t kBins = 5;
 
 // What the Markdown shows (all used metrics are in the JSON and the CSV), and what is drawn.
 const std::vector<std::string> kMainMetrics = {"mse_after_reach_mm2", "max_error_after_reach_mm", "transition_time_s",
-                                               "control_effort_v2s", "fraction_at_voltage_limit"};
+                                               "control_effort_v2s", "fraction_at_voltage_limit",
+                                               // compliance with the speed limit (sim/metrics.h: the rule)
+                                               "speed_limit_compliant", "max_speed_ratio", "speed_excess_integral_deg",
+                                               "max_any_joint_speed_deg_s", "max_any_joint_speed_after_reach_deg_s"};
 const std::vector<std::string> kFigureMetrics = {"mse_after_reach_mm2", "max_error_after_reach_mm", "transition_time_s"};
 const std::string kGroupMetric = "mse_after_reach_mm2";
 
@@ -411,8 +414,8 @@ class MarkdownReport {
         "never reached the path) is counted as \"no value\", a run that ended early as failed; neither "
         "enters the figures. Left out of the statistics: the compute-time and real-time-factor metrics ({}), "
         "which measure the machine the sweep ran on rather than the controller. Every other metric is in "
-        "report.json and report.csv.\n\n",
-        join_names(excluded));
+        "report.json and report.csv. Compliance: {}; its row's mean is the share of compliant runs.\n\n",
+        join_names(excluded), compliance_rule());
   }
 
   // Mean, deviation and interval per controller and metric, then median and range.
