@@ -51,8 +51,9 @@ void add_bench_commands(CLI::App& app, CommandActions& actions) {
       "With --compare OLD.json (an earlier OUT/bench.json; it may be this OUT's own), runs are matched by scene\n"
       "and controller, the changes are printed and written to OUT/compare.md, and a regression makes the exit\n"
       "status 1: a tracking metric (transition time, the errors after reaching) worse by more than --threshold %,\n"
-      "or no longer known; the median compute per sample slower by more than --compute-threshold %; a run that no\n"
-      "longer completes. Runs in one bench only are listed, not failures.\n"
+      "or no longer known; the median compute per sample slower by more than --compute-threshold %; a run that\n"
+      "kept the speed limit and no longer does (fastest joint above 1.05 x limit); a run that no longer completes.\n"
+      "Runs in one bench only are listed, not failures.\n"
       "Exit status 1 also when a run fails; 2 for bad input (OLD.json included), before any run.");
   bench->add_option("scenes", bo.scenes, "Scene files or names (default: every shipped scene)");
   bench->add_option("--controllers", bc->controllers, "Comma-separated controller names (default: every registered one, the open-loop `constant` included)");
