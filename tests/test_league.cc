@@ -88,6 +88,16 @@ TEST(League, CliRunsAreThoseOfArmsimRunWhateverTheJobs) {
   EXPECT_NE(two.output.find("## League: 2 scenes x 2 controllers"), std::string::npos) << two.output;
 }
 
+// A scene with a limit where no run reaches the path still gets its (empty) Pareto panel:
+// gnuplot cannot autoscale a panel without markers.
+TEST(League, ParetoFigureIsDrawnWhenNoRunReachesThePath) {
+  const std::string dir = test::temp_dir("league_pareto");
+  const test::CommandResult r = test::run_armsim("league rectangle --controllers constant --duration 1 -q --out " + dir + "/out");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/out/figures/league_pareto.png"));
+  EXPECT_NE(test::read_file(dir + "/out/figures/league.gp").find("no run reached the path"), std::string::npos);
+}
+
 TEST(League, BadInputExitsTwoAndWritesNothing) {
   const std::string dir = test::temp_dir("league_bad");
   for (const std::string& args : {std::string("rectangle --controllers ctc,nosuch"), std::string("rectangle --controllers ctc,ctc"),

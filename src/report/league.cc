@@ -53,11 +53,14 @@ std::string pareto_figure(const League& league, const std::string& out_dir) {
     }
     // gnuplot's `index` counts blocks separated by two blank lines; a block without markers
     // holds one point outside the plot.
-    data += (rows.empty() ? "-1 1 1 7 ''\n" : rows) + "\n\n";
+    data += (rows.empty() ? "-1 1 1 7 \"\"\n" : rows) + "\n\n";
     const std::string title = league.scenes[s].name + (unplotted.empty() ? "" : " (not drawn: " + join_names(unplotted) + ")");
-    panels += fmt::format("set title {}\nplot 'league_pareto.dat' index {} using 1:2:4:3 with points pt variable ps 1.6 lc variable, \\\n"
-                          "     '' index {} using 1:2:5 with labels left offset 1,0.4 font ',8'\n",
-                          gnuplot_string(title), panel, panel);
+    // Without a marker gnuplot cannot autoscale: the panel gets fixed ranges and says why it is empty.
+    const std::string empty_on = rows.empty() ? "set xrange [0:2]\nset yrange [0.01:100]\nset label 2 'no run reached the path' at graph 0.5, 0.5 center\n" : "";
+    const std::string empty_off = rows.empty() ? "set xrange [0:*]\nset autoscale y\nunset label 2\n" : "";
+    panels += fmt::format("set title {}\n{}plot 'league_pareto.dat' index {} using 1:2:4:3 with points pt variable ps 1.6 lc variable, \\\n"
+                          "     '' index {} using 1:2:5 with labels left offset 1,0.4 font ',8'\n{}",
+                          gnuplot_string(title), empty_on, panel, panel, empty_off);
     ++panel;
   }
   if (panel == 0) return "";
