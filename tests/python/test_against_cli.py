@@ -125,3 +125,16 @@ def test_render_makes_the_commands_video(cli, tmp_path):
     with pytest.raises(armsim.InputError, match="layout"):
         armsim.render("rectangle", ["ctc"], out=tmp_path / "bad.mp4", layout="diagonal")
     assert not os.path.exists(tmp_path / "bad.mp4")
+
+
+def test_the_summary_carries_the_speed_verdict():
+    # rectangle states 35 deg/s; pid reaches the path far faster (the verdict's rule: 1.05 x limit).
+    pid = armsim.run("rectangle", controller="pid", duration=2).summary
+    assert pid["max_speed_ratio"] == pytest.approx(pid["max_any_joint_speed_deg_s"] / 35.0)
+    assert pid["max_speed_ratio"] > 1.05
+    assert pid["compliance_verdict"] == "non-compliant" and pid["speed_limit_compliant"] == 0
+    assert pid["speed_excess_integral_deg"] > 0
+    # puma_circle states no limit: no verdict, no ratio.
+    puma = armsim.run("puma_circle", controller="ctc", duration=1).summary
+    assert puma["compliance_verdict"] == "no limit"
+    assert puma["speed_limit_compliant"] is None and puma["max_speed_ratio"] is None
