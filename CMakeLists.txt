@@ -66,6 +66,7 @@ find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Boost.Math's distributions (the sweep report)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of the scene and arm files (summary.json)
 find_package(glfw3 3.3 REQUIRED)  # the live viewer's window; off-screen GL is opened at run time
+find_package(tinyxml2 REQUIRED)  # editing MJCF and URDF files (armsim arm import), the parser MuJoCo uses
 if(ARMSIM_BUILD_PYTHON)
   # Debian's interpreter, whose python3-numpy and pybind11-dev the module is built and tested
   # with, even when another python3 comes first on PATH (pass -DPython_EXECUTABLE=... for another).
@@ -176,6 +177,9 @@ armsim_layer(render LAYERS report OWNS GLFW EGL GL PRIVATE glfw fmt::fmt Threads
 # The experiments (compare, league, ...) as library functions with option structs and result
 # types: the command and the Python module are adapters over them, so the two behave alike.
 armsim_layer(experiment LAYERS render PRIVATE fmt::fmt)
+# Bringing a published arm (MJCF, URDF) to armsim's contract and checking an arm alone: it edits
+# the XML (tinyxml2) and checks the scene template it writes with the scene loader.
+armsim_layer(import LAYERS scene OWNS tinyxml2 PRIVATE tinyxml2::tinyxml2 fmt::fmt)
 armsim_front_end(cli src/cli OWNS CLI)
 armsim_front_end(python src/python OWNS pybind11)
 get_property(records GLOBAL PROPERTY ARMSIM_LAYER_RECORDS)
@@ -215,7 +219,7 @@ armsim_warnings(armsim)
 # Every command file includes CLI11 (header only), by far the longest part of each under ASan: two
 # unity groups, so that the two cores of a small machine each compile one.
 armsim_unity_groups(armsim ${PROJECT_SOURCE_DIR}/src/cli
-  "bench_commands.cc commands.cc main.cc render_commands.cc"
+  "arm_commands.cc bench_commands.cc commands.cc main.cc render_commands.cc"
   "league_commands.cc sweep_commands.cc train_commands.cc")
 
 # The plug-in example (examples/cpp/), built here too so the tests load it from the build tree.
@@ -353,6 +357,7 @@ find_dependency(Threads)
 find_dependency(Boost 1.74)
 find_dependency(OpenSSL COMPONENTS Crypto)
 find_dependency(glfw3 3.3)
+find_dependency(tinyxml2)
 include("${CMAKE_CURRENT_LIST_DIR}/armsimTargets.cmake")
 ]=])
 configure_package_config_file(${PROJECT_BINARY_DIR}/armsimConfig.cmake.in

@@ -20,13 +20,18 @@ std::string name_of(const mjModel* m, mjtObj type, int id) {
 
 // What the run loop and every controller assume of an arm, checked once so that a wrong model is
 // refused with the element named rather than simulated wrongly: n hinge joints in one chain,
-// motor i driving joint i, a positive finite timestep, sane joint ranges.
-void check_arm_structure(const mjModel* m) {
+// motor i driving joint i, a positive finite timestep, sane joint ranges. Every violation is
+// recorded (armsim check lists them all); the loader refuses the model with the first.
+void check_arm_structure(const mjModel* m, std::vector<ArmViolation>& out) {
+  const auto violation = [&](std::string what, std::string fix) { out.push_back({std::move(what), std::move(fix)}); };
+  const std::string import_fix = "armsim arm import FILE --out ARM.xml replaces the actuators by one DC motor per joint";
   if (!(std::isfinite(m->opt.timestep) && m->opt.timestep > 0 && m->opt.timestep <= kMaxTimestep))
-    throw std::invalid_argument(fmt::format("<option timestep>: must be in (0, {}] s (got {})", kMaxTimestep, m->opt.timestep));
+    violation(fmt::format("<option timestep>: must be in (0, {}] s (got {})", kMaxTimestep, m->opt.timestep),
+              "set <option timestep=\"0.001\"/>");
   for (int j = 0; j < m->njnt; ++j)
     if (m->jnt_type[j] != mjJNT_HINGE)
-      throw std::invalid_argument("joint " + name_of(m, mjOBJ_JOINT, j) + ": every joint must be a hinge");
+      violation("joint " + name_of(m, mjOBJ_JOINT, j) + ": every joint must be a hinge",
+                "armsim drives hinge joints only: make it type=\"hinge\" or remove it (a free base, a slide or a gripper)");
   for (int j = 0; j < m->njnt; ++j) {
     int motors = 0;
     std::string names;
@@ -34,62 +39,82 @@ void check_arm_structure(const mjModel* m) {
       if (m->actuator_trntype[i] == mjTRN_JOINT && m->actuator_trnid[2 * i] == j)
         ++motors, names += (names.empty() ? ": actuator " : ", actuator ") + name_of(m, mjOBJ_ACTUATOR, i);
     if (motors != 1)
-      throw std::invalid_argument(fmt::format("joint {}: driven by {} motors{} (one <general> motor per joint, in joint order)",
-                                              name_of(m, mjOBJ_JOINT, j), motors, names));
+      violation(fmt::format("joint {}: driven by {} motors{} (one <general> motor per joint, in joint order)",
+                            name_of(m, mjOBJ_JOINT, j), motors, names), import_fix);
   }
   if (m->nu < 1 || m->nu != m->njnt)
-    throw std::invalid_argument(fmt::format(
-        "need one hinge joint per actuator (found {} joints, {} actuators)", m->njnt, m->nu));
+    violation(fmt::format("need one hinge joint per actuator (found {} joints, {} actuators)", m->njnt, m->nu),
+              m->njnt < 1 ? "the arm needs at least one hinge joint" : import_fix);
   for (int j = 0; j < m->njnt; ++j) {
     const std::string joint = "joint " + name_of(m, mjOBJ_JOINT, j);
     if (m->jnt_limited[j]) {
       const double lo = m->jnt_range[2 * j], hi = m->jnt_range[2 * j + 1];
       if (!(std::isfinite(lo) && std::isfinite(hi) && lo < hi))
-        throw std::invalid_argument(fmt::format("{}: range must be finite with lower < upper (got {} {})", joint, lo, hi));
+        violation(fmt::format("{}: range must be finite with lower < upper (got {} {})", joint, lo, hi),
+                  "give the joint its stops, range=\"LOWER UPPER\"");
     }
     const int dof = m->jnt_dofadr[j];
     if (!(std::isfinite(m->dof_armature[dof]) && m->dof_armature[dof] >= 0 && std::isfinite(m->dof_damping[dof]) &&
           m->dof_damping[dof] >= 0 && std::isfinite(m->dof_frictionloss[dof]) && m->dof_frictionloss[dof] >= 0))
-      throw std::invalid_argument(joint + ": armature, damping and frictionloss must be finite and >= 0");
+      violation(joint + ": armature, damping and frictionloss must be finite and >= 0", "set them >= 0 on the joint");
     // One chain: each joint's body lies below the previous joint's body.
     if (j > 0) {
       int b = m->jnt_bodyid[j];
       while (b > 0 && b != m->jnt_bodyid[j - 1]) b = m->body_parentid[b];
       if (b != m->jnt_bodyid[j - 1] || m->jnt_bodyid[j] == m->jnt_bodyid[j - 1])
-        throw std::invalid_argument(fmt::format("{}: joints must form one chain, each in a body below the previous joint's "
-                                                "(joint {} is not)", joint, name_of(m, mjOBJ_JOINT, j - 1)));
+        violation(fmt::format("{}: joints must form one chain, each in a body below the previous joint's "
+                              "(joint {} is not)", joint, name_of(m, mjOBJ_JOINT, j - 1)),
+                  "armsim drives one serial chain: one joint per body, each body inside the previous joint's");
     }
   }
   for (int i = 0; i < m->nu; ++i) {
     if (m->actuator_trntype[i] != mjTRN_JOINT || m->actuator_trnid[2 * i] != i)
-      throw std::invalid_argument(fmt::format(
+      violation(fmt::format(
           "actuator {}: motor {} must drive joint {} (joint {} of the chain); it drives {}",
-          name_of(m, mjOBJ_ACTUATOR, i), i + 1, name_of(m, mjOBJ_JOINT, i), i + 1,
-          m->actuator_trntype[i] == mjTRN_JOINT ? "joint " + name_of(m, mjOBJ_JOINT, m->actuator_trnid[2 * i]) : "no joint"));
+          name_of(m, mjOBJ_ACTUATOR, i), i + 1, i < m->njnt ? name_of(m, mjOBJ_JOINT, i) : "#" + std::to_string(i), i + 1,
+          m->actuator_trntype[i] == mjTRN_JOINT ? "joint " + name_of(m, mjOBJ_JOINT, m->actuator_trnid[2 * i]) : "no joint"),
+          "list the motors in the <actuator> section in joint order");
   }
   for (int b = 0; b < m->nbody; ++b)
     if (!(std::isfinite(m->body_mass[b]) && m->body_mass[b] >= 0))
-      throw std::invalid_argument(fmt::format("body {}: mass must be finite and >= 0", name_of(m, mjOBJ_BODY, b)));
+      violation(fmt::format("body {}: mass must be finite and >= 0", name_of(m, mjOBJ_BODY, b)), "fix the body's <inertial mass>");
+}
+
+// Every actuator must be an armature DC motor with sane parameters (motor.h).
+void check_motors(const mjModel* m, std::vector<ArmViolation>& out) {
+  for (int i = 0; i < m->nu; ++i) try {
+      motor_params(m, i);
+    } catch (const std::invalid_argument& e) {
+      out.push_back({e.what(), "armsim arm import FILE --out ARM.xml sizes DC motors from the joints' limits "
+                               "(docs/arms.md: gaintype=\"user\" biastype=\"user\" gainprm=\"Ra KE KT Bm 1\")"});
+    }
 }
 
 // The site "ee" (what the metrics measure) and the body "payload" (what events load) must be
 // carried by the last joint's body or a body below it: the whole chain moves them.
-void check_end_effector(const mjModel* m) {
+void check_end_effector(const mjModel* m, std::vector<ArmViolation>& out) {
+  if (m->njnt < 1) return;  // no chain: reported above
   const int last = m->jnt_bodyid[m->njnt - 1];
   auto below_last = [&](int body) {
     while (body > 0 && body != last) body = m->body_parentid[body];
     return body == last;
   };
+  const std::string last_joint = name_of(m, mjOBJ_JOINT, m->njnt - 1);
+  const std::string import_fix = "armsim arm import FILE --out ARM.xml [--ee BODY|SITE] adds it";
   const int ee = mj_name2id(m, mjOBJ_SITE, "ee");
-  if (ee < 0) throw std::invalid_argument("model has no site 'ee' (the end-effector point the metrics measure)");
-  if (!below_last(m->site_bodyid[ee]))
-    throw std::invalid_argument(fmt::format("site 'ee': must be on joint {}'s body or below it (the end of the chain)",
-                                            name_of(m, mjOBJ_JOINT, m->njnt - 1)));
+  if (ee < 0)
+    out.push_back({"model has no site 'ee' (the end-effector point the metrics measure)",
+                   "add <site name=\"ee\"/> at the tool point of joint " + last_joint + "'s body; or " + import_fix});
+  else if (!below_last(m->site_bodyid[ee]))
+    out.push_back({fmt::format("site 'ee': must be on joint {}'s body or below it (the end of the chain)", last_joint),
+                   "move the site into joint " + last_joint + "'s body"});
   const int payload = mj_name2id(m, mjOBJ_BODY, "payload");
-  if (payload < 0) throw std::invalid_argument("model has no body 'payload'");
-  if (!below_last(payload))
-    throw std::invalid_argument(fmt::format("body 'payload': must be joint {}'s body or below it (the end of the chain)",
-                                            name_of(m, mjOBJ_JOINT, m->njnt - 1)));
+  if (payload < 0)
+    out.push_back({"model has no body 'payload'",
+                   "add <body name=\"payload\"> (massless, at the 'ee' site) to joint " + last_joint + "'s body; or " + import_fix});
+  else if (!below_last(payload))
+    out.push_back({fmt::format("body 'payload': must be joint {}'s body or below it (the end of the chain)", last_joint),
+                   "move the body into joint " + last_joint + "'s body"});
 }
 
 }  // namespace
@@ -101,14 +126,17 @@ ModelPtr load_arm_model(const std::string& path) {
   char error[1024] = "";
   ModelPtr m(mj_loadXML(path.c_str(), nullptr, error, sizeof(error)));
   if (!m) throw InputError(fmt::format("{}: MJCF error: {}", path, error));
-  try {
-    check_arm_structure(m.get());
-    motor_params(m.get());
-    check_end_effector(m.get());
-  } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: {}", path, e.what()));
-  }
+  const std::vector<ArmViolation> violations = arm_contract_violations(m.get());
+  if (!violations.empty()) throw InputError(fmt::format("{}: {}", path, violations.front().what));
   return m;
+}
+
+std::vector<ArmViolation> arm_contract_violations(const mjModel* m) {
+  std::vector<ArmViolation> out;
+  check_arm_structure(m, out);
+  check_motors(m, out);
+  check_end_effector(m, out);
+  return out;
 }
 
 void set_payload_mass(mjModel* m, double kg) {

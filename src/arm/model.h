@@ -23,6 +23,13 @@ constexpr double kMaxTimestep = 0.01;
 // finite joint ranges and motor parameters, a site "ee" and a body "payload" at the chain's end. Throws InputError naming the file and the
 // element (MuJoCo's own parser message for malformed XML). Installs the motor callbacks.
 ModelPtr load_arm_model(const std::string& path);
+// One way a model breaks that contract, with what to change.
+struct ArmViolation {
+  std::string what, fix;
+};
+// Every violation of the contract, in the order load_arm_model checks them (it throws the first):
+// `armsim check ARM.xml` lists them all. Empty: the model is an arm armsim can drive.
+std::vector<ArmViolation> arm_contract_violations(const mjModel* m);
 ModelPtr copy_model(const mjModel* m);
 // Sets the mass of body "payload" (a solid sphere of its geom's radius) and shows or hides its
 // geom; derived quantities are refreshed by the caller's next mj_setConst / mj_forward.

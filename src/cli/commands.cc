@@ -14,6 +14,7 @@
 #include <armsim/controllers/plugin.h>
 #include <armsim/core/errors.h>
 #include <armsim/experiment/compare.h>
+#include <armsim/import/arm_import.h>
 #include <armsim/scene/feasibility.h>
 #include <armsim/report/outputs.h>
 #include <armsim/scene/scene.h>
@@ -67,6 +68,10 @@ int command_list() {
 }
 
 int command_check(const CheckCli& c) {
+  if (is_arm_file(c.scene)) {
+    if (!c.overrides.empty()) throw InputError("--set: applies to scenes, not to an arm file (" + c.scene + ")");
+    return command_check_arm(c.scene);
+  }
   const Scene scene = load_checked_scene(c.scene, true, c.overrides);
   fmt::print("{}: {} (model {})\n", scene.file, scene.description, scene.model_file);
   if (const toml::table* tables = scene.document->get_as<toml::table>("controllers"))
@@ -168,8 +173,9 @@ void add_run_commands(CLI::App& app, CommandActions& actions) {
   actions[list] = command_list;
 
   auto kc = std::make_shared<CheckCli>();
-  CLI::App* check = app.add_subcommand("check", "Validate a scene and check that the motors can follow its path (payload included)");
-  check->add_option("scene", kc->scene, "Scene file or name")->required();
+  CLI::App* check = app.add_subcommand("check", "Validate a scene and check that the motors can follow its path (payload included); "
+                                         "or an arm file (.xml, .urdf) alone against armsim's contract");
+  check->add_option("scene", kc->scene, "Scene file or name, or an arm file")->required();
   add_set_option(check, kc->overrides);
   add_plugin_option(check);
   actions[check] = [kc] { return command_check(*kc); };
@@ -242,6 +248,7 @@ void register_commands(CLI::App& app) {
   add_league_commands(app, actions);
   add_sweep_commands(app, actions);
   add_bench_commands(app, actions);
+  add_arm_commands(app, actions);
 }
 
 int run_selected_command(CLI::App& app) {

@@ -22,6 +22,9 @@ void add_train_commands(CLI::App& app, CommandActions& actions);  // train (trai
 void add_league_commands(CLI::App& app, CommandActions& actions);  // league (league_commands.cc)
 void add_sweep_commands(CLI::App& app, CommandActions& actions);  // sweep, merge (sweep_commands.cc)
 void add_bench_commands(CLI::App& app, CommandActions& actions);  // bench (bench_commands.cc)
+void add_arm_commands(CLI::App& app, CommandActions& actions);  // arm import (arm_commands.cc)
+// `armsim check ARM.xml`: an arm file (MJCF, URDF) checked alone; 0 when it meets the contract.
+int command_check_arm(const std::string& file);
 void register_commands(CLI::App& app);
 
 // Shared by the commands, so each checks its values the same way before writing anything: the

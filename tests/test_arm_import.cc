@@ -1,0 +1,184 @@
+// armsim arm import (src/import/arm_import.h) on the published-style fixtures of tests/data/arm_import:
+// the sized motors against the closed forms on the compiled model (MuJoCo's own actuator forces),
+// the imported arm holding itself at rest, the scene template loading, and the bad-input rows.
+#include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
+
+#include <filesystem>
+#include <string>
+
+#include <armsim/arm/model.h>
+#include <armsim/arm/motor.h>
+#include <armsim/import/arm_import.h>
+#include <armsim/scene/scene.h>
+#include "support.h"
+
+namespace armsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fixture(const std::string& name) { return test::source_path("tests/data/arm_import/" + name); }
+
+ArmImportResult import_fixture(const std::string& name, const std::string& out_stem, const std::string& ee = "") {
+  ArmImportOptions o;
+  o.input = fixture(name);
+  o.out = test::temp_dir("arm_import_" + out_stem) + "/" + out_stem + ".xml";
+  o.ee = ee;
+  return import_arm(o);
+}
+
+// Joint-side torque MuJoCo's actuator gives at voltage v and joint speed w (qfrc_actuator).
+double mujoco_joint_torque(const mjModel* m, int joint, double v, double w) {
+  DataPtr d = make_data(m);
+  d->qvel[m->jnt_dofadr[joint]] = w;
+  d->ctrl[joint] = v;
+  mj_forward(m, d.get());
+  return d->qfrc_actuator[m->jnt_dofadr[joint]];
+}
+
+void expect_closed_forms(const mjModel* m, int j, double torque_limit, double speed_limit, double volts) {
+  SCOPED_TRACE(mj_id2name(m, mjOBJ_JOINT, j));
+  const mjtNum* p = m->actuator_gainprm + j * mjNGAIN;  // Ra KE KT Bm kind
+  const double n = m->actuator_gear[6 * j];
+  const double stall = n * p[2] * volts / p[0], no_load = volts / (p[1] * n), back_emf = n * n * p[1] * p[2] / p[0];
+  EXPECT_NEAR(stall, kStallTorquePerTorqueLimit * torque_limit, 1e-9 * torque_limit);
+  EXPECT_NEAR(no_load, kNoLoadSpeedPerSpeedLimit * speed_limit, 1e-9 * speed_limit);
+  EXPECT_EQ(p[3], 0.0);  // Bm: the closed forms above are then exact
+  EXPECT_EQ(m->actuator_ctrlrange[2 * j + 1], volts);
+  // MuJoCo's own forces: the stall torque at rest, none at the no-load speed, the back-EMF slope.
+  EXPECT_NEAR(mujoco_joint_torque(m, j, volts, 0), stall, 1e-9 * stall);
+  EXPECT_NEAR(mujoco_joint_torque(m, j, volts, no_load), 0, 1e-9 * stall);
+  EXPECT_NEAR(mujoco_joint_torque(m, j, 0, 1.0), -back_emf, 1e-9 * back_emf);
+  // Armature Jm n^2 with the mechanical time constant Jm Ra / (KT KE).
+  const double jm = m->dof_armature[m->jnt_dofadr[j]] / (n * n);
+  EXPECT_NEAR(jm * p[0] / (p[1] * p[2]), kMechanicalTimeConstant, 1e-12);
+}
+
+TEST(ArmImport, ServoMjcfMotorsSizedFromForcerange) {
+  const ArmImportResult r = import_fixture("menagerie_style6.xml", "six", "attachment_site");
+  const ModelPtr m = load_arm_model(r.arm_file);  // the contract, as every command loads it
+  ASSERT_EQ(m->nu, 6);
+  // The fixture's forcerange: 150 N m (class arm), 28 N m (class wrist); no velocity: the default.
+  const double limits[6] = {150, 150, 150, 28, 28, 28};
+  for (int j = 0; j < 6; ++j) expect_closed_forms(m.get(), j, limits[j], kDefaultSpeedLimit, kDefaultBusVoltage);
+  EXPECT_EQ(m->opt.timestep, 0.001);
+  EXPECT_TRUE(m->opt.disableflags & mjDSBL_CONTACT);
+  for (int j = 0; j < 6; ++j) EXPECT_EQ(m->dof_damping[m->jnt_dofadr[j]], 0.0) << "servo damping kept on joint " << j;
+  // ee and payload where the published attachment site was (0.08 m along y of wrist_3_link).
+  const int ee = mj_name2id(m.get(), mjOBJ_SITE, "ee"), payload = mj_name2id(m.get(), mjOBJ_BODY, "payload");
+  ASSERT_GE(ee, 0);
+  ASSERT_GE(payload, 0);
+  const int wrist3 = mj_name2id(m.get(), mjOBJ_BODY, "wrist_3_link");
+  EXPECT_EQ(m->site_bodyid[ee], wrist3);
+  EXPECT_EQ(m->body_parentid[payload], wrist3);
+  EXPECT_NEAR(m->site_pos[3 * ee + 1], 0.08, 1e-12);
+  // The missing mesh's geom is gone, and every body with geoms has one drawn (groups 0-2).
+  for (int b = 1; b < m->nbody; ++b) {
+    bool any = false, drawn = false;
+    for (int g = 0; g < m->ngeom; ++g)
+      if (m->geom_bodyid[g] == b) any = true, drawn = drawn || m->geom_group[g] < 3;
+    EXPECT_EQ(any, drawn) << "body " << mj_id2name(m.get(), mjOBJ_BODY, b);
+  }
+  EXPECT_EQ(m->nmesh, 0);
+  bool warned_forcerange = false, warned_damping = false, warned_mesh = false;
+  for (const std::string& w : r.warnings) {
+    warned_forcerange = warned_forcerange || w.find("forcerange") != std::string::npos;
+    warned_damping = warned_damping || w.find("damping 200") != std::string::npos;
+    warned_mesh = warned_mesh || w.find("base_mesh") != std::string::npos;
+  }
+  EXPECT_TRUE(warned_forcerange && warned_damping && warned_mesh);
+}
+
+TEST(ArmImport, UrdfMotorsSizedFromEffortAndVelocity) {
+  const ArmImportResult r = import_fixture("four_joint.urdf", "four");
+  const ModelPtr m = load_arm_model(r.arm_file);
+  ASSERT_EQ(m->nu, 4);
+  const double effort[4] = {60, 80, 40, 10}, velocity[4] = {2.0, 2.0, 2.5, 3.0};
+  for (int j = 0; j < 4; ++j) expect_closed_forms(m.get(), j, effort[j], velocity[j], kDefaultBusVoltage);
+  // The tool frame on the fixed joint is kept as a body, and the hand is put there.
+  const int ee = mj_name2id(m.get(), mjOBJ_SITE, "ee");
+  ASSERT_GE(ee, 0);
+  EXPECT_EQ(m->site_bodyid[ee], mj_name2id(m.get(), mjOBJ_BODY, "tool0"));
+}
+
+// The imported arm holds itself at the template's rest posture: mj_inverse's torque at rest is
+// within each motor's stall torque, and the template loads with the scene loader.
+TEST(ArmImport, HoldsItselfAtRestAndTheTemplateLoads) {
+  for (const std::string& name : {std::string("menagerie_style6.xml"), std::string("four_joint.urdf")}) {
+    SCOPED_TRACE(name);
+    const ArmImportResult r = import_fixture(name, "hold");
+    const Scene s = load_scene(r.scene_file);
+    const mjModel* m = s.model.get();
+    ASSERT_EQ(s.rest_q.size(), m->nu);
+    DataPtr d = make_data(m);
+    for (int j = 0; j < m->njnt; ++j) d->qpos[m->jnt_qposadr[j]] = s.rest_q[j];
+    mj_inverse(m, d.get());
+    const std::vector<MotorParams> motors = motor_params(m);
+    for (int j = 0; j < m->njnt; ++j)
+      EXPECT_LT(std::abs(d->qfrc_inverse[m->jnt_dofadr[j]]), motors[j].joint_stall_torque(s.voltage_limit)) << "joint " << j;
+    // The path starts where inverse kinematics put the start pose.
+    EXPECT_LT((s.kinematics->position(s.q0) - s.path->position(0)).norm(), 1e-6);
+  }
+}
+
+TEST(ArmImport, CheckReportsEveryViolationWithItsFix) {
+  const ArmCheckReport bad = check_arm_file(fixture("menagerie_style6.xml"));
+  // Six position servos (not DC motors), no ee site, no payload body; the missing mesh a warning.
+  int motors = 0, ee = 0, payload = 0;
+  for (const ArmViolation& v : bad.violations) {
+    EXPECT_FALSE(v.fix.empty()) << v.what;
+    motors += v.what.find("not an armature DC motor") != std::string::npos;
+    ee += v.what.find("site 'ee'") != std::string::npos;
+    payload += v.what.find("body 'payload'") != std::string::npos;
+  }
+  EXPECT_EQ(motors, 6);
+  EXPECT_EQ(ee, 1);
+  EXPECT_EQ(payload, 1);
+  EXPECT_EQ(bad.violations.size(), 8u);
+  ASSERT_FALSE(bad.warnings.empty());
+  EXPECT_NE(bad.warnings[0].find("base_mesh"), std::string::npos);
+  const ArmImportResult r = import_fixture("four_joint.urdf", "check");
+  const ArmCheckReport good = check_arm_file(r.arm_file);
+  EXPECT_TRUE(good.violations.empty());
+  EXPECT_LE(good.reach_min, good.reach_max);
+  EXPECT_GT(good.reach_max, 0.1);
+  // The holding torque of joint 2 (a horizontal axis) with 1 kg at the hand: the arm's own
+  // gravity torque plus the payload's weight times the hand's horizontal lever arm about the axis.
+  ASSERT_EQ(good.gravity_torque.size(), 4);
+  const ModelPtr m = load_arm_model(r.arm_file);
+  DataPtr d = make_data(m.get());
+  mj_inverse(m.get(), d.get());
+  const Eigen::Vector3d anchor = Eigen::Map<const Eigen::Vector3d>(d->xanchor + 3), axis = Eigen::Map<const Eigen::Vector3d>(d->xaxis + 3);
+  const Eigen::Vector3d lever = good.hand_rest - anchor, weight(0, 0, -kCheckPayloadKg * 9.81);
+  const double payload_torque = -axis.dot(lever.cross(weight));  // what the motor must supply
+  EXPECT_NEAR(good.gravity_torque[1], d->qfrc_inverse[1] + payload_torque, 1e-9);
+}
+
+// Bad input: exit 2, a message naming the file and what is wrong, nothing written.
+TEST(ArmImport, BadInputExitsTwoAndWritesNothing) {
+  const std::string dir = test::temp_dir("arm_import_bad");
+  const std::string not_xml = test::write_temp_file("not_an_arm.xml", "this is not XML <");
+  const std::string no_joints = test::write_temp_file(
+      "no_joints.xml", "<mujoco><worldbody><body name=\"b\"><geom size=\"0.1\"/></body></worldbody></mujoco>");
+  struct Row {
+    std::string args, message;
+  } rows[] = {
+      {dir + "/missing.xml", "missing.xml: no such arm file"},
+      {not_xml, "not_an_arm.xml: not an XML file"},
+      {no_joints, "no_joints.xml: no joints"},
+      {fixture("four_joint.urdf") + " --ee no_such_body", "--ee 'no_such_body'"},
+  };
+  for (const Row& row : rows) {
+    SCOPED_TRACE(row.args);
+    const std::string out = dir + "/out.xml";
+    const test::CommandResult c = test::run_armsim("arm import " + row.args + " --out " + out);
+    EXPECT_EQ(c.exit_code, 2) << c.output;
+    EXPECT_NE(c.output.find(row.message), std::string::npos) << c.output;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(dir + "/out.toml"));
+  }
+}
+
+}  // namespace
+}  // namespace armsim
