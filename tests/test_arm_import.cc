@@ -102,6 +102,37 @@ TEST(ArmImport, UrdfMotorsSizedFromEffortAndVelocity) {
   EXPECT_EQ(m->site_bodyid[ee], mj_name2id(m.get(), mjOBJ_BODY, "tool0"));
 }
 
+// A motor table given by the user is used as it is (CSV and TOML alike): gainprm, gear, armature.
+TEST(ArmImport, MotorTableIsTakenAsGiven) {
+  const std::string csv = test::write_temp_file("motors.csv",
+                                                "joint,Ra,KE,KT,Bm,Jm,gear\n"
+                                                "joint1,2.5,0.1,0.11,0.001,2e-5,100\njoint2,2.6,0.12,0.13,0.002,3e-5,120\n"
+                                                "joint3,2.7,0.14,0.15,0.003,4e-5,80\njoint4,2.8,0.16,0.17,0.004,5e-5,60\n");
+  const std::string toml = test::write_temp_file("motors.toml",
+                                                 "[joint1]\nRa = 2.5\nKE = 0.1\nKT = 0.11\nBm = 0.001\nJm = 2e-5\ngear = 100\n"
+                                                 "[joint2]\nRa = 2.6\nKE = 0.12\nKT = 0.13\nBm = 0.002\nJm = 3e-5\ngear = 120\n"
+                                                 "[joint3]\nRa = 2.7\nKE = 0.14\nKT = 0.15\nBm = 0.003\nJm = 4e-5\ngear = 80\n"
+                                                 "[joint4]\nRa = 2.8\nKE = 0.16\nKT = 0.17\nBm = 0.004\nJm = 5e-5\ngear = 60\n");
+  const double gear[4] = {100, 120, 80, 60};
+  for (const std::string& table : {csv, toml}) {
+    SCOPED_TRACE(table);
+    ArmImportOptions o;
+    o.input = fixture("four_joint.urdf");
+    o.out = test::temp_dir("arm_import_table") + "/table.xml";
+    o.motors_file = table;
+    const ModelPtr m = load_arm_model(import_arm(o).arm_file);
+    for (int j = 0; j < 4; ++j) {
+      const mjtNum* p = m->actuator_gainprm + j * mjNGAIN;
+      EXPECT_DOUBLE_EQ(p[0], 2.5 + 0.1 * j);
+      EXPECT_DOUBLE_EQ(p[1], 0.1 + 0.02 * j);
+      EXPECT_DOUBLE_EQ(p[2], 0.11 + 0.02 * j);
+      EXPECT_DOUBLE_EQ(p[3], 0.001 * (j + 1));
+      EXPECT_EQ(m->actuator_gear[6 * j], gear[j]);
+      EXPECT_NEAR(m->dof_armature[m->jnt_dofadr[j]], (2e-5 + 1e-5 * j) * gear[j] * gear[j], 1e-12);
+    }
+  }
+}
+
 // The imported arm holds itself at the template's rest posture: mj_inverse's torque at rest is
 // within each motor's stall torque, and the template loads with the scene loader.
 TEST(ArmImport, HoldsItselfAtRestAndTheTemplateLoads) {
@@ -118,7 +149,7 @@ TEST(ArmImport, HoldsItselfAtRestAndTheTemplateLoads) {
     for (int j = 0; j < m->njnt; ++j)
       EXPECT_LT(std::abs(d->qfrc_inverse[m->jnt_dofadr[j]]), motors[j].joint_stall_torque(s.voltage_limit)) << "joint " << j;
     // The path starts where inverse kinematics put the start pose.
-    EXPECT_LT((s.kinematics->position(s.q0) - s.path->position(0)).norm(), 1e-6);
+    EXPECT_LT((s.kinematics->position(s.q0) - s.path->sample(0).position).norm(), 1e-6);
   }
 }
 
@@ -168,6 +199,8 @@ TEST(ArmImport, BadInputExitsTwoAndWritesNothing) {
       {not_xml, "not_an_arm.xml: not an XML file"},
       {no_joints, "no_joints.xml: no joints"},
       {fixture("four_joint.urdf") + " --ee no_such_body", "--ee 'no_such_body'"},
+      {fixture("four_joint.urdf") + " --motors " + test::write_temp_file("short.csv", "joint,Ra,KE,KT,Bm,Jm,gear\njoint1,1,1,1,0,0,10\n"),
+       "short.csv: no row for joint 'joint2'"},
   };
   for (const Row& row : rows) {
     SCOPED_TRACE(row.args);

@@ -46,7 +46,8 @@ void add_arm_commands(CLI::App& app, CommandActions& actions) {
   import->add_option("file", o->input, "The arm: MJCF (.xml) or URDF (.urdf)")->required();
   import->add_option("--out,-o", o->out, "The armsim arm to write (ARM.xml; the scene goes to ARM.toml)")->required();
   import->add_option("--ee", o->ee, "Body or site of the input where the 'ee' site and the 'payload' body go (default: the last body)");
-  import->add_option("--motors", o->motors_file, "Motor table instead of sizing: CSV with the header joint,Ra,KE,KT,Bm,Jm,gear");
+  import->add_option("--motors", o->motors_file, "Motor table instead of sizing: CSV with the header joint,Ra,KE,KT,Bm,Jm,gear, or TOML with a [JOINT] "
+                 "table of those keys per joint");
   import->add_option("--bus-voltage", o->bus_voltage, "The motors' voltage limit (V)")->capture_default_str();
   import->add_option("--speed-limit", o->default_speed_limit, "Joint speed limit where the file states none (rad/s)")
       ->capture_default_str();

@@ -12,9 +12,11 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <armsim/arm/arm_kinematics.h>
+#include <armsim/config/config.h>
 #include <armsim/core/errors.h>
 #include <armsim/core/staging.h>
 #include <armsim/core/text.h>
@@ -207,8 +209,29 @@ std::string vec_text(const double* v, int n) {
   return s;
 }
 
-// A motor table: CSV with the header joint,Ra,KE,KT,Bm,Jm,gear, one row per joint.
+// A motor table in TOML: one table per joint, [JOINT] with Ra, KE, KT, Bm, Jm and gear.
+std::map<std::string, MotorParams> read_motor_table_toml(const std::string& path) {
+  const toml::table doc = parse_toml_file(path);
+  const TableReader root(&doc, path, "");
+  std::map<std::string, MotorParams> out;
+  for (const std::string& joint : root.keys()) {
+    const TableReader t = root.table(joint);
+    MotorParams p;
+    p.Ra = t.number("Ra", Range::positive(1e4));
+    p.KE = t.number("KE", Range::nonnegative(100));
+    p.KT = t.number("KT", Range::positive(100));
+    p.Bm = t.number("Bm", Range::nonnegative(100));
+    p.Jm = t.number("Jm", Range::nonnegative(10));
+    p.gear = t.number("gear", Range::positive(1e5));
+    t.reject_unknown_keys();
+    out.emplace(joint, p);
+  }
+  return out;
+}
+
+// A motor table: CSV with the header joint,Ra,KE,KT,Bm,Jm,gear, one row per joint; or TOML (.toml).
 std::map<std::string, MotorParams> read_motor_table(const std::string& path) {
+  if (fs::path(path).extension() == ".toml") return read_motor_table_toml(path);
   const std::string text = read_whole_file(path);
   std::istringstream in(text);
   std::string line;
@@ -310,13 +333,13 @@ std::vector<Eigen::VectorXd> rest_candidates(const mjModel* m, int count) {
 
 std::string degrees_list(const Eigen::VectorXd& q) {
   std::vector<std::string> s;
-  for (Eigen::Index i = 0; i < q.size(); ++i) s.push_back(fmt::format("{:.3f}", to_degrees(q[i])));
+  for (Eigen::Index i = 0; i < q.size(); ++i) s.push_back(fmt::format("{}", to_degrees(q[i])));
   std::string out;
   for (const std::string& x : s) out += (out.empty() ? "" : ", ") + x;
   return "[" + out + "]";
 }
 
-std::string point_text(const Eigen::Vector3d& p) { return fmt::format("[{:.5f}, {:.5f}, {:.5f}]", p.x(), p.y(), p.z()); }
+std::string point_text(const Eigen::Vector3d& p) { return fmt::format("[{}, {}, {}]", p.x(), p.y(), p.z()); }
 
 struct TemplatePath {
   Eigen::Vector3d center, normal, start_direction;
@@ -343,8 +366,8 @@ kind = "circle"
 center = {center}
 normal = {normal}
 start_direction = {dir}
-radius_m = {radius:.4f}
-speed_mps = {speed:.5f}
+radius_m = {radius}
+speed_mps = {speed}
 
 [metrics]
 reach_tolerance_m = 0.002
@@ -371,6 +394,7 @@ sample_time_s = 0.05
 
 [training]
 sample_time_s = 0.05
+weights = "{name}.neural.json"
 )",
       fmt::arg("model", model), fmt::arg("name", name), fmt::arg("r_cm", 100 * p.radius), fmt::arg("lap", lap),
       fmt::arg("speed_cm", 100 * p.speed), fmt::arg("duration", std::ceil(lap) + 2.0), fmt::arg("q0", degrees_list(r.start_q)),
@@ -387,6 +411,8 @@ ArmImportResult import_arm(const ArmImportOptions& o) {
   check_path_text(input, "arm file");
   if (!fs::is_regular_file(input)) throw InputError(input + ": no such arm file");
   check_path_option(o.out, "--out");
+  if (fs::path(o.out).extension() != ".xml")
+    throw InputError("--out: " + o.out + " must end in .xml (the scene template goes beside it, as .toml)");
   if (!(o.bus_voltage > 0 && o.bus_voltage <= 1000)) throw InputError("--bus-voltage: must be in (0, 1000] V");
   if (!(o.default_speed_limit > 0 && o.default_speed_limit <= 100)) throw InputError("--speed-limit: must be in (0, 100] rad/s");
   ArmImportResult r;
@@ -510,10 +536,10 @@ ArmImportResult import_arm(const ArmImportOptions& o) {
   for_each_element(root, [&](XMLElement* e) {
     const std::string tag = e->Name();
     XMLElement* parent = e->Parent()->ToElement();
-    if (parent && std::strcmp(parent->Name(), "default") == 0 && tag != "default" && tag != "joint" && tag != "geom" &&
-        tag != "site" && tag != "mesh" && tag != "material" && tag != "camera" && tag != "light" && tag != "pair" &&
-        tag != "equality" && tag != "tendon")
-      doomed.push_back(e);  // general, motor, position, velocity, ...: actuator defaults
+    static const std::set<std::string> actuator_tags = {"general",  "motor",  "position",    "velocity", "cylinder",
+                                                        "muscle",   "adhesion", "intvelocity", "damper"};
+    if (parent && std::strcmp(parent->Name(), "default") == 0 && actuator_tags.count(tag))
+      doomed.push_back(e);  // actuator defaults would set the new motors' terms
     if (parent && std::strcmp(parent->Name(), "sensor") == 0 && tag.rfind("actuator", 0) == 0) {
       r.warnings.push_back(fmt::format("sensor <{}> {}removed: its actuator is replaced", tag,
                                        e->Attribute("name") ? "'" + attr(e, "name") + "' " : ""));
