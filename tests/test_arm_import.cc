@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <string>
 
@@ -184,6 +186,34 @@ TEST(ArmImport, CheckReportsEveryViolationWithItsFix) {
   const Eigen::Vector3d lever = good.hand_rest - anchor, weight(0, 0, -kCheckPayloadKg * 9.81);
   const double payload_torque = -axis.dot(lever.cross(weight));  // what the motor must supply
   EXPECT_NEAR(good.gravity_torque[1], d->qfrc_inverse[1] + payload_torque, 1e-9);
+}
+
+// The commands: `arm import` prints the motor table it wrote (the shoulder's stall torque, no-load
+// speed and back-EMF damping as the compiled model's gainprm give them); `check ARM.xml` is the
+// arm alone: 0 and the hand, reach and holding on the imported arm, 1 and every violation on the
+// published one.
+TEST(ArmImport, Commands) {
+  const std::string dir = test::temp_dir("arm_import_cli");
+  const test::CommandResult imported =
+      test::run_armsim("arm import " + fixture("menagerie_style6.xml") + " --out " + dir + "/six.xml");
+  ASSERT_EQ(imported.exit_code, 0) << imported.output;
+  const ModelPtr m = load_arm_model(dir + "/six.xml");
+  const MotorParams shoulder = motor_params(m.get(), 1);
+  const double v = m->actuator_ctrlrange[3];
+  EXPECT_NE(imported.output.find(fmt::format("{:>11.4g} {:>13.4g} {:>14.4g}", shoulder.joint_stall_torque(v),
+                                             shoulder.joint_no_load_speed(v), shoulder.joint_damping())),
+            std::string::npos)
+      << imported.output;
+  EXPECT_TRUE(fs::exists(dir + "/six.toml"));
+  const test::CommandResult good = test::run_armsim("check " + dir + "/six.xml");
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+  EXPECT_NE(good.output.find("0 violations"), std::string::npos) << good.output;
+  EXPECT_NE(good.output.find("reach: the hand"), std::string::npos) << good.output;
+  const test::CommandResult bad = test::run_armsim("check " + fixture("menagerie_style6.xml"));
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  size_t violations = 0;
+  for (size_t at = bad.output.find("VIOLATION"); at != std::string::npos; at = bad.output.find("VIOLATION", at + 1)) ++violations;
+  EXPECT_EQ(violations, 8u) << bad.output;
 }
 
 // Bad input: exit 2, a message naming the file and what is wrong, nothing written.
