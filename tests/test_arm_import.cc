@@ -157,18 +157,23 @@ TEST(ArmImport, HoldsItselfAtRestAndTheTemplateLoads) {
 
 TEST(ArmImport, CheckReportsEveryViolationWithItsFix) {
   const ArmCheckReport bad = check_arm_file(fixture("menagerie_style6.xml"));
-  // Six position servos (not DC motors), no ee site, no payload body; the missing mesh a warning.
-  int motors = 0, ee = 0, payload = 0;
+  // Six position servos (not DC motors), one of them with an asymmetric ctrlrange, no ee site, no
+  // payload body; the missing mesh, the forceranges and the 2 ms step are warnings.
+  int motors = 0, ee = 0, payload = 0, limits = 0, forceranges = 0;
   for (const ArmViolation& v : bad.violations) {
     EXPECT_FALSE(v.fix.empty()) << v.what;
     motors += v.what.find("not an armature DC motor") != std::string::npos;
     ee += v.what.find("site 'ee'") != std::string::npos;
     payload += v.what.find("body 'payload'") != std::string::npos;
+    limits += v.what.find("actuator 'shoulder_lift': every motor needs ctrllimited") != std::string::npos;
   }
+  for (const std::string& w : bad.warnings) forceranges += w.find("forcerange clips") != std::string::npos;
+  EXPECT_EQ(limits, 1);
+  EXPECT_EQ(forceranges, 6);
   EXPECT_EQ(motors, 6);
   EXPECT_EQ(ee, 1);
   EXPECT_EQ(payload, 1);
-  EXPECT_EQ(bad.violations.size(), 8u);
+  EXPECT_EQ(bad.violations.size(), 9u);
   ASSERT_FALSE(bad.warnings.empty());
   EXPECT_NE(bad.warnings[0].find("base_mesh"), std::string::npos);
   const ArmImportResult r = import_fixture("four_joint.urdf", "check");
@@ -190,7 +195,7 @@ TEST(ArmImport, CheckReportsEveryViolationWithItsFix) {
 
 // The commands: `arm import` prints the motor table it wrote (the shoulder's stall torque, no-load
 // speed and back-EMF damping as the compiled model's gainprm give them); `check ARM.xml` is the
-// arm alone: 0 and the hand, reach and holding on the imported arm, 1 and every violation on the
+// arm alone: 0 and the hand, reach and holding on the imported arm, 1 and all 9 violations on the
 // published one.
 TEST(ArmImport, Commands) {
   const std::string dir = test::temp_dir("arm_import_cli");
@@ -213,7 +218,7 @@ TEST(ArmImport, Commands) {
   EXPECT_EQ(bad.exit_code, 1) << bad.output;
   size_t violations = 0;
   for (size_t at = bad.output.find("VIOLATION"); at != std::string::npos; at = bad.output.find("VIOLATION", at + 1)) ++violations;
-  EXPECT_EQ(violations, 8u) << bad.output;
+  EXPECT_EQ(violations, 9u) << bad.output;
 }
 
 // Bad input: exit 2, a message naming the file and what is wrong, nothing written.

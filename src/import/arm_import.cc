@@ -749,6 +749,22 @@ ArmCheckReport check_arm_file(const std::string& path) {
   if (!drawn && m->nbody > 1)
     r.warnings.push_back("no geom of the arm's bodies is in a drawn group (armsim draws geom groups 0-2): the arm is "
                          "invisible in videos; set group=\"0\" on its collision geoms");
+  // The scene loader's check of the motors' voltage limit (scene.cc, read_voltage_limit), on the arm alone.
+  for (int a = 0; a < m->nu; ++a) {
+    const double limit = m->actuator_ctrlrange[1];
+    if (!m->actuator_ctrllimited[a] || !(limit > 0) || m->actuator_ctrlrange[2 * a] != -limit ||
+        m->actuator_ctrlrange[2 * a + 1] != limit)
+      r.violations.push_back({fmt::format("actuator {}: every motor needs ctrllimited=\"true\" and the same symmetric "
+                                          "ctrlrange (\"-L L\" volts) as the first", label(m.get(), mjOBJ_ACTUATOR, a)),
+                              "set ctrllimited=\"true\" ctrlrange=\"-L L\" with the bus voltage L on every motor"});
+    // Terms the DC motor model does not have: a clip the controllers do not know of, a bias.
+    if (m->actuator_forcelimited[a])
+      r.warnings.push_back(fmt::format("actuator {}: forcerange clips the motor's torque, which no controller knows of; "
+                                       "remove it (the voltage limit bounds the torque)", label(m.get(), mjOBJ_ACTUATOR, a)));
+  }
+  if (m->opt.timestep != 0.001)
+    r.warnings.push_back(fmt::format("timestep {} s: the shipped controllers sample at 1 ms, a multiple of the timestep; "
+                                     "set <option timestep=\"0.001\"/>", m->opt.timestep));
   if (!r.violations.empty()) return r;
 
   const std::vector<MotorParams> motors = motor_params(m.get());
