@@ -116,6 +116,23 @@ TEST(Bench, ComputeHasItsOwnThreshold) {
   EXPECT_NE(change_of(cmp.runs[1], kBenchComputeKey)->why.find("slower"), std::string::npos);
 }
 
+// A slowdown must pass the absolute floor too: two benches of the same code can see ctc's median go
+// from 1.6 to 2.2 us (+39 %), which is noise, while 10 -> 12.6 us (+26 %) passes both.
+TEST(Bench, ComputeSlowdownsBelowTheFloorAreNoise) {
+  const BenchThresholds t;
+  Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "y")});
+  old_bench.runs[0].metrics[kBenchComputeKey] = 1.6;
+  Bench new_bench = old_bench;
+  new_bench.runs[0].metrics[kBenchComputeKey] = 2.2;
+  new_bench.runs[1].metrics[kBenchComputeKey] = 12.6;
+  const BenchComparison cmp = compare_benches(old_bench, new_bench, t);
+  EXPECT_FALSE(cmp.runs[0].regression()) << change_of(cmp.runs[0], kBenchComputeKey)->why;
+  EXPECT_TRUE(cmp.runs[1].regression());
+  BenchThresholds no_floor = t;
+  no_floor.compute_floor_us = 0;
+  EXPECT_TRUE(compare_benches(old_bench, new_bench, no_floor).runs[0].regression());
+}
+
 TEST(Bench, RunsInOneBenchOnlyAreListedNotFailures) {
   const Bench old_bench = bench_of({bench_run("a", "x"), bench_run("a", "gone")});
   const Bench new_bench = bench_of({bench_run("b", "x"), bench_run("a", "x")});

@@ -75,6 +75,12 @@ void add_bench_commands(CLI::App& app, CommandActions& actions) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1e6))
       ->needs(compare);
+  bench->add_option("--compute-floor", bo.thresholds.compute_floor_us,
+                    "With --compare: ... and slower by more than this many microseconds (below it, a change is "
+                    "timer and scheduler noise)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6))
+      ->needs(compare);
   add_duration_option(bench, bo.duration);
   add_set_option(bench, bo.overrides);
   bench->add_flag("--quiet,-q", bo.quiet, "No progress on stderr");

@@ -112,7 +112,15 @@ double TableReader::number(const std::string& key, double fallback) const {
 }
 
 double TableReader::number(const std::string& key, double fallback, const Range& range) const {
-  return range.check(*this, key, number(key, fallback));
+  if (has(key)) return range.check(*this, key, number(key));
+  // A default out of range conflicts with another value the user set (a 2 s scene and the 5 s
+  // default settling time): say it is the default, and which key to set.
+  try {
+    return range.check(*this, key, number(key, fallback));
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}; {} is the default, as the file does not set '{}': set it", e.what(), fallback,
+                                 field(key)));
+  }
 }
 
 double TableReader::number(const std::string& key, const Range& range) const { return range.check(*this, key, number(key)); }

@@ -13,7 +13,7 @@ inline double to_degrees(double radians) { return radians * 180 / kPi; }
 
 // Physics steps in `interval` seconds: it must be a positive multiple of the timestep `dt`, else
 // an InputError "WHAT: ... is not a positive multiple of the physics timestep" (what names the
-// file and field).
-long steps_per(double interval, double dt, const std::string& what);
+// file and field), followed by `fix` when given (what to change).
+long steps_per(double interval, double dt, const std::string& what, const std::string& fix = "");
 
 }  // namespace armsim

@@ -318,9 +318,10 @@ BenchComparison compare_benches(const Bench& old_bench, const Bench& new_bench, 
         if (std::isfinite(o) && std::isnan(n)) {
           ch.regression = true;  // e.g. it no longer reaches the path
           ch.why = "no value any more";
-        } else if (worse_pct > limit) {
+        } else if (worse_pct > limit && (!is_compute || std::abs(n - o) > thresholds.compute_floor_us)) {
           ch.regression = true;
-          ch.why = fmt::format("{} by more than {} %", is_compute ? "slower" : "worse", limit);
+          ch.why = is_compute ? fmt::format("slower by more than {} % and {} us", limit, thresholds.compute_floor_us)
+                              : fmt::format("worse by more than {} %", limit);
         }
       }
       if (judged && key == kBenchComplianceKey && compliance_of(o) == Compliance::kCompliant &&
@@ -349,10 +350,11 @@ std::string bench_comparison_markdown(const BenchComparison& cmp, const Bench& o
     fmt::format_to(out, "\nThe two benches ran on different hosts: compute times, memory and wall clock are not comparable.\n");
   fmt::format_to(out,
                  "\nRegression: a tracking metric ({}) worse by more than {} %, the compute per sample (median) slower "
-                 "by more than {} %, a metric with no value any more, a run that no longer keeps the speed limit ({}), or a run "
+                 "by more than {} % and {} us, a metric with no value any more, a run that no longer keeps the speed limit ({}), or a run "
                  "that no longer completes. The other "
                  "changes are shown, not judged.\n",
-                 join_names(bench_tracking_keys()), cmp.thresholds.tracking_pct, cmp.thresholds.compute_pct, compliance_rule());
+                 join_names(bench_tracking_keys()), cmp.thresholds.tracking_pct, cmp.thresholds.compute_pct,
+                 cmp.thresholds.compute_floor_us, compliance_rule());
   size_t regressions = 0, unchanged = 0;
   bool any_row = false;
   for (const RunComparison& rc : cmp.runs) {

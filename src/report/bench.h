@@ -58,6 +58,9 @@ std::string bench_markdown(const Bench& bench);
 struct BenchThresholds {
   double tracking_pct = 10;  // a tracking metric (bench_tracking_keys) worse by more than this
   double compute_pct = 25;   // compute per sample (median) slower by more than this
+  // ... and by more than this many microseconds: a 1.6 -> 2.2 us median is +39 % but within the
+  // timer's and the scheduler's noise on a shared machine.
+  double compute_floor_us = 2.0;
 };
 
 // The metrics held to thresholds.tracking_pct: the tracking errors and the time to reach the path

@@ -53,8 +53,17 @@ BuiltController build_controller(const Scene& scene, const std::string& name, co
   setup.params.record_into(b.parameters);
   b.controller = entry.make(setup);
   setup.params.reject_unknown_keys();  // here, so that no controller has to remember it
-  steps_per(b.controller->sample_time(), scene.model->opt.timestep,
-            fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table));
+  // A sample time the scene does not set is the controller's default: name it as such, and the fix
+  // that suits every controller (the arm's timestep), not a key the user never wrote.
+  const std::string what = setup.params.has("sample_time_s")
+                               ? fmt::format("{}: field 'controllers.{}.sample_time_s'", scene.file, b.table)
+                               : fmt::format("{}: controller '{}' (its default sample time: [controllers.{}] "
+                                             "sample_time_s is not set)", scene.file, name, b.table);
+  steps_per(b.controller->sample_time(), scene.model->opt.timestep, what,
+            fmt::format("the timestep is the arm's <option timestep=\"{}\"/> in {}: armsim's controllers sample at "
+                        "multiples of 1 ms, so set <option timestep=\"0.001\"/> there{}",
+                        scene.model->opt.timestep, scene.model_file,
+                        setup.params.has("sample_time_s") ? "" : fmt::format(", or set [controllers.{}] sample_time_s", b.table)));
   return b;
 }
 
