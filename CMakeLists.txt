@@ -166,7 +166,7 @@ armsim_layer(neural PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json fm
 armsim_layer(scene LAYERS arm PRIVATE fmt::fmt OpenSSL::Crypto)
 # Small dense convex QPs for the predictive controllers (Debian 12 packages no OSQP or qpOASES).
 armsim_layer(optim PUBLIC Eigen3::Eigen)
-armsim_layer(controllers LAYERS arm neural OWNS nlopt.hpp PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
+armsim_layer(controllers LAYERS arm neural optim OWNS nlopt.hpp PRIVATE NLopt::nlopt_cxx fmt::fmt ${CMAKE_DL_LIBS})
 armsim_layer(sim LAYERS controllers scene PRIVATE fmt::fmt)
 # Training the neural model on the scene's approximate arm (`armsim train`): the controllers need
 # only the model it writes, so it sits above them, beside the simulation.

@@ -15,6 +15,7 @@
 #include <armsim/controllers/nmpc/model_nmpc.h>
 #include <armsim/controllers/nmpc/neuro_nmpc.h>
 #include <armsim/controllers/nmpc/nmpc_plus.h>
+#include <armsim/controllers/nmpc/nmpc_rti.h>
 #include <armsim/controllers/pid.h>
 #include <armsim/controllers/plugin.h>
 #include <armsim/core/text.h>
@@ -37,6 +38,8 @@ std::deque<ControllerEntry>& registry() {
       {"pid", JointPidController::summary(), make<JointPidController>, "", ""},
       {"adaptive", AdaptiveController::summary(), make<AdaptiveController>, "", ""},
       {"nmpc-model", "oracle NMPC: the nmpc cost and solver predicting with the nominal MuJoCo model", make_model_nmpc, "nmpc", ""},
+      {"nmpc-rti", "NMPC as a real-time iteration: one Gauss-Newton QP step per sample, nmpc's networks, speed limit in the QP", make_neuro_nmpc_rti, "", ""},
+      {"nmpc-rti-model", "oracle nmpc-rti: the same solver predicting with the nominal MuJoCo model", make_model_nmpc_rti, "nmpc-rti", ""},
       {"constant", "open loop: constant voltages (benchmark baseline)", make<ConstantVoltageController>, "", ""},
   };
   return entries;

@@ -49,10 +49,8 @@ NeuralPredictionSettings read_neural_prediction_settings(const TableReader& r) {
 
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) { return make_neuro_nmpc_with(setup, {}); }
 
-std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
-  const TableReader& p = setup.params;
-  const NmpcTable table = read_nmpc_table(setup, defaults);
-  const NeuralPredictionSettings& neural = table.neural;
+std::unique_ptr<NeuralPrediction> make_neural_prediction(const ControllerSetup& setup,
+                                                         const NeuralPredictionSettings& neural) {
   const std::string weights =
       neural.weights.empty()
           ? default_weights_file(setup.model_file)
@@ -61,10 +59,14 @@ std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, c
   try {
     model = NeuralModel::load(weights, setup_joints(setup));
   } catch (const ModelFileError& e) {
-    p.fail("weights", e.what());
+    setup.params.fail("weights", e.what());
   }
-  return std::make_unique<NmpcController>(
-      setup, table.optimiser, std::make_unique<NeuralPrediction>(std::move(model), neural.online, neural.online_training));
+  return std::make_unique<NeuralPrediction>(std::move(model), neural.online, neural.online_training);
+}
+
+std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
+  const NmpcTable table = read_nmpc_table(setup, defaults);
+  return std::make_unique<NmpcController>(setup, table.optimiser, make_neural_prediction(setup, table.neural));
 }
 
 }  // namespace armsim

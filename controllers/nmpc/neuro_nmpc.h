@@ -37,6 +37,11 @@ class NeuralPrediction : public PredictionModel {
   int rejected_ = 0;
 };
 
+// The networks of `neural.weights` (relative to the scene; empty: the arm's own) with their
+// on-line learning; a file that does not load is an InputError on the key `weights`.
+std::unique_ptr<NeuralPrediction> make_neural_prediction(const ControllerSetup& setup,
+                                                         const NeuralPredictionSettings& neural);
+
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup);
 // The same with other defaults for the keys the scene's table leaves out (nmpc-plus).
 std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults);

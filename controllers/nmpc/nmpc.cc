@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <armsim/arm/chain_kinematics.h>
 #include <armsim/core/units.h>
 
 namespace armsim {
@@ -118,9 +117,6 @@ NmpcSettings read_nmpc_settings(const TableReader& r, int joints, const NmpcSett
   return s;
 }
 
-namespace {
-
-// The arm's joint count from the setup, checked against everything else that has one.
 int checked_joints(const ControllerSetup& setup, const PredictionModel* model) {
   if (!setup.kinematics) throw std::invalid_argument("NMPC: the controller setup has no arm kinematics");
   if (!model) throw std::invalid_argument("NMPC: no prediction model");
@@ -140,15 +136,12 @@ int checked_joints(const ControllerSetup& setup, const PredictionModel* model) {
   return n;
 }
 
-}  // namespace
-
 NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings& settings,
                                std::unique_ptr<PredictionModel> model)
     : settings_(settings),
       model_(std::move(model)),
       path_(setup.path),
       kinematics_(setup.kinematics),
-      chain_(dynamic_cast<const ChainKinematics*>(kinematics_.get())),
       n_(checked_joints(setup, model_.get())),
       rest_q_(setup.rest_q.size() ? setup.rest_q : Eigen::VectorXd::Zero(n_)),
       voltage_limit_(setup.voltage_limit),
@@ -158,9 +151,7 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       A_(Eigen::MatrixXd::Zero(2 * n_, 2 * n_)),
       B_(Eigen::MatrixXd::Zero(2 * n_, n_)),
       references_(settings.prediction_horizon + 1),
-      J_(3, n_),
-      dJ_(3, n_ * n_),
-      dv_dq_(3, n_),
+      errors_(kinematics_),
       stage_gradient_(2 * n_),
       x0_(Eigen::VectorXd::Zero(2 * n_)),
       cached_u_(n_ * settings.control_horizon),
@@ -190,19 +181,10 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
   const int n = n_;
   const auto q = x.head(n), qd = x.tail(n);
   // The partials d J / d q serve the velocity term's gradient only.
-  const bool partials = gradient && r_ > 0;
-  bool have_partials = false;
-  Eigen::Vector3d p;
-  if (chain_) {
-    Eigen::Ref<Eigen::Matrix3Xd> dJ(dJ_);
-    chain_->position_jacobian(q, p, J_, partials ? &dJ : nullptr);
-    have_partials = partials;
-  } else {
-    kinematics_->jacobian(q, J_);
-    p = kinematics_->position(q);
-  }
-  const Eigen::Vector3d dp_vec = p - ref.position;
-  const Eigen::Vector3d dv_vec = J_ * qd - ref.velocity;
+  EndEffectorError& e = errors_;
+  e.evaluate(q, qd, ref, gradient && r_ > 0);
+  const Eigen::Vector3d& dp_vec = e.position_error();
+  const Eigen::Vector3d& dv_vec = e.velocity_error();
   const double dp = dp_vec.norm(), dv = dv_vec.norm();
   const Normalised fp = normalise(dp, settings_.dp_min, settings_.dp_max);
   const Normalised fv = normalise(dv, settings_.dv_min, settings_.dv_max);
@@ -212,14 +194,11 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
   if (!gradient) return cost;
   Eigen::RowVectorXd& g = *gradient;
   g.setZero();
-  if (q_ > 0 && fp.slope > 0 && dp > 1e-12) g.head(n).noalias() += (q_ * fp.slope / dp) * dp_vec.transpose() * J_;
+  if (q_ > 0 && fp.slope > 0 && dp > 1e-12) g.head(n).noalias() += (q_ * fp.slope / dp) * dp_vec.transpose() * e.jacobian();
   if (r_ > 0 && fv.slope > 0 && dv > 1e-12) {
-    // v = J(q) qd: dv/dq has columns dJ/dq_k qd, dv/dqd = J.
-    if (!have_partials) kinematics_->jacobian_partials(q, dJ_);
-    for (int k = 0; k < n; ++k) dv_dq_.col(k).noalias() = dJ_.middleCols(k * n, n) * qd;
     const Eigen::RowVector3d w = r_ * fv.slope / dv * dv_vec.transpose();
-    g.head(n).noalias() += w * dv_dq_;
-    g.segment(n, n).noalias() += w * J_;
+    g.head(n).noalias() += w * e.velocity_error_dq();
+    g.segment(n, n).noalias() += w * e.jacobian();
   }
   // d/dq of wp |q - q_rest|^2.
   if (wp > 0) g.head(n) += (2 * wp) * (q - rest_q_).transpose();

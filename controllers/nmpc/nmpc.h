@@ -34,10 +34,9 @@
 #include <string>
 
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/nmpc/end_effector_error.h>
 
 namespace armsim {
-
-class ChainKinematics;
 
 using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 using ConstVectorRef = const Eigen::Ref<const Eigen::VectorXd>&;
@@ -98,6 +97,11 @@ struct NmpcSettings {
 // the joint count's, as above).
 NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3, const NmpcSettings& defaults = {});
 
+// The arm's joint count n from the setup, checked against everything else that has one (the
+// nominal model's nu and nv, the motors, the prediction model, rest_q): std::invalid_argument
+// naming what differs.
+int checked_joints(const ControllerSetup& setup, const PredictionModel* model);
+
 class NmpcController : public Controller {
  public:
   // n = setup.kinematics->joints() must equal the nominal model's nu and nv, the motor count and
@@ -150,7 +154,6 @@ class NmpcController : public Controller {
   std::unique_ptr<PredictionModel> model_;
   const Path* path_;
   std::shared_ptr<const ArmKinematics> kinematics_;
-  const ChainKinematics* chain_;  // kinematics_ when it is a chain (one forward pass per stage), else null
   int n_;  // joints
   Eigen::VectorXd rest_q_;  // n (zeros if the setup gave none)
   double voltage_limit_;
@@ -162,8 +165,8 @@ class NmpcController : public Controller {
   Eigen::MatrixXd A_, B_;                         // the model's Jacobians of one step
   std::vector<PathSample> references_;  // at t0 + j Ts, j = 1..Np (index j)
   double references_t0_ = NAN;
-  // Stage-cost scratch: J (3 x n), dJ/dq (3 x n^2), d v / d q (3 x n), d L / d x (2n).
-  Eigen::Matrix3Xd J_, dJ_, dv_dq_;
+  // Stage-cost scratch: the end effector's errors and their derivatives, d L / d x (2n).
+  EndEffectorError errors_;
   Eigen::RowVectorXd stage_gradient_;
   Eigen::VectorXd x0_;
   double t0_ = 0;
