@@ -13,6 +13,12 @@
 //     of whole roll-outs (issue 12), so <= 8.8 ms. Medians on this machine since: 25 ms with the
 //     substeps' linearisations chained, 16.5-17 ms with Euler on the motors' damping, and now
 //     with the exact derivatives of RNE (arm/rne_derivatives.h; README, "Speed").
+//  5. nmpc-rti (issue 26: one Gauss-Newton QP per sample), per sample: median <= 20 us at the
+//     paper's settings (rectangle, 0.2 s samples, horizon 1.0 s in 2 blocks: Np 5, Nc 2); <= 100 us
+//     at 20 ms with a 0.5 s horizon on the paper arm (rectangle); <= 300 us on the PUMA
+//     (puma_circle at its scene's nmpc-rti settings); the oracle nmpc-rti-model <= 1 ms (circle,
+//     20 ms, 0.5 s); each p99 at most 10 x its median. The sample time only sets the sizes: the
+//     networks' rate does not change their cost.
 //
 // The targets are on the wall clock (as `armsim run` reports it). Each sample's CPU time (this
 // thread's) is printed beside it for information: on a shared machine the wall clock also counts
@@ -188,6 +194,47 @@ void BM_NmpcSceneCpu(benchmark::State& state, const char* name) {
 }
 BENCHMARK_CAPTURE(BM_NmpcSceneCpu, rectangle, "rectangle")->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
 
+// ---------------------------------------------------------------------------------------------
+// 5. nmpc-rti: whole scenes with its table's keys overridden (--set), per-sample compute.
+
+struct RtiCase {
+  const char* key;  // collected()'s
+  const char* scene;
+  const char* controller;
+  std::vector<std::string> overrides;
+  double target_us;
+};
+const std::vector<RtiCase>& rti_cases() {
+  static const std::vector<RtiCase> cases = {
+      {"paper", "rectangle", "nmpc-rti",
+       {"controllers.nmpc-rti.sample_time_s=0.2", "controllers.nmpc-rti.horizon_s=1.0", "controllers.nmpc-rti.blocks=2"}, 20},
+      {"20ms", "rectangle", "nmpc-rti",
+       {"controllers.nmpc-rti.sample_time_s=0.02", "controllers.nmpc-rti.horizon_s=0.5"}, 100},
+      {"puma", "puma_circle", "nmpc-rti", {}, 300},
+      {"oracle", "circle", "nmpc-rti-model",
+       {"controllers.nmpc-rti.sample_time_s=0.02", "controllers.nmpc-rti.horizon_s=0.5"}, 1000},
+  };
+  return cases;
+}
+
+void BM_RtiScene(benchmark::State& state, int index) {
+  const RtiCase& c = rti_cases()[index];
+  const Scene s = load_validated_scene(std::string(ARMSIM_SOURCE_DIR) + "/models/scenes/" + c.scene + ".toml", c.overrides);
+  for (auto _ : state) {
+    const RunResult r = run_scene(s, c.controller);
+    state.SetIterationTime(r.wall_time);
+    Collected& out = collected(std::string("rti/") + c.key);
+    out.medians.push_back(r.metrics.step_time_us.median);
+    out.p99s.push_back(r.metrics.step_time_us.p99);
+    state.counters["sample_median_us"] = r.metrics.step_time_us.median;
+    state.counters["sample_p99_us"] = r.metrics.step_time_us.p99;
+  }
+}
+BENCHMARK_CAPTURE(BM_RtiScene, paper, 0)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_RtiScene, rectangle_20ms, 1)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_RtiScene, puma_circle, 2)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+BENCHMARK_CAPTURE(BM_RtiScene, oracle_circle_20ms, 3)->Unit(benchmark::kMillisecond)->UseManualTime()->Iterations(1)->Repetitions(kRepetitions);
+
 // One line of the summary: measured, target, ratio measured / target and PASS / FAIL.
 void report(const std::string& what, double value, const std::string& unit, double target, bool at_most) {
   const bool met = at_most ? value <= target : value >= target;
@@ -269,6 +316,17 @@ int main(int argc, char** argv) {
                  fmt::format("{}: per-sample compute", name), median(c.medians), median(c.p99s));
     }
     report(fmt::format("{}: whole scene, x real time", name), median(c.real_time_factors), "x", 100, false);
+  }
+  for (const RtiCase& rc : rti_cases()) {
+    const Collected& c = collected(std::string("rti/") + rc.key);
+    if (c.medians.empty()) continue;
+    std::string settings;
+    for (const std::string& o : rc.overrides) settings += " " + o.substr(o.rfind('.') + 1);
+    fmt::print("{} on {} ({}); medians over {} whole runs:\n", rc.controller, rc.scene,
+               settings.empty() ? "the scene's settings" : settings.substr(1), c.medians.size());
+    report(fmt::format("{} {}: sample median (us)", rc.controller, rc.key), median(c.medians), "us", rc.target_us, true);
+    report(fmt::format("{} {}: sample p99 / 10 x median (us)", rc.controller, rc.key), median(c.p99s), "us",
+           10 * median(c.medians), true);
   }
   return 0;  // the numbers are for people: noisy machines must not fail a build
 }
