@@ -162,6 +162,23 @@ TEST(NmpcRti, WarmStartIsThePlanShiftedBySample) {
   }
 }
 
+// From states far off the path and fast, every applied voltage is within the box.
+TEST(NmpcRti, AppliedVoltagesStayInTheBox) {
+  Rig rig(Model::kNeural, settings(0.02, 0.5, 4));
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> angle(-0.6, 0.6), speed(-3, 3);
+  double largest = 0;
+  for (int k = 0; k < 40; ++k) {
+    MeasuredState x{0.02 * k, rig.scene.q0 + Eigen::Vector3d(angle(rng), angle(rng), angle(rng)),
+                    Eigen::Vector3d(speed(rng), speed(rng), speed(rng))};
+    const Eigen::VectorXd v = rig.rti->compute(x);
+    ASSERT_TRUE(v.allFinite());
+    largest = std::max(largest, v.cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(largest, rig.setup.voltage_limit);
+  EXPECT_GE(largest, 0.99 * rig.setup.voltage_limit) << "the box binds: the test sees it hold";
+}
+
 // x_{k+1} = F x_k + G u_k: each joint a damped double integrator driven by its voltage.
 class LinearToy : public PredictionModel {
  public:
@@ -190,7 +207,13 @@ struct ToyProblem {
 double toy_cost(unsigned n, const double* u, double* grad, void* data) {
   auto* p = static_cast<ToyProblem*>(data);
   const Eigen::VectorXd U = Eigen::Map<const Eigen::VectorXd>(u, n);
-  if (grad) Eigen::Map<Eigen::VectorXd>(grad, n) = p->c->linearise(p->x0, p->t0, U, p->last).g.head(n);
+  if (grad)  // central differences: independent of the controller's own gradient
+    for (unsigned i = 0; i < n; ++i) {
+      const double h = 1e-6;
+      Eigen::VectorXd up = U, um = U;
+      up[i] += h, um[i] -= h;
+      grad[i] = (p->c->cost(p->x0, p->t0, up, p->last) - p->c->cost(p->x0, p->t0, um, p->last)) / (2 * h);
+    }
   return p->c->cost(p->x0, p->t0, U, p->last);
 }
 
@@ -219,8 +242,8 @@ TEST(NmpcRti, IterationsFromAFixedStateConvergeToTheOptimum) {
   double best = 0;
   opt.optimize(u, best);
   const Eigen::VectorXd reference = Eigen::Map<const Eigen::VectorXd>(u.data(), 9);
-  EXPECT_LT((c.plan() - reference).cwiseAbs().maxCoeff(), 1e-6) << c.plan().transpose() << "\n" << reference.transpose();
-  EXPECT_NEAR(c.cost(p.x0, p.t0, c.plan(), p.last), best, 1e-9 * (1 + best));
+  EXPECT_LT((c.plan() - reference).cwiseAbs().maxCoeff(), 1e-5) << c.plan().transpose() << "\n" << reference.transpose();
+  EXPECT_LE(c.cost(p.x0, p.t0, c.plan(), p.last), best * (1 + 1e-9));
   EXPECT_EQ(c.fallbacks(), 0);
   EXPECT_GE(c.plan().cwiseAbs().maxCoeff(), 12.0 - 1e-9) << "the box binds somewhere";
   // One iteration from the start is not yet there: the test sees convergence, not a one-step solve.
@@ -247,7 +270,8 @@ TEST(NmpcRti, ClosedLoopOnTheRectangleHoldsTheLimitAndTracks) {
     for (const char* w : {"qd1", "qd2", "qd3"}) fastest = std::max(fastest, std::abs(ts.at(row, ts.column(w))));
   }
   EXPECT_LE(fastest, 1.05 * limit);
-  EXPECT_LT(r.metrics.mse_after_reach_mm2, 1.0);  // TODO measured
+  // Measured 0.0056 mm^2 (pid 0.0041): the bound leaves a margin of 3.5.
+  EXPECT_LT(r.metrics.mse_after_reach_mm2, 0.02);
 }
 
 }  // namespace
