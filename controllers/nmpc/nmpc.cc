@@ -136,6 +136,20 @@ int checked_joints(const ControllerSetup& setup, const PredictionModel* model) {
   return n;
 }
 
+SpeedMargin::SpeedMargin(int joints, double limit, int samples)
+    : limit_(limit), samples_(static_cast<size_t>(samples)), limits_(Eigen::VectorXd::Constant(joints, limit)) {}
+
+void SpeedMargin::add(ConstVectorRef measured_qdot, ConstVectorRef predicted_qdot) {
+  // No allocation once the ring is full: the slots are reused.
+  Eigen::VectorXd& slot = errors_.size() < samples_ ? errors_.emplace_back(limits_.size()) : errors_[next_++ % errors_.size()];
+  slot = (measured_qdot - predicted_qdot).cwiseAbs();
+  for (Eigen::Index i = 0; i < limits_.size(); ++i) {
+    double margin = 0;
+    for (const Eigen::VectorXd& e : errors_) margin = std::max(margin, e[i]);
+    limits_[i] = std::max(limit_ - margin, 0.5 * limit_);
+  }
+}
+
 NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings& settings,
                                std::unique_ptr<PredictionModel> model)
     : settings_(settings),
@@ -172,7 +186,7 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       u_prev_(Eigen::VectorXd::Zero(n_)),
       offset_(Eigen::VectorXd::Zero(2 * n_)),
       predicted_now_(Eigen::VectorXd::Zero(2 * n_)),
-      speed_limits_(Eigen::VectorXd::Constant(n_, settings.qdot_max)) {
+      margin_(n_, settings.qdot_max, settings.speed_margin_samples) {
   if (!(settings_.posture_weight >= 0))
     throw std::invalid_argument("NMPC: posture_weight must be >= 0");
 }
@@ -294,13 +308,13 @@ void NmpcController::nlopt_speed_constraint(unsigned m, double* result, unsigned
   c->evaluate_cached(u, n, grad != nullptr);
   const Eigen::Index joints = c->n_;
   for (unsigned i = 0; i < m; ++i) {
-    const double w = c->cached_speeds_[i], max = c->speed_limits_[i % joints];  // rows: joints of stage 1, 2, ...
+    const double w = c->cached_speeds_[i], max = c->margin_.limits()[i % joints];  // rows: joints of stage 1, 2, ...
     result[i] = (w * w - max * max) / (2 * max);
   }
   if (grad) {  // row-major m x n
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> G(grad, m, n);
     for (unsigned i = 0; i < m; ++i)
-      G.row(i) = (c->cached_speeds_[i] / c->speed_limits_[i % joints]) * c->cached_speed_jacobian_.row(i);
+      G.row(i) = (c->cached_speeds_[i] / c->margin_.limits()[i % joints]) * c->cached_speed_jacobian_.row(i);
   }
 }
 
@@ -317,17 +331,8 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   if (has_previous_) {
     if (settings_.speed_margin) {
       // The model's one-step speed error before it learns from this transition.
-      // (No allocation once the ring is full: the slots are reused.)
       model_->step(x_prev_, u_prev_, predicted_now_, nullptr, nullptr);
-      Eigen::VectorXd& slot = speed_errors_.size() < static_cast<size_t>(settings_.speed_margin_samples)
-                                  ? speed_errors_.emplace_back(n_)
-                                  : speed_errors_[speed_error_next_++ % speed_errors_.size()];
-      slot = (x.tail(n_) - predicted_now_.tail(n_)).cwiseAbs();
-      for (int i = 0; i < n_; ++i) {
-        double margin = 0;
-        for (const Eigen::VectorXd& e : speed_errors_) margin = std::max(margin, e[i]);
-        speed_limits_[i] = std::max(settings_.qdot_max - margin, 0.5 * settings_.qdot_max);
-      }
+      margin_.add(x.tail(n_), predicted_now_.tail(n_));
     }
     model_->observe(x_prev_, u_prev_, x);
     if (settings_.offset_free) {

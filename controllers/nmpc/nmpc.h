@@ -97,6 +97,25 @@ struct NmpcSettings {
 // the joint count's, as above).
 NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3, const NmpcSettings& defaults = {});
 
+// The joint speed limit in the predictions, joint by joint, less the largest one-step error of the
+// model's predicted joint speed over the last `samples` samples, down to half the limit at most
+// (NmpcSettings::speed_margin): the limit then holds on the plant as far as the recent errors say.
+class SpeedMargin {
+ public:
+  SpeedMargin(int joints, double limit, int samples);
+  // The newest transition's measured speeds and the model's prediction of them, made before the
+  // model learns from it (n each).
+  void add(ConstVectorRef measured_qdot, ConstVectorRef predicted_qdot);
+  const Eigen::VectorXd& limits() const { return limits_; }  // rad/s, n
+
+ private:
+  double limit_;
+  size_t samples_;
+  Eigen::VectorXd limits_;
+  std::vector<Eigen::VectorXd> errors_;  // |one-step speed error| (n) of the last samples, a ring
+  size_t next_ = 0;
+};
+
 // The arm's joint count n from the setup, checked against everything else that has one (the
 // nominal model's nu and nv, the motors, the prediction model, rest_q): std::invalid_argument
 // naming what differs.
@@ -132,7 +151,7 @@ class NmpcController : public Controller {
   int decision_variables() const { return n_ * settings_.control_horizon; }
   int speed_constraints() const { return n_ * settings_.prediction_horizon; }
   long fallbacks() const { return fallbacks_; }
-  const Eigen::VectorXd& speed_limits() const { return speed_limits_; }  // in the predictions (rad/s, n)
+  const Eigen::VectorXd& speed_limits() const { return margin_.limits(); }  // in the predictions (rad/s, n)
 
  private:
   // Stage cost L(x) of state x (2n) against `ref`; d L / d x goes to `gradient` (2n, overwritten)
@@ -184,9 +203,7 @@ class NmpcController : public Controller {
   Eigen::VectorXd x_prev_;
   Eigen::VectorXd u_prev_;
   Eigen::VectorXd offset_, predicted_now_;  // offset-free: the filtered one-step error (2n), scratch
-  Eigen::VectorXd speed_limits_;             // per joint (n): qdot_max, less the margin if any
-  std::vector<Eigen::VectorXd> speed_errors_;  // |one-step speed error| (n) of the last samples, a ring
-  size_t speed_error_next_ = 0;
+  SpeedMargin margin_;  // per joint (n): qdot_max, less the margin if any
   double cost_ = NAN, previous_cost_ = NAN, bound_ = NAN, violation_ = 0;
   int status_ = 0, evaluations_ = 0;
   bool fell_back_ = false;

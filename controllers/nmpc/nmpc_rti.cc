@@ -56,6 +56,8 @@ NmpcRtiSettings read_nmpc_rti_settings(const ControllerSetup& setup) {
   s.speed_penalty = r.number(kSpeedPenalty);
   const double fallback = r.number(kSpeedLimitDeg) * kDegree;
   s.qdot_max = setup.joint_speed_limit > 0 ? setup.joint_speed_limit : fallback;
+  s.speed_margin = r.boolean("speed_margin", kDefaults.speed_margin);
+  s.speed_margin_samples = static_cast<int>(r.integer("speed_margin_samples", kDefaults.speed_margin_samples, 1, 1000));
   return s;
 }
 
@@ -79,10 +81,12 @@ NmpcRtiController::NmpcRtiController(const ControllerSetup& setup, const NmpcRti
       qp_(n_ * settings.blocks + 1, 2 * n_ * steps_),
       solver_(n_ * settings.blocks + 1, 2 * n_ * steps_),
       step_(Eigen::VectorXd::Zero(n_ * settings.blocks + 1)),
+      margin_(n_, settings.qdot_max, settings.speed_margin_samples),
       plan_(Eigen::VectorXd::Zero(n_ * settings.blocks)),
       u_last_(Eigen::VectorXd::Zero(n_)),
       x_(2 * n_),
-      x_prev_(Eigen::VectorXd::Zero(2 * n_)) {
+      x_prev_(Eigen::VectorXd::Zero(2 * n_)),
+      predicted_(2 * n_) {
   const int nb = settings_.blocks;
   if (nb < 1 || nb > steps_)
     throw std::invalid_argument(fmt::format("nmpc-rti: {} blocks for a horizon of {} samples", nb, steps_));
@@ -191,9 +195,10 @@ const DenseQp& NmpcRtiController::linearise(ConstVectorRef x0, double t0, const 
     qp_.A.block(row + n, 0, n, nu) = Sv;
     qp_.A.block(row + n, nu, n, 1).setConstant(1);
     const auto qd = states_[j].tail(n);
-    qp_.constraint_upper.segment(row, n) = (settings_.qdot_max - qd.array()).matrix();
+    const Eigen::VectorXd& limit = margin_.limits();
+    qp_.constraint_upper.segment(row, n) = limit - qd;
     qp_.constraint_lower.segment(row, n).setConstant(-inf);
-    qp_.constraint_lower.segment(row + n, n) = (-settings_.qdot_max - qd.array()).matrix();
+    qp_.constraint_lower.segment(row + n, n) = -limit - qd;
     qp_.constraint_upper.segment(row + n, n).setConstant(inf);
   }
   return qp_;
@@ -253,7 +258,13 @@ Eigen::VectorXd NmpcRtiController::compute(const MeasuredState& measured) {
                                             measured.q.size(), measured.qdot.size(), n_));
   x_ << measured.q, measured.qdot;
   const auto t_update = std::chrono::steady_clock::now();
-  if (has_previous_) model_->observe(x_prev_, u_last_, x_);
+  if (has_previous_) {
+    if (settings_.speed_margin) {  // the model's error before it learns from this transition
+      model_->step(x_prev_, u_last_, predicted_, nullptr, nullptr);
+      margin_.add(x_.tail(n_), predicted_.tail(n_));
+    }
+    model_->observe(x_prev_, u_last_, x_);
+  }
   update_us_ = elapsed_us(t_update);
   if (has_previous_) plan_ = shifted(plan_);
   iterate(x_, measured.time);

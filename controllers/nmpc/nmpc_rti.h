@@ -21,6 +21,9 @@
 //       read_nmpc_settings' (0 for n <= 3, the NMPC's redundant-arm default above)
 //   moves b = 0..blocks-1: sqrt(move_weight) (U_b - U_{b-1}) in V, U_{-1} the input applied last:
 //     move_weight per V^2, not divided by N (it regularises the step and keeps G'G definite)
+// The speed limit in the QP is lowered, joint by joint, by the model's largest one-step speed error
+// over the last speed_margin_samples samples (to half the limit at most; `speed_margin`, as
+// nmpc-plus): the networks' predicted speeds run below the plant's by about that much.
 //   the slack: speed_penalty per rad/s of the largest predicted excess over the limit (plus
 //     speed_penalty / 2 s^2, so that the QP's Hessian is definite); exact as long as it exceeds
 //     the speed rows' multipliers, which the diagnostics show.
@@ -49,6 +52,9 @@ struct NmpcRtiSettings {
   double move_weight = 1e-3;       // per V^2
   double speed_penalty = 1e3;      // per rad/s
   double qdot_max = 35.0 * M_PI / 180;  // rad/s: the scene's joint speed limit, else qdot_max_deg_s
+  // The limit in the QP less the model's recent one-step speed errors (SpeedMargin, nmpc.h).
+  bool speed_margin = true;
+  int speed_margin_samples = 10;
   int steps() const;                    // N
 };
 
@@ -93,6 +99,7 @@ class NmpcRtiController : public Controller {
   int blocks() const { return settings_.blocks; }
   int block_of_step(int j) const { return block_of_step_[j]; }
   long fallbacks() const { return fallbacks_; }
+  const Eigen::VectorXd& speed_limits() const { return margin_.limits(); }  // in the QP (rad/s, n)
 
  private:
   // States and sensitivities of U from x0 into states_, sensitivities_.
@@ -120,7 +127,8 @@ class NmpcRtiController : public Controller {
   DenseQpSolver solver_;
   Eigen::VectorXd step_;  // [dU; s]
 
-  Eigen::VectorXd plan_, u_last_, x_, x_prev_;
+  SpeedMargin margin_;
+  Eigen::VectorXd plan_, u_last_, x_, x_prev_, predicted_;
   bool has_previous_ = false;
   double cost_ = NAN, slack_ = 0, speed_multipliers_ = 0;
   int qp_status_ = 0, qp_iterations_ = 0;
