@@ -105,7 +105,9 @@ TEST(NmpcRti, SpeedRowsAreTheRolloutLinearised) {
   NmpcRtiController& c = *rig.rti;
   std::mt19937 rng(11);
   const int nu = 3 * c.blocks(), rows = 3 * c.steps();
-  const double limit = c.settings().qdot_max;
+  // Before the first transition the margin is full: half the limit (nmpc_rti.h).
+  const Eigen::VectorXd limits = c.speed_limits();
+  EXPECT_EQ(limits, Eigen::VectorXd::Constant(3, 0.5 * c.settings().qdot_max));
   for (int trial = 0; trial < 5; ++trial) {
     const Eigen::VectorXd x0 = random_state(rig.scene, rng), U = random_plan(nu, 6, rng), last = Eigen::VectorXd::Zero(3);
     const DenseQp qp = c.linearise(x0, 1.0, U, last);
@@ -116,8 +118,8 @@ TEST(NmpcRti, SpeedRowsAreTheRolloutLinearised) {
       for (int i = 0; i < 3; ++i) {
         const int speed = 3 * j + i, upper = 6 * j + i, lower = 6 * j + 3 + i;
         // Upper row: qdot + S dU - s <= limit, so qdot = limit - its bound; lower: -limit - bound.
-        EXPECT_NEAR(limit - qp.constraint_upper[upper], base[speed], 1e-12);
-        EXPECT_NEAR(-limit - qp.constraint_lower[lower], base[speed], 1e-12);
+        EXPECT_NEAR(limits[i] - qp.constraint_upper[upper], base[speed], 1e-12);
+        EXPECT_NEAR(-limits[i] - qp.constraint_lower[lower], base[speed], 1e-12);
         const double predicted = base[speed] + qp.A.row(upper).head(nu).dot(dU);
         EXPECT_NEAR(predicted, moved[speed], 1e-3 * std::abs(moved[speed] - base[speed]) + 1e-9) << speed;
         EXPECT_EQ(qp.A.row(upper).head(nu), qp.A.row(lower).head(nu));
@@ -225,6 +227,7 @@ TEST(NmpcRti, IterationsFromAFixedStateConvergeToTheOptimum) {
   const ControllerSetup setup = make_controller_setup(scene, "nmpc-rti", nominal.get());
   NmpcRtiSettings s = settings(0.05, 0.5, 3);
   s.qdot_max = 100;  // rad/s: no speed row binds, the optimum is the box-constrained one
+  s.position_weight = 1;  // a well-conditioned problem, so that NLopt's optimum is sharp to 1e-5 V
   NmpcRtiController c(setup, s, std::make_unique<LinearToy>(s.sample_time));
   std::mt19937 rng(2);
   ToyProblem p{&c, random_state(scene, rng), Eigen::VectorXd::Zero(3), 2.0};

@@ -19,11 +19,11 @@ namespace {
 constexpr double kMm = 1e3;  // residuals in mm and mm/s
 const NmpcRtiSettings kDefaults;
 constexpr NumberKey kSampleTime{"sample_time_s", 0.02, Range::between(0.001, 0.2)};
-constexpr NumberKey kHorizon{"horizon_s", 0.5, Range::between(0.001, 10.0)};
-constexpr NumberKey kPositionWeight{"position_weight", 1.0, Range::positive(1e9)};
+constexpr NumberKey kHorizon{"horizon_s", 0.1, Range::between(0.001, 10.0)};
+constexpr NumberKey kPositionWeight{"position_weight", 30.0, Range::positive(1e9)};
 constexpr NumberKey kVelocityWeight{"velocity_weight", 0.01, Range::nonnegative(1e9)};
-constexpr NumberKey kMoveWeight{"move_weight", 1e-3, Range::positive(1e9)};
-constexpr NumberKey kSpeedPenalty{"speed_penalty", 1e3, Range::positive(1e12)};
+constexpr NumberKey kMoveWeight{"move_weight", 0.03, Range::positive(1e9)};
+constexpr NumberKey kSpeedPenalty{"speed_penalty", 1e7, Range::positive(1e12)};
 constexpr NumberKey kSpeedLimitDeg{"qdot_max_deg_s", 35.0, Range::positive(3600.0)};
 constexpr int kMaxSteps = 400;
 
@@ -101,6 +101,11 @@ NmpcRtiController::NmpcRtiController(const ControllerSetup& setup, const NmpcRti
     while (b + 1 < nb && j >= block_start_[b + 1]) ++b;
     block_of_step_[j] = b;
   }
+  // Before the model has been seen predicting, its speed error counts as the limit itself: the
+  // first samples (from rest, the networks not yet adapted) keep to half the limit.
+  if (settings_.speed_margin)
+    for (int k = 0; k < settings_.speed_margin_samples; ++k)
+      margin_.add(Eigen::VectorXd::Constant(n_, settings_.qdot_max), Eigen::VectorXd::Zero(n_));
   r_.setZero(steps_ * stage_rows_ + n_ * nb);
   G_.setZero(r_.size(), n_ * nb);
 }

@@ -44,13 +44,13 @@ namespace armsim {
 
 struct NmpcRtiSettings {
   double sample_time = 0.02;  // s
-  double horizon = 0.5;       // s
+  double horizon = 0.1;       // s
   int blocks = 4;
-  double position_weight = 1.0;    // per mm^2
+  double position_weight = 30;     // per mm^2
   double velocity_weight = 0.01;   // per (mm/s)^2
   double posture_weight = 0;       // per rad^2
-  double move_weight = 1e-3;       // per V^2
-  double speed_penalty = 1e3;      // per rad/s
+  double move_weight = 0.03;       // per V^2
+  double speed_penalty = 1e7;      // per rad/s
   double qdot_max = 35.0 * M_PI / 180;  // rad/s: the scene's joint speed limit, else qdot_max_deg_s
   // The limit in the QP less the model's recent one-step speed errors (SpeedMargin, nmpc.h).
   bool speed_margin = true;
