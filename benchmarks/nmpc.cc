@@ -321,7 +321,7 @@ int main(int argc, char** argv) {
     const Collected& c = collected(std::string("rti/") + rc.key);
     if (c.medians.empty()) continue;
     std::string settings;
-    for (const std::string& o : rc.overrides) settings += " " + o.substr(o.rfind('.') + 1);
+    for (const std::string& o : rc.overrides) settings += " " + o.substr(o.rfind('.', o.find('=')) + 1);
     fmt::print("{} on {} ({}); medians over {} whole runs:\n", rc.controller, rc.scene,
                settings.empty() ? "the scene's settings" : settings.substr(1), c.medians.size());
     report(fmt::format("{} {}: sample median (us)", rc.controller, rc.key), median(c.medians), "us", rc.target_us, true);
