@@ -273,8 +273,8 @@ TEST(NmpcRti, ClosedLoopOnTheRectangleHoldsTheLimitAndTracks) {
     for (const char* w : {"qd1", "qd2", "qd3"}) fastest = std::max(fastest, std::abs(ts.at(row, ts.column(w))));
   }
   EXPECT_LE(fastest, 1.05 * limit);
-  // Measured 0.0056 mm^2 (pid 0.0041): the bound leaves a margin of 3.5.
-  EXPECT_LT(r.metrics.mse_after_reach_mm2, 0.02);
+  // Measured 0.0016 mm^2 at the defaults (pid 0.0041): the bound leaves a margin of 3.
+  EXPECT_LT(r.metrics.mse_after_reach_mm2, 0.005);
 }
 
 }  // namespace
