@@ -34,10 +34,9 @@
 #include <string>
 
 #include <armsim/controllers/controller.h>
+#include <armsim/controllers/nmpc/end_effector_error.h>
 
 namespace armsim {
-
-class ChainKinematics;
 
 using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 using ConstVectorRef = const Eigen::Ref<const Eigen::VectorXd>&;
@@ -98,6 +97,30 @@ struct NmpcSettings {
 // the joint count's, as above).
 NmpcSettings read_nmpc_settings(const TableReader& params, int joints = 3, const NmpcSettings& defaults = {});
 
+// The joint speed limit in the predictions, joint by joint, less the largest one-step error of the
+// model's predicted joint speed over the last `samples` samples, down to half the limit at most
+// (NmpcSettings::speed_margin): the limit then holds on the plant as far as the recent errors say.
+class SpeedMargin {
+ public:
+  SpeedMargin(int joints, double limit, int samples);
+  // The newest transition's measured speeds and the model's prediction of them, made before the
+  // model learns from it (n each).
+  void add(ConstVectorRef measured_qdot, ConstVectorRef predicted_qdot);
+  const Eigen::VectorXd& limits() const { return limits_; }  // rad/s, n
+
+ private:
+  double limit_;
+  size_t samples_;
+  Eigen::VectorXd limits_;
+  std::vector<Eigen::VectorXd> errors_;  // |one-step speed error| (n) of the last samples, a ring
+  size_t next_ = 0;
+};
+
+// The arm's joint count n from the setup, checked against everything else that has one (the
+// nominal model's nu and nv, the motors, the prediction model, rest_q): std::invalid_argument
+// naming what differs.
+int checked_joints(const ControllerSetup& setup, const PredictionModel* model);
+
 class NmpcController : public Controller {
  public:
   // n = setup.kinematics->joints() must equal the nominal model's nu and nv, the motor count and
@@ -128,7 +151,7 @@ class NmpcController : public Controller {
   int decision_variables() const { return n_ * settings_.control_horizon; }
   int speed_constraints() const { return n_ * settings_.prediction_horizon; }
   long fallbacks() const { return fallbacks_; }
-  const Eigen::VectorXd& speed_limits() const { return speed_limits_; }  // in the predictions (rad/s, n)
+  const Eigen::VectorXd& speed_limits() const { return margin_.limits(); }  // in the predictions (rad/s, n)
 
  private:
   // Stage cost L(x) of state x (2n) against `ref`; d L / d x goes to `gradient` (2n, overwritten)
@@ -150,7 +173,6 @@ class NmpcController : public Controller {
   std::unique_ptr<PredictionModel> model_;
   const Path* path_;
   std::shared_ptr<const ArmKinematics> kinematics_;
-  const ChainKinematics* chain_;  // kinematics_ when it is a chain (one forward pass per stage), else null
   int n_;  // joints
   Eigen::VectorXd rest_q_;  // n (zeros if the setup gave none)
   double voltage_limit_;
@@ -162,8 +184,8 @@ class NmpcController : public Controller {
   Eigen::MatrixXd A_, B_;                         // the model's Jacobians of one step
   std::vector<PathSample> references_;  // at t0 + j Ts, j = 1..Np (index j)
   double references_t0_ = NAN;
-  // Stage-cost scratch: J (3 x n), dJ/dq (3 x n^2), d v / d q (3 x n), d L / d x (2n).
-  Eigen::Matrix3Xd J_, dJ_, dv_dq_;
+  // Stage-cost scratch: the end effector's errors and their derivatives, d L / d x (2n).
+  EndEffectorError errors_;
   Eigen::RowVectorXd stage_gradient_;
   Eigen::VectorXd x0_;
   double t0_ = 0;
@@ -181,9 +203,7 @@ class NmpcController : public Controller {
   Eigen::VectorXd x_prev_;
   Eigen::VectorXd u_prev_;
   Eigen::VectorXd offset_, predicted_now_;  // offset-free: the filtered one-step error (2n), scratch
-  Eigen::VectorXd speed_limits_;             // per joint (n): qdot_max, less the margin if any
-  std::vector<Eigen::VectorXd> speed_errors_;  // |one-step speed error| (n) of the last samples, a ring
-  size_t speed_error_next_ = 0;
+  SpeedMargin margin_;  // per joint (n): qdot_max, less the margin if any
   double cost_ = NAN, previous_cost_ = NAN, bound_ = NAN, violation_ = 0;
   int status_ = 0, evaluations_ = 0;
   bool fell_back_ = false;
