@@ -17,9 +17,9 @@
 namespace armsim {
 namespace {
 
-constexpr double kDt = 0.01;  // s between logged instants
+constexpr double kLogInterval = 0.01;  // s between logged instants
 
-// The fastest joint's speed at logged instant i (t = i * kDt), for a limit of 1 rad/s: 0.5 to
+// The fastest joint's speed at logged instant i (t = i * kLogInterval), for a limit of 1 rad/s: 0.5 to
 // 2 s, 1 at 2 s rising linearly to 2 at 3 s, 2 to 4 s, falling linearly to 1 at 5 s, then 0.5
 // but for one instant at 0.9 (8 s). The excess over 1 rad/s is a trapezoid of area
 // 0.5 + 1 + 0.5 = 2 rad, above the limit strictly inside (2 s, 5 s): instants 201..499.
@@ -31,7 +31,7 @@ double profile(int i) {
   return i == 800 ? 0.9 : 0.5;
 }
 
-// 10 s logged at kDt (1001 instants), three joints: the profile on the second joint, negated on
+// 10 s logged at kLogInterval (1001 instants), three joints: the profile on the second joint, negated on
 // the third one's side of it (|qdot| counts), a slow first joint. The path is within tolerance
 // from `reach_at` on (never when negative).
 Metrics run_metrics(double limit, double reach_at, double (*speed)(int) = profile, int instants = 1001) {
@@ -43,12 +43,12 @@ Metrics run_metrics(double limit, double reach_at, double (*speed)(int) = profil
   settings.joint_speed_limit = limit;
   MetricsAccumulator acc(settings, 3);
   for (int i = 0; i < instants; ++i) {
-    const double t = i * kDt;
+    const double t = i * kLogInterval;
     const bool inside = reach_at >= 0 && t >= reach_at - 1e-9;
     acc.log({t, inside ? 0.001 : 0.01, 0.0, inside ? 0.001 : 0.01},
             Eigen::Vector3d(0.3, i % 2 ? speed(i) : 0.0, i % 2 ? 0.0 : -speed(i)));
   }
-  return acc.metrics((instants - 1) * kDt);
+  return acc.metrics((instants - 1) * kLogInterval);
 }
 
 RunResult run_with(const Metrics& m, const std::string& controller = "c", bool complete = true) {
@@ -60,7 +60,7 @@ RunResult run_with(const Metrics& m, const std::string& controller = "c", bool c
   return r;
 }
 
-double column(const std::string& key, const Metrics& m) { return metric_column(key).value(run_with(m)); }
+double compliance_column(const std::string& key, const Metrics& m) { return metric_column(key).value(run_with(m)); }
 
 TEST(Compliance, FiguresMatchTheClosedForms) {
   const Metrics m = run_metrics(1.0, 6.0);
@@ -73,10 +73,10 @@ TEST(Compliance, FiguresMatchTheClosedForms) {
   EXPECT_DOUBLE_EQ(m.max_speed_ratio, 2.0);
   EXPECT_EQ(speed_compliance(m), Compliance::kExceeded);
   // The metric table's figures, in the reports' units (deg, deg/s).
-  EXPECT_NEAR(column("speed_excess_integral_deg", m), to_degrees(2.0), 1e-9);
-  EXPECT_NEAR(column("max_any_joint_speed_deg_s", m), to_degrees(2.0), 1e-9);
-  EXPECT_NEAR(column("max_any_joint_speed_after_reach_deg_s", m), to_degrees(0.9), 1e-9);
-  EXPECT_EQ(column("speed_limit_compliant", m), 0.0);
+  EXPECT_NEAR(compliance_column("speed_excess_integral_deg", m), to_degrees(2.0), 1e-9);
+  EXPECT_NEAR(compliance_column("max_any_joint_speed_deg_s", m), to_degrees(2.0), 1e-9);
+  EXPECT_NEAR(compliance_column("max_any_joint_speed_after_reach_deg_s", m), to_degrees(0.9), 1e-9);
+  EXPECT_EQ(compliance_column("speed_limit_compliant", m), 0.0);
   // A limit of 1.5 rad/s: the excess is the top of the trapezoid, 0.5 * (2 - 1.5) * (1 + 2) = 0.75 rad.
   const Metrics higher = run_metrics(1.5, 6.0);
   EXPECT_NEAR(higher.speed_excess_integral, 0.75, 1e-9);
@@ -87,7 +87,7 @@ TEST(Compliance, ARunThatNeverReachesThePathHasNoSpeedAfterReaching) {
   const Metrics m = run_metrics(1.0, -1);
   EXPECT_FALSE(m.transition_time);
   EXPECT_TRUE(std::isnan(m.max_any_joint_speed_after_reach));
-  EXPECT_TRUE(std::isnan(column("max_any_joint_speed_after_reach_deg_s", m)));
+  EXPECT_TRUE(std::isnan(compliance_column("max_any_joint_speed_after_reach_deg_s", m)));
   // The whole-run figures do not need the path.
   EXPECT_DOUBLE_EQ(m.max_any_joint_speed, 2.0);
   EXPECT_NEAR(m.speed_excess_integral, 2.0, 1e-9);

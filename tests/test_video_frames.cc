@@ -122,10 +122,10 @@ TEST(VideoFrames, ZoomInsetTellsControllersApartAtACorner) {
                          << " mm off) look alike at the corner";
 }
 
-// The palette gives a league's controllers (seven or eight) colours of their own: every pair apart
-// in RGB and in chromaticity (what tells overlaid arms apart under shading), repeating after eight.
-TEST(Palette, EightColoursAllApart) {
-  ASSERT_GE(kControllerColours, 8);
+// The palette gives a league's controllers (nine, the constant aside) colours of their own: every pair apart
+// in RGB and in chromaticity (what tells overlaid arms apart under shading), repeating after nine.
+TEST(Palette, NineColoursAllApart) {
+  ASSERT_GE(kControllerColours, 9);
   for (int a = 0; a < kControllerColours; ++a)
     for (int b = a + 1; b < kControllerColours; ++b) {
       const float* x = controller_colour(a).rgba;
@@ -165,7 +165,7 @@ std::vector<Eigen::Vector3d> arm_points(mjModel* model, mjData* data, const Eige
   return points;
 }
 
-// Overlaid, eight arms (the most the overlay draws) fanned evenly about the waist (45 degrees apart): points
+// Overlaid, nine arms (the most the overlay draws) fanned evenly about the waist (40 degrees apart): points
 // on each arm's links, projected with the renderer's camera, show that controller's legend colour
 // (chromaticity within 0.08, nearer to it than to any other colour of the palette) wherever no
 // other arm is in front: at least five of each arm's 27.

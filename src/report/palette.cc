@@ -14,11 +14,12 @@ constexpr NamedColour kColours[kControllerColours] = {
     {"vermillion", {0.835f, 0.369f, 0.0f, 1.0f}},      // #D55E00
     {"sky blue", {0.337f, 0.706f, 0.914f, 1.0f}},      // #56B4E9
     {"wine", {0.533f, 0.133f, 0.333f, 1.0f}},          // #882255 (Tol's muted; Okabe-Ito's eighth is black, lost in shade)
+    {"indigo", {0.2f, 0.133f, 0.533f, 1.0f}},          // #332288 (Tol's muted)
     {"yellow", {0.941f, 0.894f, 0.259f, 1.0f}},        // #F0E442 (last: the faintest on white)
 };
 }  // namespace
 
-// Beyond the eight, colours repeat (the figures tell those apart by their dash pattern).
+// Beyond the nine, colours repeat (the figures tell those apart by their dash pattern).
 const NamedColour& controller_colour(int i) { return kColours[((i % kControllerColours) + kControllerColours) % kControllerColours]; }
 
 std::string hex_colour(const NamedColour& c) {
