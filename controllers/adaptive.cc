@@ -86,7 +86,7 @@ std::string AdaptiveController::summary() {
 }
 
 Eigen::VectorXd AdaptiveController::compute(const MeasuredState& x) {
-  const JointReference& reference = task_.reference_at(x.time);
+  const JointReference& reference = task_.reference_at(x);
   const Eigen::VectorXd qdot_r = reference.qdot - lambda_ * (x.q - reference.q);
   const Eigen::VectorXd qddot_r = reference.qddot - lambda_ * (x.qdot - reference.qdot);
   const Eigen::VectorXd s = x.qdot - qdot_r;
@@ -116,6 +116,7 @@ void AdaptiveController::summarise(const std::vector<double>& /*sample_times*/,
                                    const std::vector<std::vector<double>>& diagnostics, double /*reach_time*/,
                                    std::vector<std::pair<std::string, double>>& metrics) const {
   if (!diagnostics.empty()) metrics.emplace_back("payload_estimate_end_kg", diagnostics.back()[0]);
+  task_.summarise(metrics);
 }
 
 }  // namespace armsim

@@ -21,7 +21,7 @@ std::string ComputedTorqueController::summary() {
 }
 
 Eigen::VectorXd ComputedTorqueController::compute(const MeasuredState& x) {
-  const JointReference& reference = task_.reference_at(x.time);
+  const JointReference& reference = task_.reference_at(x);
   const Eigen::VectorXd qddot_cmd =
       reference.qddot + kv_ * (reference.qdot - x.qdot) + kp_ * (reference.q - x.q);
   // Dry friction is compensated along the motion the loop asks for (reference speed plus the

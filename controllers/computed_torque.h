@@ -23,6 +23,11 @@ class ComputedTorqueController : public Controller {
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
   // q_ref1..n (rad), saturated.
+  // approach_join_time_s when the reference began with the limited approach.
+  void summarise(const std::vector<double>& /*sample_times*/, const std::vector<std::vector<double>>& /*diagnostics*/,
+                 double /*reach_time*/, std::vector<std::pair<std::string, double>>& metrics) const override {
+    task_.summarise(metrics);
+  }
   Diagnostics diagnostics() const override;
 
  private:

@@ -23,7 +23,7 @@ std::string ComputedTorqueIntegralController::summary() {
 }
 
 Eigen::VectorXd ComputedTorqueIntegralController::compute(const MeasuredState& x) {
-  const JointReference& reference = task_.reference_at(x.time);
+  const JointReference& reference = task_.reference_at(x);
   const Eigen::VectorXd error = reference.q - x.q;
   const Eigen::VectorXd correction = kp_ * error + ki_ * integral_.value();
   const Eigen::VectorXd qddot_cmd = reference.qddot + kv_ * (reference.qdot - x.qdot) + correction;

@@ -37,6 +37,11 @@ class ComputedTorqueIntegralController : public Controller {
   explicit ComputedTorqueIntegralController(const ControllerSetup& setup);
   double sample_time() const override { return sample_time_; }
   Eigen::VectorXd compute(const MeasuredState& x) override;
+  // approach_join_time_s when the reference began with the limited approach.
+  void summarise(const std::vector<double>& /*sample_times*/, const std::vector<std::vector<double>>& /*diagnostics*/,
+                 double /*reach_time*/, std::vector<std::pair<std::string, double>>& metrics) const override {
+    task_.summarise(metrics);
+  }
   Diagnostics diagnostics() const override;
 
  private:

@@ -1,32 +1,62 @@
-// What the joint-space laws (ctc, ctc-i, pid, adaptive) keep of their ControllerSetup: the task,
-// followed through the arm's inverse kinematics (each joint reference seeded by the last), and the
-// motors with their voltage limit.
+// What the joint-space laws (ctc, ctc-i, pid, adaptive, and any plug-in that wants it) keep of their
+// ControllerSetup: the task, followed through the arm's inverse kinematics (each joint reference
+// seeded by the last), the approach onto it, and the motors with their voltage limit.
+//
+// The approach (key `approach`, read from the controller's table; its default is the scene's
+// top-level `approach`): "direct" tracks the path's joint reference from t = 0, however far the
+// start is from it; "limited" begins with the time-optimal synchronised approach of
+// src/task/approach.h, planned at the first sample from the measured state at kApproachMargin times
+// the scene's limits, and joins the path's reference without a jump in position or speed.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <armsim/arm/dynamics.h>
 #include <armsim/controllers/controller.h>
+#include <armsim/task/approach.h>
 
 namespace armsim {
 
+// The approach is planned at this fraction of the scene's speed and acceleration limits, so that
+// a tracking controller's overshoot stays under the limits themselves.
+constexpr double kApproachMargin = 0.9;
+// When the scene states no acceleration limit, each joint's is derived from the arm at the start
+// pose: this fraction of what its motor's torque at the voltage and speed limits, less gravity and
+// dry friction, gives the joint's own inertia (M_ii) alone. The fraction leaves room for the
+// coupling to the other joints, the Coriolis torques and a payload no controller is told of.
+constexpr double kDerivedAccelerationShare = 0.5;
+
+// Per-joint acceleration limits (rad/s^2) of the rule above, from the nominal model `m` at pose
+// `q`, with `voltage_limit` (V) and `speed_limit` (rad/s; its back-EMF eats into the torque).
+// Throws std::invalid_argument when a joint's motor cannot hold it against gravity there.
+Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<MotorParams>& motors,
+                                           double voltage_limit, double speed_limit, const Eigen::VectorXd& q);
+
 class JointSpaceTask {
  public:
-  explicit JointSpaceTask(const ControllerSetup& s)
-      : path_(s.path),
-        kinematics_(s.kinematics),
-        motors_(s.motors),
-        voltage_limit_(s.voltage_limit),
-        reference_(joint_reference(*kinematics_, path_->sample(0.0), JointReference{})) {}
+  // Reads `approach` from s.params (InputError naming the field for a value other than "limited"
+  // or "direct", or "limited" in a scene without a joint speed limit).
+  explicit JointSpaceTask(const ControllerSetup& s);
 
-  // The joint reference at time t (inverse kinematics of the path's reference).
-  const JointReference& reference_at(double t) {
-    return reference_ = joint_reference(*kinematics_, path_->sample(t), reference_);
-  }
+  // The reference at the sample `x`: during the limited approach its profile, else the inverse
+  // kinematics of the path's reference at x.time. The first call plans the approach from x.
+  const JointReference& reference_at(const MeasuredState& x);
+  // The last one given (before the first sample: the path's at t = 0).
   const JointReference& reference() const { return reference_; }
+  bool limited_approach() const { return limited_; }
+  // When the limited approach joins the path's reference (s; 0 for the direct one or before the
+  // first sample), and the limits it was planned at (rad/s, rad/s^2; empty likewise).
+  double join_time() const { return join_time_; }
+  const Eigen::VectorXd& planned_speed_limit() const { return planned_speed_; }
+  const Eigen::VectorXd& planned_acceleration_limit() const { return planned_acceleration_; }
+  // Appends approach_join_time_s (the limited approach only): for a controller's summarise().
+  void summarise(std::vector<std::pair<std::string, double>>& metrics) const;
+
   // `volts` clipped to the limit; `saturated` says whether any was beyond it.
   Eigen::VectorXd clipped(const Eigen::VectorXd& volts, bool& saturated) const {
     saturated = volts.cwiseAbs().maxCoeff() > voltage_limit_;
@@ -37,11 +67,20 @@ class JointSpaceTask {
   double voltage_limit() const { return voltage_limit_; }
 
  private:
+  void plan(const MeasuredState& x);
+
   const Path* path_;
   std::shared_ptr<const ArmKinematics> kinematics_;
+  const mjModel* model_;
   std::vector<MotorParams> motors_;
-  double voltage_limit_;
-  JointReference reference_;
+  double voltage_limit_, speed_limit_, acceleration_limit_;
+  std::string scene_file_;
+  bool limited_ = false, planned_ = false;
+  double start_time_ = 0, join_time_ = 0;
+  Eigen::VectorXd planned_speed_, planned_acceleration_;
+  Approach approach_;
+  JointReference path_reference_;  // the inverse kinematics' chain along the path, sample by sample
+  JointReference reference_;       // what reference_at gave last
 };
 
 }  // namespace armsim

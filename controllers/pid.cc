@@ -21,7 +21,7 @@ std::string JointPidController::summary() {
 }
 
 Eigen::VectorXd JointPidController::compute(const MeasuredState& x) {
-  const JointReference& reference = task_.reference_at(x.time);
+  const JointReference& reference = task_.reference_at(x);
   const Eigen::VectorXd error = reference.q - x.q;
   Eigen::VectorXd volts = kp_ * error + ki_ * integral_.value() + kd_ * (reference.qdot - x.qdot);
   const std::vector<MotorParams>& motors = task_.motors();

@@ -25,7 +25,8 @@ namespace armsim {
 
 // Bumped whenever Controller, ControllerSetup or what they hold change layout. 3: diagnostics
 // declared once as a Diagnostics list (name, unit, value) in place of three virtual functions.
-constexpr int kPluginAbiVersion = 3;
+// 4: ControllerSetup's limits and approach; JointSpaceTask's approach (reference_at(MeasuredState)).
+constexpr int kPluginAbiVersion = 4;
 
 // Loads the plug-in at `path` once (a second load of the same file does nothing) and runs its
 // registration. InputError naming the file for a library that cannot be loaded, has no

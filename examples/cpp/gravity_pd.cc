@@ -36,7 +36,7 @@ class GravityPd : public armsim::Controller {
   // friction) + PD on the joint error, scaled by the joint-space inertia's diagonal so that the
   // same gains suit every joint; then the motors' inverse model turns torques into volts.
   Eigen::VectorXd compute(const armsim::MeasuredState& x) override {
-    const armsim::JointReference& r = task_.reference_at(x.time);
+    const armsim::JointReference& r = task_.reference_at(x);
     error_ = r.q - x.q;
     const Eigen::VectorXd inertia = armsim::joint_space_inertia(model_, data_.get(), x.q).diagonal();
     const Eigen::VectorXd feedback = inertia.cwiseProduct(kp_ * error_ + kd_ * (r.qdot - x.qdot));
@@ -45,6 +45,12 @@ class GravityPd : public armsim::Controller {
     Eigen::VectorXd volts = task_.clipped(armsim::voltages_for_joint_torques(task_.motors(), tau + feedback, x.qdot), saturated);
     saturated_ = saturated;
     return volts;
+  }
+
+  // The approach's join time (when the scene's `approach` or this table's is "limited").
+  void summarise(const std::vector<double>& /*sample_times*/, const std::vector<std::vector<double>>& /*diagnostics*/,
+                 double /*reach_time*/, std::vector<std::pair<std::string, double>>& metrics) const override {
+    task_.summarise(metrics);
   }
 
   // One diag_* column each in the time series: name, unit, and the value read after every sample.

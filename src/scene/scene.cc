@@ -183,6 +183,10 @@ void read_start(const TableReader& r, Scene& s) {
     s.joint_speed_limit = r.number("joint_speed_limit_deg_s", Range::positive(3600.0)) * kDeg;
   if (r.has("joint_acceleration_limit_deg_s2"))
     s.joint_acceleration_limit = r.number("joint_acceleration_limit_deg_s2", Range::positive(1e6)) * kDeg;
+  s.approach = r.string("approach", s.joint_speed_limit > 0 ? "limited" : "direct");
+  if (s.approach != "limited" && s.approach != "direct") r.fail("approach", "must be \"limited\" or \"direct\"");
+  if (s.approach == "limited" && !(s.joint_speed_limit > 0))
+    r.fail("approach", "\"limited\" needs joint_speed_limit_deg_s, which the scene does not state");
   const std::string elbow = r.string("elbow", "up");
   if (elbow != "up" && elbow != "down") r.fail("elbow", "must be \"up\" or \"down\"");
   IkSettings ik;

@@ -50,6 +50,10 @@ struct Scene {
   double joint_speed_limit = 0;
   // The arm's joint acceleration limit (rad/s^2, joint_acceleration_limit_deg_s2); 0: not stated.
   double joint_acceleration_limit = 0;
+  // `approach`: how the joint-space controllers begin, "limited" (the time-optimal approach under
+  // the limits, the default when the scene states a speed limit) or "direct" (the path's joint
+  // reference from t = 0, the default otherwise); a controller's table may override it.
+  std::string approach = "direct";
   std::shared_ptr<const ArmKinematics> kinematics;  // end-effector kinematics and IK of the arm
   std::shared_ptr<const Path> path;
   double duration = 0;

@@ -25,7 +25,7 @@ int TimeSeries::column(const std::string& name) const {
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy) {
   return ControllerSetup{scene.file, scene.model_file, scene.model_sha256, nominal_copy, scene.path.get(), scene.kinematics, motor_params(nominal_copy), scene.rest_q,
-                         scene.voltage_limit, scene.joint_speed_limit, scene.joint_acceleration_limit,
+                         scene.voltage_limit, scene.joint_speed_limit, scene.joint_acceleration_limit, scene.approach,
                          scene.controller_params(controller)};
 }
 
