@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,11 +13,19 @@
 
 namespace armsim {
 
+Eigen::VectorXd planned_speed_limit(const std::vector<MotorParams>& motors, double voltage_limit, double speed_limit) {
+  Eigen::VectorXd speed(static_cast<Eigen::Index>(motors.size()));
+  for (size_t i = 0; i < motors.size(); ++i)
+    speed[static_cast<Eigen::Index>(i)] =
+        kApproachMargin * std::min(speed_limit, kNoLoadSpeedShare * motors[i].joint_no_load_speed(voltage_limit));
+  return speed;
+}
+
 Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<MotorParams>& motors,
-                                           double voltage_limit, double speed_limit, const Eigen::VectorXd& q) {
+                                           double voltage_limit, const Eigen::VectorXd& speed, const Eigen::VectorXd& q) {
   const int n = m->nv;
-  if (q.size() != n || static_cast<int>(motors.size()) != n)
-    throw std::invalid_argument("derived_acceleration_limit: q and motors must have one entry per joint");
+  if (q.size() != n || speed.size() != n || static_cast<int>(motors.size()) != n)
+    throw std::invalid_argument("derived_acceleration_limit: q, speed and motors must have one entry per joint");
   DataPtr data = make_data(m);
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd gravity = nominal_joint_torques(m, data.get(), q, zero, zero);  // at rest: gravity alone
@@ -24,11 +33,11 @@ Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<M
   Eigen::VectorXd limit(n);
   for (int i = 0; i < n; ++i) {
     const MotorParams& motor = motors[static_cast<size_t>(i)];
-    const double spare = motor.joint_stall_torque(voltage_limit) - motor.joint_damping() * speed_limit -
+    const double spare = motor.joint_stall_torque(voltage_limit) - motor.joint_damping() * speed[i] -
                          std::abs(gravity[i]) - m->dof_frictionloss[i];
     if (!(spare > 0))
       throw std::invalid_argument(fmt::format("joint {}'s motor has no torque to spare against gravity at the start "
-                                              "pose at {} V and the speed limit",
+                                              "pose at {} V and its planned speed",
                                               i + 1, voltage_limit));
     limit[i] = kDerivedAccelerationShare * spare / inertia[i];
   }
@@ -68,11 +77,11 @@ void JointSpaceTask::plan(const MeasuredState& x) {
   planned_ = true;
   start_time_ = x.time;
   const int n = joints();
-  planned_speed_ = Eigen::VectorXd::Constant(n, kApproachMargin * speed_limit_);
+  planned_speed_ = planned_speed_limit(motors_, voltage_limit_, speed_limit_);
   try {
     planned_acceleration_ = kApproachMargin * (acceleration_limit_ > 0 ? Eigen::VectorXd::Constant(n, acceleration_limit_)
                                                                         : derived_acceleration_limit(model_, motors_, voltage_limit_,
-                                                                                                     speed_limit_, x.q));
+                                                                                                     planned_speed_, x.q));
   } catch (const std::invalid_argument& e) {
     throw InputError(fmt::format("{}: field 'joint_acceleration_limit_deg_s2': not stated, and none can be derived "
                                  "from the arm ({}): state it, or choose approach = \"direct\"",
@@ -87,9 +96,10 @@ void JointSpaceTask::plan(const MeasuredState& x) {
   };
   if (!plan_approach(x.q, x.qdot, target, planned_speed_, planned_acceleration_, ApproachSearch{}, approach_))
     throw InputError(fmt::format("{}: field 'approach': \"limited\" finds no time within {} s at which every joint "
-                                 "can join the path at {} x the speed limit ({:.1f} deg/s): the path's joints move "
-                                 "faster; choose approach = \"direct\"",
-                                 scene_file_, ApproachSearch{}.horizon, kApproachMargin, to_degrees(speed_limit_)));
+                                 "can join the path at the planned speeds ({:.1f} deg/s: {} x the speed limit or {} of the "
+                                 "motor's no-load speed): the path's joints move faster; choose approach = \"direct\"",
+                                 scene_file_, ApproachSearch{}.horizon, to_degrees(planned_speed_.minCoeff()),
+                                 kApproachMargin, kNoLoadSpeedShare));
   join_time_ = start_time_ + approach_.join_time();
 }
 

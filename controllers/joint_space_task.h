@@ -6,7 +6,7 @@
 // top-level `approach`): "direct" tracks the path's joint reference from t = 0, however far the
 // start is from it; "limited" begins with the time-optimal synchronised approach of
 // src/task/approach.h, planned at the first sample from the measured state at kApproachMargin times
-// the scene's limits, and joins the path's reference without a jump in position or speed.
+// the scene's limits (and within what the motors can do, below), and joins the path's reference without a jump in position or speed.
 #pragma once
 
 #include <Eigen/Core>
@@ -25,17 +25,26 @@ namespace armsim {
 // The approach is planned at this fraction of the scene's speed and acceleration limits, so that
 // a tracking controller's overshoot stays under the limits themselves.
 constexpr double kApproachMargin = 0.9;
+// No joint is planned faster than this share of its motor's no-load speed at the voltage limit
+// (the paper arm's waist: 19.6 deg/s at 12 V, under the scene's 35), so that torque is left to
+// accelerate it and to hold it on the reference: at the planned speed the back-EMF takes this share
+// of the stall torque.
+constexpr double kNoLoadSpeedShare = 0.75;
 // When the scene states no acceleration limit, each joint's is derived from the arm at the start
-// pose: this fraction of what its motor's torque at the voltage and speed limits, less gravity and
-// dry friction, gives the joint's own inertia (M_ii) alone. The fraction leaves room for the
-// coupling to the other joints, the Coriolis torques and a payload no controller is told of.
+// pose: this fraction of what its motor's torque at the voltage limit and the planned speed (less
+// the back-EMF's and the viscous torque), less gravity and dry friction, gives the joint's own
+// inertia (M_ii) alone. The fraction leaves room for the coupling to the other joints, the Coriolis
+// torques and a payload no controller is told of.
 constexpr double kDerivedAccelerationShare = 0.5;
 
+// The per-joint speeds (rad/s) the limited approach plans at: kApproachMargin times the scene's
+// `speed_limit` or kNoLoadSpeedShare of the motor's no-load speed at `voltage_limit`, the lower.
+Eigen::VectorXd planned_speed_limit(const std::vector<MotorParams>& motors, double voltage_limit, double speed_limit);
 // Per-joint acceleration limits (rad/s^2) of the rule above, from the nominal model `m` at pose
-// `q`, with `voltage_limit` (V) and `speed_limit` (rad/s; its back-EMF eats into the torque).
-// Throws std::invalid_argument when a joint's motor cannot hold it against gravity there.
+// `q`, with `voltage_limit` (V) and the joints' planned speeds `speed` (rad/s).
+// Throws std::invalid_argument when a joint's motor has no torque to spare there.
 Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<MotorParams>& motors,
-                                           double voltage_limit, double speed_limit, const Eigen::VectorXd& q);
+                                           double voltage_limit, const Eigen::VectorXd& speed, const Eigen::VectorXd& q);
 
 class JointSpaceTask {
  public:
@@ -52,8 +61,8 @@ class JointSpaceTask {
   // When the limited approach joins the path's reference (s; 0 for the direct one or before the
   // first sample), and the limits it was planned at (rad/s, rad/s^2; empty likewise).
   double join_time() const { return join_time_; }
-  const Eigen::VectorXd& planned_speed_limit() const { return planned_speed_; }
-  const Eigen::VectorXd& planned_acceleration_limit() const { return planned_acceleration_; }
+  const Eigen::VectorXd& planned_speeds() const { return planned_speed_; }
+  const Eigen::VectorXd& planned_accelerations() const { return planned_acceleration_; }
   // Appends approach_join_time_s (the limited approach only): for a controller's summarise().
   void summarise(std::vector<std::pair<std::string, double>>& metrics) const;
 

@@ -229,7 +229,12 @@ TEST(Approach, DerivedAccelerationLimitIsTheMotorsAgainstTheInertia) {
   const Scene scene = test::shipped_scene("rectangle");
   const mjModel* m = scene.model.get();
   const std::vector<MotorParams> motors = motor_params(m);
-  const double speed = scene.joint_speed_limit;
+  const Eigen::VectorXd speed = planned_speed_limit(motors, scene.voltage_limit, scene.joint_speed_limit);
+  // The waist's motor is slower than the scene's limit; the elbow's is not.
+  const double waist_no_load = motors[0].gear * motors[0].KT / motors[0].Ra * scene.voltage_limit /
+                               (motors[0].gear * motors[0].gear * (motors[0].Bm + motors[0].KE * motors[0].KT / motors[0].Ra));
+  EXPECT_NEAR(speed[0], kApproachMargin * kNoLoadSpeedShare * waist_no_load, 1e-12);
+  EXPECT_NEAR(speed[2], kApproachMargin * scene.joint_speed_limit, 1e-12);
   const Eigen::VectorXd limit = derived_acceleration_limit(m, motors, scene.voltage_limit, speed, scene.q0);
   // Independently: MuJoCo's own mass matrix and gravity (qfrc_bias at rest) at the start pose.
   DataPtr d = make_data(m);
@@ -240,7 +245,7 @@ TEST(Approach, DerivedAccelerationLimitIsTheMotorsAgainstTheInertia) {
   for (int i = 0; i < m->nv; ++i) {
     const MotorParams& motor = motors[static_cast<size_t>(i)];
     const double spare = motor.gear * motor.KT / motor.Ra * scene.voltage_limit -
-                         motor.joint_damping() * speed - std::abs(d->qfrc_bias[i]) - m->dof_frictionloss[i];
+                         motor.joint_damping() * speed[i] - std::abs(d->qfrc_bias[i]) - m->dof_frictionloss[i];
     EXPECT_NEAR(limit[i], kDerivedAccelerationShare * spare / dense[static_cast<size_t>(i * m->nv + i)], 1e-6 * limit[i])
         << "joint " << i;
   }
