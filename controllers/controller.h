@@ -40,13 +40,14 @@ struct ControllerSetup {
   double voltage_limit = 12.0;
   // The scene's limits, which bind every controller alike (rad/s, rad/s^2; 0: the scene states none).
   double joint_speed_limit = 0, joint_acceleration_limit = 0;
-  // The scene's top-level `approach` ("limited" or "direct"): the default of the joint-space
-  // controllers' own `approach` key (controllers/joint_space_task.h).
-  std::string approach = "direct";
   // [controllers.NAME] of the scene. Read each key once, with its default and range
   // (params.number(NumberKey) ...); once the controller is built, armsim refuses every key it did
   // not read (a typo must not fall back to a default silently).
   TableReader params;
+  // The scene's top-level `approach` ("limited" or "direct"): the default of the joint-space
+  // controllers' own `approach` key (controllers/joint_space_task.h). Last, so that setups listed
+  // in order without it stay valid.
+  std::string approach = "direct";
 };
 
 // One per-sample diagnostic, declared once: its name (the time series' diag_NAME column), its unit

@@ -39,7 +39,7 @@ Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<M
       throw std::invalid_argument(fmt::format("joint {}'s motor has no torque to spare against gravity at the start "
                                               "pose at {} V and its planned speed",
                                               i + 1, voltage_limit));
-    limit[i] = kDerivedAccelerationShare * spare / inertia[i];
+    limit[i] = std::min(kDerivedAccelerationShare * spare / inertia[i], speed[i] / kMinimumRampTime);
   }
   return limit;
 }

@@ -36,11 +36,15 @@ constexpr double kNoLoadSpeedShare = 0.75;
 // inertia (M_ii) alone. The fraction leaves room for the coupling to the other joints, the Coriolis
 // torques and a payload no controller is told of.
 constexpr double kDerivedAccelerationShare = 0.5;
+// ... and no more than takes a joint to its planned speed in this time: a tracking loop lags behind
+// a faster ramp and overshoots the speed to catch up (pid on the PUMA's rectangle, whose motors
+// could ramp its waist in 20 ms, reached 39 deg/s against 35 with the torque rule alone).
+constexpr double kMinimumRampTime = 0.2;  // s
 
 // The per-joint speeds (rad/s) the limited approach plans at: kApproachMargin times the scene's
 // `speed_limit` or kNoLoadSpeedShare of the motor's no-load speed at `voltage_limit`, the lower.
 Eigen::VectorXd planned_speed_limit(const std::vector<MotorParams>& motors, double voltage_limit, double speed_limit);
-// Per-joint acceleration limits (rad/s^2) of the rule above, from the nominal model `m` at pose
+// Per-joint acceleration limits (rad/s^2) of the two rules above, from the nominal model `m` at pose
 // `q`, with `voltage_limit` (V) and the joints' planned speeds `speed` (rad/s).
 // Throws std::invalid_argument when a joint's motor has no torque to spare there.
 Eigen::VectorXd derived_acceleration_limit(const mjModel* m, const std::vector<MotorParams>& motors,

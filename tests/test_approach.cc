@@ -246,8 +246,8 @@ TEST(Approach, DerivedAccelerationLimitIsTheMotorsAgainstTheInertia) {
     const MotorParams& motor = motors[static_cast<size_t>(i)];
     const double spare = motor.gear * motor.KT / motor.Ra * scene.voltage_limit -
                          motor.joint_damping() * speed[i] - std::abs(d->qfrc_bias[i]) - m->dof_frictionloss[i];
-    EXPECT_NEAR(limit[i], kDerivedAccelerationShare * spare / dense[static_cast<size_t>(i * m->nv + i)], 1e-6 * limit[i])
-        << "joint " << i;
+    const double torque_rule = kDerivedAccelerationShare * spare / dense[static_cast<size_t>(i * m->nv + i)];
+    EXPECT_NEAR(limit[i], std::min(torque_rule, speed[i] / kMinimumRampTime), 1e-6 * limit[i]) << "joint " << i;
   }
 }
 

@@ -25,8 +25,8 @@ int TimeSeries::column(const std::string& name) const {
 ControllerSetup make_controller_setup(const Scene& scene, const std::string& controller,
                                       const mjModel* nominal_copy) {
   return ControllerSetup{scene.file, scene.model_file, scene.model_sha256, nominal_copy, scene.path.get(), scene.kinematics, motor_params(nominal_copy), scene.rest_q,
-                         scene.voltage_limit, scene.joint_speed_limit, scene.joint_acceleration_limit, scene.approach,
-                         scene.controller_params(controller)};
+                         scene.voltage_limit, scene.joint_speed_limit, scene.joint_acceleration_limit,
+                         scene.controller_params(controller), scene.approach};
 }
 
 BuiltController build_controller(const Scene& scene, const std::string& name, const mjModel* nominal_copy) {
