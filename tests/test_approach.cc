@@ -263,7 +263,7 @@ TEST(Approach, SceneKeyChoosesTheReference) {
   EXPECT_EQ(pid.controller_metrics[0].first, "approach_join_time_s");
   EXPECT_GT(pid.controller_metrics[0].second, 0.5);
   const std::string path = test::source_path("models/scenes/rectangle.toml");
-  for (const std::string& bad : {"approach=fast", "controllers.pid.approach=fast"}) {
+  for (const std::string bad : {"approach=fast", "controllers.pid.approach=fast"}) {
     const std::string what = test::input_error_of([&] {
       const Scene s = load_scene(path, {bad});
       run_scene(s, "pid", short_run);
