@@ -124,8 +124,9 @@ TEST(Baselines, IntegralActionRemovesAConstantDisturbancesOffset) {
 TEST(Baselines, AntiWindupKeepsTheIntegralBoundedThroughALongSaturation) {
   // Started 27 cm off the path (some 30 degrees on each joint): the voltages stay at the limit
   // for the first 1.5 s of the approach.
+  // The direct reference: the limited approach would keep the voltages off the limit.
   std::string text = replaced(test::shipped_scene_text("rectangle"), "initial_q_deg = [-8.0, 18.0, -72.0]",
-                              "initial_q_deg = [-35.0, 50.0, -110.0]");
+                              "initial_q_deg = [-35.0, 50.0, -110.0]\napproach = \"direct\"");
   const Scene far = load_validated_scene(test::write_temp_file("far.toml", text));
   RunOptions o;
   o.duration = 6;
