@@ -235,20 +235,29 @@ TEST(Approach, DerivedAccelerationLimitIsTheMotorsAgainstTheInertia) {
                                (motors[0].gear * motors[0].gear * (motors[0].Bm + motors[0].KE * motors[0].KT / motors[0].Ra));
   EXPECT_NEAR(speed[0], kApproachMargin * kNoLoadSpeedShare * waist_no_load, 1e-12);
   EXPECT_NEAR(speed[2], kApproachMargin * scene.joint_speed_limit, 1e-12);
-  const Eigen::VectorXd limit = derived_acceleration_limit(m, motors, scene.voltage_limit, speed, scene.q0);
   // Independently: MuJoCo's own mass matrix and gravity (qfrc_bias at rest) at the start pose.
   DataPtr d = make_data(m);
   for (int i = 0; i < m->nq; ++i) d->qpos[i] = scene.q0[i];
   mj_forward(m, d.get());
   std::vector<mjtNum> dense(static_cast<size_t>(m->nv * m->nv));
   mj_fullM(m, dense.data(), d->qM);
-  for (int i = 0; i < m->nv; ++i) {
-    const MotorParams& motor = motors[static_cast<size_t>(i)];
-    const double spare = motor.gear * motor.KT / motor.Ra * scene.voltage_limit -
-                         motor.joint_damping() * speed[i] - std::abs(d->qfrc_bias[i]) - m->dof_frictionloss[i];
-    const double torque_rule = kDerivedAccelerationShare * spare / dense[static_cast<size_t>(i * m->nv + i)];
-    EXPECT_NEAR(limit[i], std::min(torque_rule, speed[i] / kMinimumRampTime), 1e-6 * limit[i]) << "joint " << i;
+  // At the planned speeds the ramp-time rule binds; near the no-load speeds the torque rule does.
+  int torque_bound = 0;
+  for (const double no_load_share : {0.0, 0.7}) {
+    Eigen::VectorXd at = speed;
+    for (int i = 0; i < m->nv && no_load_share > 0; ++i)
+      at[i] = no_load_share * motors[static_cast<size_t>(i)].joint_no_load_speed(scene.voltage_limit);
+    const Eigen::VectorXd limit = derived_acceleration_limit(m, motors, scene.voltage_limit, at, scene.q0);
+    for (int i = 0; i < m->nv; ++i) {
+      const MotorParams& motor = motors[static_cast<size_t>(i)];
+      const double spare = motor.gear * motor.KT / motor.Ra * scene.voltage_limit - motor.joint_damping() * at[i] -
+                           std::abs(d->qfrc_bias[i]) - m->dof_frictionloss[i];
+      const double torque_rule = kDerivedAccelerationShare * spare / dense[static_cast<size_t>(i * m->nv + i)];
+      torque_bound += torque_rule < at[i] / kMinimumRampTime;
+      EXPECT_NEAR(limit[i], std::min(torque_rule, at[i] / kMinimumRampTime), 1e-6 * limit[i]) << "joint " << i;
+    }
   }
+  EXPECT_GT(torque_bound, 0);
 }
 
 TEST(Approach, SceneKeyChoosesTheReference) {
