@@ -44,6 +44,10 @@ struct ControllerSetup {
   // (params.number(NumberKey) ...); once the controller is built, armsim refuses every key it did
   // not read (a typo must not fall back to a default silently).
   TableReader params;
+  // The scene's top-level `approach` ("limited" or "direct"): the default of the joint-space
+  // controllers' own `approach` key (controllers/joint_space_task.h). Last, so that setups listed
+  // in order without it stay valid.
+  std::string approach = "direct";
 };
 
 // One per-sample diagnostic, declared once: its name (the time series' diag_NAME column), its unit

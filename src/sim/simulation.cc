@@ -26,7 +26,7 @@ ControllerSetup make_controller_setup(const Scene& scene, const std::string& con
                                       const mjModel* nominal_copy) {
   return ControllerSetup{scene.file, scene.model_file, scene.model_sha256, nominal_copy, scene.path.get(), scene.kinematics, motor_params(nominal_copy), scene.rest_q,
                          scene.voltage_limit, scene.joint_speed_limit, scene.joint_acceleration_limit,
-                         scene.controller_params(controller)};
+                         scene.controller_params(controller), scene.approach};
 }
 
 BuiltController build_controller(const Scene& scene, const std::string& name, const mjModel* nominal_copy) {
