@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <armsim/controllers/nmpc/nmpc_table.h>
@@ -49,22 +51,61 @@ NeuralPredictionSettings read_neural_prediction_settings(const TableReader& r) {
 
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup) { return make_neuro_nmpc_with(setup, {}); }
 
-std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
+namespace {
+
+// The command that makes networks for this controller's arm and rate (docs/neural.md): the
+// operating-point data the shipped networks are trained on, at the controller's sample time.
+std::string retrain_command(const ControllerSetup& setup, double sample_time, const std::string& weights) {
+  return fmt::format("armsim train {} --excitation operating_point --seed 1 --set training.sample_time_s={} --out {}",
+                     setup.scene_file, sample_time, weights);
+}
+
+}  // namespace
+
+NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPredictionSettings& settings,
+                                  double sample_time) {
   const TableReader& p = setup.params;
-  const NmpcTable table = read_nmpc_table(setup, defaults);
-  const NeuralPredictionSettings& neural = table.neural;
   const std::string weights =
-      neural.weights.empty()
+      settings.weights.empty()
           ? default_weights_file(setup.model_file)
-          : (std::filesystem::path(setup.scene_file).parent_path() / neural.weights).lexically_normal().string();
+          : (std::filesystem::path(setup.scene_file).parent_path() / settings.weights).lexically_normal().string();
   NeuralModel model;
   try {
     model = NeuralModel::load(weights, setup_joints(setup));
   } catch (const ModelFileError& e) {
     p.fail("weights", e.what());
   }
+  const TrainedFor& trained = model.trained_for();
+  const std::string rate_key = fmt::format("{} in {}", p.field("sample_time_s"), setup.scene_file);
+  const auto refuse = [&](const char* field, const std::string& what, const char* remedy) {
+    throw InputError(fmt::format("{}: field '{}': {}; {}: {}", weights, field, what, remedy,
+                                 retrain_command(setup, sample_time, weights)));
+  };
+  const char* missing = "missing (the file was written before weights files recorded what they were trained for)";
+  if (trained.sample_time_s == 0) refuse("sample_time_s", missing, "make a new one");
+  // Equal up to the rounding of a decimal number of seconds written and read back.
+  if (std::abs(trained.sample_time_s - sample_time) > 1e-9 * std::max(trained.sample_time_s, sample_time))
+    refuse("sample_time_s",
+           fmt::format("trained at {} s, controller samples at {} s ({})", trained.sample_time_s, sample_time, rate_key),
+           "retrain");
+  if (!setup.model_sha256.empty()) {
+    if (trained.arm_sha256.empty()) refuse("arm_sha256", missing, "make a new one");
+    if (trained.arm_sha256 != setup.model_sha256)
+      refuse("arm_sha256",
+             fmt::format("trained on the arm file {} of SHA-256 {}, the controller's arm {} has SHA-256 {}",
+                         trained.arm_file.empty() ? "(unnamed)" : trained.arm_file, trained.arm_sha256,
+                         setup.model_file, setup.model_sha256),
+             "retrain");
+  }
+  return model;
+}
+
+std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults) {
+  const NmpcTable table = read_nmpc_table(setup, defaults);
+  NeuralModel model = load_trained_networks(setup, table.neural, table.optimiser.sample_time);
   return std::make_unique<NmpcController>(
-      setup, table.optimiser, std::make_unique<NeuralPrediction>(std::move(model), neural.online, neural.online_training));
+      setup, table.optimiser,
+      std::make_unique<NeuralPrediction>(std::move(model), table.neural.online, table.neural.online_training));
 }
 
 }  // namespace armsim

@@ -37,6 +37,15 @@ class NeuralPrediction : public PredictionModel {
   int rejected_ = 0;
 };
 
+// The networks `settings` name (the scene's `weights`, else the arm's own file beside its model),
+// for a controller of `setup` that predicts one sample of `sample_time` s per network step.
+// InputError naming the weights file and the field when the file cannot be read, has another
+// joint count, or was trained at another sample time or on another arm file (TrainedFor; a file
+// that does not record them is refused the same way); each message gives the `armsim train`
+// command that makes a file that fits. The arm is checked when setup.model_sha256 is known.
+NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPredictionSettings& settings,
+                                  double sample_time);
+
 std::unique_ptr<Controller> make_neuro_nmpc(const ControllerSetup& setup);
 // The same with other defaults for the keys the scene's table leaves out (nmpc-plus).
 std::unique_ptr<Controller> make_neuro_nmpc_with(const ControllerSetup& setup, const NmpcSettings& defaults);

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include <armsim/training/training_pipeline.h>
@@ -13,11 +15,12 @@ namespace {
 
 struct TrainCommand {
   std::string scene;
+  std::vector<std::string> overrides;  // --set
   TrainOptions options;
 };
 
 int command_train(const TrainCommand& c) {
-  const Scene scene = load_checked_scene(c.scene, /*check_controllers=*/false);
+  const Scene scene = load_checked_scene(c.scene, /*check_controllers=*/false, c.overrides);
   const TrainOutcome t = train_and_write(scene, c.options);
   fmt::print("{}weights: {}\nfigure data: {}/{{training_trajectory,test_predictions,mu_history,table1}}.csv\n",
              t.table_text, t.weights_file, t.csv_dir);
@@ -41,6 +44,7 @@ void add_train_commands(CLI::App& app, CommandActions& actions) {
   train->add_option("--excitation", o.excitation, "paper (eq. 13) or operating_point (default: the scene's, else paper)")
       ->check(CLI::IsMember({"paper", "operating_point"}));
   train->add_option("--csv-dir", o.csv_dir, "Directory of the CSV/JSON outputs (default: the weights file's)");
+  add_set_option(train, c->overrides);  // e.g. --set training.sample_time_s=0.02
   train->add_flag("--quiet,-q", o.quiet, "No progress on stderr");
   actions[train] = [c] { return command_train(*c); };
 }

@@ -53,6 +53,21 @@ NeuralModel::NeuralModel(int joints, int hidden) : joints_(joints), hidden_(hidd
   by_weight_ = weights_;
 }
 
+namespace {
+bool is_sha256_hex(const std::string& s) {
+  return s.size() == 64 && s.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+}  // namespace
+
+void NeuralModel::set_trained_for(const TrainedFor& t) {
+  if (!(std::isfinite(t.sample_time_s) && t.sample_time_s >= 0))
+    throw std::invalid_argument(fmt::format("sample time {} is not a finite number >= 0", t.sample_time_s));
+  if (!t.arm_sha256.empty() && !is_sha256_hex(t.arm_sha256))
+    throw std::invalid_argument(fmt::format("'{}' is not a SHA-256 in 64 lower-case hex digits", t.arm_sha256));
+  if (t.arm_file.find('\0') != std::string::npos) throw std::invalid_argument("the arm file's name holds a NUL character");
+  trained_for_ = t;
+}
+
 void NeuralModel::set_scaling(const ModelScaling& scaling) {
   const auto check = [](const Eigen::VectorXd& offset, const Eigen::VectorXd& scale, int size,
                         const char* name) {
@@ -354,6 +369,27 @@ nlohmann::ordered_json to_json_array(const Eigen::VectorXd& v, const std::string
   return nlohmann::ordered_json(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
+// The optional TrainedFor fields: absent is "not recorded"; present, they must be well formed.
+TrainedFor read_trained_for(const json& doc, const std::string& path) {
+  TrainedFor t;
+  if (const auto it = doc.find("sample_time_s"); it != doc.end()) {
+    if (!it->is_number() || !(it->get<double>() > 0) || !std::isfinite(it->get<double>()))
+      file_error(path, "sample_time_s", fmt::format("expected a finite number of seconds > 0 (got {})", it->dump()));
+    t.sample_time_s = it->get<double>();
+  }
+  if (const auto it = doc.find("arm_file"); it != doc.end()) {
+    if (!it->is_string() || it->get<std::string>().empty() || it->get<std::string>().find('\0') != std::string::npos)
+      file_error(path, "arm_file", "expected the arm's file name");
+    t.arm_file = it->get<std::string>();
+  }
+  if (const auto it = doc.find("arm_sha256"); it != doc.end()) {
+    if (!it->is_string() || !is_sha256_hex(it->get<std::string>()))
+      file_error(path, "arm_sha256", "expected a SHA-256 in 64 lower-case hex digits");
+    t.arm_sha256 = it->get<std::string>();
+  }
+  return t;
+}
+
 }  // namespace
 
 void NeuralModel::save(const std::string& path) const {
@@ -373,14 +409,16 @@ void NeuralModel::save(const std::string& path) const {
     nets.push_back({{"predicts", name},
                     {"weights", to_json_array(weights(i), path, fmt::format("networks[{}].weights", i))}});
   }
-  const ojson doc = {{"format", kFormatName},
-                    {"version", kFormatVersion},
-                    {"joints", joints_},
-                    {"hidden", hidden_},
-                    {"output", kOutputKind},
-                    {"weight_order", "W1 row-major by neuron, b1, W2, b2"},
-                    {"scaling", scaling},
-                    {"networks", nets}};
+  ojson doc = {{"format", kFormatName}, {"version", kFormatVersion}, {"joints", joints_}};
+  // What the networks were trained for, beside the joint count (recorded by `armsim train`).
+  if (trained_for_.sample_time_s > 0) doc["sample_time_s"] = trained_for_.sample_time_s;
+  if (!trained_for_.arm_file.empty()) doc["arm_file"] = trained_for_.arm_file;
+  if (!trained_for_.arm_sha256.empty()) doc["arm_sha256"] = trained_for_.arm_sha256;
+  doc["hidden"] = hidden_;
+  doc["output"] = kOutputKind;
+  doc["weight_order"] = "W1 row-major by neuron, b1, W2, b2";
+  doc["scaling"] = scaling;
+  doc["networks"] = nets;
   std::ofstream out(path);
   if (!out) throw ModelFileError(fmt::format("neural model file '{}': cannot open for writing", path));
   out << doc.dump(1) << '\n';
@@ -421,6 +459,7 @@ NeuralModel NeuralModel::load(const std::string& path, int expected_joints) {
     file_error(path, "joints", fmt::format("file has {} joints, expected {}", joints, expected_joints));
 
   NeuralModel model(joints, hidden);
+  model.trained_for_ = read_trained_for(doc, path);
   const json& s = member(doc, "scaling", path, "");
   // Scales divide: each must be > 0, named here rather than as the whole "scaling" table.
   const auto vec = [&](const char* key, Eigen::Index size) {

@@ -34,6 +34,18 @@ struct ModelScaling {
   Eigen::VectorXd delta_offset, delta_scale;      // 2n: change of each state over one sample
 };
 
+// What a set of networks was trained for, recorded in its weights file by `armsim train`: one
+// network step is one sample of this length, on the arm whose MJCF file has this SHA-256. A
+// controller sampling at another rate, or driving another arm, would predict with networks that
+// model something else (a 0.2 s network used every 50 ms predicts four samples ahead), so it
+// refuses the file (check_trained_for in controllers/nmpc/neuro_nmpc.h). Files written before
+// these fields existed read as not recorded (0 and empty).
+struct TrainedFor {
+  double sample_time_s = 0;  // s; 0: not recorded
+  std::string arm_file;      // the arm's file name, without its folder (informative: the hash decides)
+  std::string arm_sha256;    // 64 lower-case hex digits; empty: not recorded
+};
+
 // A weights file that cannot be read, or whose content is malformed or inconsistent. The message
 // names the file and the offending field.
 struct ModelFileError : std::runtime_error {
@@ -63,6 +75,8 @@ class NeuralModel {
   int inputs() const { return 2 * joints_ + 1; }  // per network
   int weights_per_network() const { return hidden_ * (inputs() + 2) + 1; }
 
+  const TrainedFor& trained_for() const { return trained_for_; }
+  void set_trained_for(const TrainedFor& t);  // throws std::invalid_argument on a bad time or hash
   const ModelScaling& scaling() const { return scaling_; }
   void set_scaling(const ModelScaling& scaling);  // throws std::invalid_argument on bad sizes/scales
 
@@ -110,8 +124,10 @@ class NeuralModel {
   const double* weights_data(int network) const { return weights_.col(network).data(); }
 
   // Versioned JSON weights file ("armsim-neural-model", version 1). save() refuses non-finite
-  // values; load() throws ModelFileError naming the file and field on any problem, and, if
-  // expected_joints > 0, when the file's joint count differs.
+  // values and writes the TrainedFor fields (sample_time_s, arm_file, arm_sha256) when recorded;
+  // load() throws ModelFileError naming the file and field on any problem, and, if
+  // expected_joints > 0, when the file's joint count differs. Absent TrainedFor fields are no
+  // error here (the loader that needs them says so); malformed ones are.
   void save(const std::string& path) const;
   static NeuralModel load(const std::string& path, int expected_joints = 0);
 
@@ -130,6 +146,7 @@ class NeuralModel {
 
   int joints_;
   int hidden_;
+  TrainedFor trained_for_;
   ModelScaling scaling_;
   Eigen::VectorXd inv_state_scale_, inv_voltage_scale_;  // cached reciprocals for the hot path
   Eigen::MatrixXd weights_;                               // column i = network i

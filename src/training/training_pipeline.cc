@@ -264,6 +264,8 @@ TrainOutcome train_and_write(const Scene& scene, const TrainOptions& o) {
   };
   const OfflineReport report = train_offline(model, data, opts);
   if (!o.quiet) fmt::print(stderr, "\n");
+  // What a controller checks before it uses them: one network step is one sample of the data.
+  model.set_trained_for({settings.sample_time, fs::path(scene.model_file).filename().string(), scene.model_sha256});
 
   save_weights(model, weights);
   write_whole_file(trajectory_file, trajectory_csv(traj));
