@@ -86,6 +86,57 @@ TEST(CrossMachine, OtherArmsShippedWeightsAreWhatTheDocumentedCommandsMake) {
   }
 }
 
+// The 20 ms networks (for nmpc-rti): the same commands at that rate (docs/neural.md).
+const Training kTwentyMilliseconds[] = {
+    {"circle", "--excitation operating_point --set training.sample_time_s=0.02", "models/arm3.20ms.neural.json",
+     "models/training/arm3.20ms/table1.json"},
+    {"planar_circle", "--excitation operating_point --set training.sample_time_s=0.02", "models/planar2.20ms.neural.json",
+     "models/training/planar2.20ms/table1.json"},
+    {"puma_circle", "--excitation operating_point --set training.sample_time_s=0.02", "models/puma560.20ms.neural.json",
+     "models/training/puma560.20ms/table1.json"}};
+
+TEST(CrossMachine, TwentyMillisecondShippedWeightsAreWhatTheDocumentedCommandsMake) {
+  for (const Training& t : kTwentyMilliseconds) {
+    const auto differences = retrain_and_compare(t, 1, test::temp_dir(t.scene + std::string("20ms")));
+    EXPECT_TRUE(differences.empty()) << t.weights << " is stale (regenerate with scripts/regenerate weights):\n"
+                                     << test::joined(differences);
+  }
+}
+
+// Every shipped network records the rate it serves and the arm file it was trained on, the hash
+// checked against sha256sum's of the shipped arm file.
+TEST(CrossMachine, ShippedWeightsRecordTheirRateAndArm) {
+  struct Shipped {
+    const char* weights;
+    const char* arm;
+    double sample_time_s;
+  };
+  for (const Shipped& s : {Shipped{"models/arm3.neural.json", "arm3.xml", 0.2},
+                           Shipped{"models/training/paper/weights.json", "arm3.xml", 0.2},
+                           Shipped{"models/puma560.neural.json", "puma560.xml", 0.05},
+                           Shipped{"models/planar2.neural.json", "planar2.xml", 0.2},
+                           Shipped{"models/arm3.20ms.neural.json", "arm3.xml", 0.02},
+                           Shipped{"models/puma560.20ms.neural.json", "puma560.xml", 0.02},
+                           Shipped{"models/planar2.20ms.neural.json", "planar2.xml", 0.02}}) {
+    const nlohmann::json doc = read_json(test::source_path(s.weights));
+    const test::CommandResult sum = test::run_command("sha256sum " + test::source_path(std::string("models/") + s.arm));
+    ASSERT_EQ(sum.exit_code, 0) << sum.output;
+    EXPECT_EQ(doc.value("sample_time_s", 0.0), s.sample_time_s) << s.weights;
+    EXPECT_EQ(doc.value("arm_file", ""), s.arm) << s.weights;
+    EXPECT_EQ(doc.value("arm_sha256", ""), sum.output.substr(0, 64)) << s.weights;
+  }
+}
+
+// Each shipped scene's nmpc finds networks for its rate and arm (it refuses any other at load).
+TEST(CrossMachine, EveryShippedSceneHasNetworksForItsRate) {
+  for (const char* scene : {"rectangle", "circle", "figure8", "helix", "pick_place", "spline", "trajectory",
+                            "planar_circle", "puma_circle", "puma_rectangle"}) {
+    const test::CommandResult r =
+        test::run_armsim(fmt::format("run {} -c nmpc --duration 0.001 -q --out {}", scene, test::temp_dir(scene) + "/run"));
+    EXPECT_EQ(r.exit_code, 0) << scene << ": " << r.output;
+  }
+}
+
 TEST(CrossMachine, ShippedWeightChecksCatchAnotherSeed) {
   const auto differences = retrain_and_compare(kPaperArm, 2, test::temp_dir("seed2"));
   EXPECT_GT(differences.size(), 100u) << "another seed's networks passed for the shipped ones";

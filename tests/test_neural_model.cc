@@ -257,6 +257,32 @@ TEST_F(ModelFile, RoundTripIsBitExact) {
   EXPECT_TRUE(std::signbit(w_back(3)));
 }
 
+// What the networks were trained for survives a round trip; a file without it reads as not
+// recorded; a malformed record is refused naming its field.
+TEST_F(ModelFile, TrainedForRoundTripsAndIsOptional) {
+  NeuralModel m = make_model(3, 3, 11);
+  const std::string hash(64, 'a');
+  m.set_trained_for({0.05, "arm3.xml", hash});
+  m.save(path("m.json"));
+  const TrainedFor back = NeuralModel::load(path("m.json")).trained_for();
+  EXPECT_EQ(back.sample_time_s, 0.05);
+  EXPECT_EQ(back.arm_file, "arm3.xml");
+  EXPECT_EQ(back.arm_sha256, hash);
+  make_model(3, 3, 11).save(path("bare.json"));
+  const nlohmann::json bare = nlohmann::json::parse(std::ifstream(path("bare.json")));
+  EXPECT_FALSE(bare.contains("sample_time_s") || bare.contains("arm_sha256") || bare.contains("arm_file"));
+  const TrainedFor none = NeuralModel::load(path("bare.json")).trained_for();
+  EXPECT_EQ(none.sample_time_s, 0);
+  EXPECT_TRUE(none.arm_sha256.empty());
+  EXPECT_THROW(m.set_trained_for({-1, "", ""}), std::invalid_argument);
+  EXPECT_THROW(m.set_trained_for({0.2, "", "ABC"}), std::invalid_argument);
+  EXPECT_THROW(m.set_trained_for({0.2, "", std::string(64, 'A')}), std::invalid_argument);  // lower case only
+  const std::string time_error = load_error([](nlohmann::json& d) { d["sample_time_s"] = 0; });
+  EXPECT_NE(time_error.find("'sample_time_s'"), std::string::npos) << time_error;
+  const std::string hash_error = load_error([](nlohmann::json& d) { d["arm_sha256"] = std::string(63, 'a'); });
+  EXPECT_NE(hash_error.find("'arm_sha256'"), std::string::npos) << hash_error;
+}
+
 TEST_F(ModelFile, FileIsVersionedAndReadable) {
   make_model(3, 3, 1).save(path("m.json"));
   const nlohmann::json doc = nlohmann::json::parse(std::ifstream(path("m.json")));
