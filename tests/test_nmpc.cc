@@ -589,22 +589,22 @@ TEST(Nmpc4Joint, PostureTermGradientMatchesFiniteDifferences) {
   PlanarArm arm = planar4();
   const std::unique_ptr<Controller> c = make_model_nmpc(arm.setup);
   NmpcController& nmpc = as_nmpc(c);
-  EXPECT_EQ(nmpc.settings().posture_weight, kRedundantPostureWeight) << "the default for n > 3";
+  EXPECT_EQ(nmpc.settings().posture_weight, kRedundantPostureScale) << "the default for n > 3";
   EXPECT_EQ(nmpc.decision_variables(), 4 * nmpc.settings().control_horizon);
   Eigen::VectorXd x0(8);
   x0 << arm.rest + Eigen::Vector4d(0.05, -0.04, 0.03, 0.06), 0.02, -0.01, 0.03, 0.01;
   const Eigen::VectorXd U = Eigen::VectorXd::LinSpaced(nmpc.decision_variables(), -4, 5);
   // The posture term alone (Q = R = 0), then with the tracking terms.
   nmpc.set_weights(0, 0);
-  nmpc.set_posture_weight(5.0);  // large enough that its gradient stands out of the differences' noise
+  nmpc.set_posture_weight(5000.0);  // large enough that its gradient stands out of the differences' noise
   EXPECT_EQ(check_cost_gradient(nmpc, x0, U, 1e-5, 2e-3, "posture only"), 1);
-  // It is w_p sum_j |q(k+j|k) - q_rest|^2: linear in the weight, zero without it.
+  // It is w_p sum_j (q(k+j|k) - q_rest)^T N^T W N (q(k+j|k) - q_rest): linear in the weight, zero without it.
   const double with = nmpc.plan_cost(x0, 0.5, U, nullptr);
-  nmpc.set_posture_weight(2.5);
+  nmpc.set_posture_weight(2500.0);
   EXPECT_NEAR(nmpc.plan_cost(x0, 0.5, U, nullptr), with / 2, 1e-12 * with);
   nmpc.set_posture_weight(0);
   EXPECT_EQ(nmpc.plan_cost(x0, 0.5, U, nullptr), 0.0);
-  nmpc.set_posture_weight(kRedundantPostureWeight);
+  nmpc.set_posture_weight(kRedundantPostureScale);
   nmpc.set_weights(30, 30);
   EXPECT_EQ(check_cost_gradient(nmpc, x0, U, 1e-5, 2e-3, "posture and tracking"), 1);
 }

@@ -4,11 +4,14 @@
 #include <mujoco/mujoco.h>
 #include <nlopt.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <armsim/arm/chain_kinematics.h>
+#include <armsim/arm/dynamics.h>
 #include <armsim/core/units.h>
 
 namespace armsim {
@@ -88,7 +91,7 @@ nlopt::algorithm algorithm_named(const TableReader& r, const std::string& name) 
 
 NmpcSettings read_nmpc_settings(const TableReader& r, int joints, const NmpcSettings& defaults) {
   NmpcSettings s = defaults;
-  s.posture_weight = joints > 3 ? kRedundantPostureWeight : 0.0;
+  s.posture_weight = joints > 3 ? kRedundantPostureScale : 0.0;
   s.prediction_horizon = static_cast<int>(r.integer("prediction_horizon", s.prediction_horizon, 1, 50));
   s.control_horizon = static_cast<int>(r.integer("control_horizon", s.control_horizon, 1, 50));
   if (s.control_horizon > s.prediction_horizon)
@@ -184,6 +187,20 @@ NmpcController::NmpcController(const ControllerSetup& setup, const NmpcSettings&
       speed_limits_(Eigen::VectorXd::Constant(n_, settings.qdot_max)) {
   if (!(settings_.posture_weight >= 0))
     throw std::invalid_argument("NMPC: posture_weight must be >= 0");
+  // The arm's own posture weights (dynamics.h); on a non-redundant arm the term is off and unused.
+  if (n_ > 3) {
+    posture_joint_weights_ = posture_weights(setup.nominal_model, rest_q_);
+    update_posture_metric(rest_q_);
+  }
+}
+
+void NmpcController::update_posture_metric(ConstVectorRef q) {
+  kinematics_->jacobian(q, J_);
+  // N = I - J^+ J, J^+ = J^T (J J^T)^-1, regularised at a singularity.
+  Eigen::Matrix3d JJt = J_ * J_.transpose();
+  JJt.diagonal().array() += 1e-12 * std::max(JJt.trace(), 1e-300);
+  const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(n_, n_) - J_.transpose() * JJt.ldlt().solve(J_);
+  posture_metric_ = N.transpose() * posture_joint_weights_.asDiagonal() * N;
 }
 
 double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen::RowVectorXd* gradient) {
@@ -208,7 +225,8 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
   const Normalised fv = normalise(dv, settings_.dv_min, settings_.dv_max);
   double cost = q_ * fp.value + r_ * fv.value;
   const double wp = settings_.posture_weight;
-  if (wp > 0) cost += wp * (q - rest_q_).squaredNorm();
+  const bool posture = wp > 0 && posture_metric_.size() != 0;
+  if (posture) cost += wp * (q - rest_q_).dot(posture_metric_ * (q - rest_q_));
   if (!gradient) return cost;
   Eigen::RowVectorXd& g = *gradient;
   g.setZero();
@@ -221,8 +239,8 @@ double NmpcController::stage_cost(ConstVectorRef x, const PathSample& ref, Eigen
     g.head(n).noalias() += w * dv_dq_;
     g.segment(n, n).noalias() += w * J_;
   }
-  // d/dq of wp |q - q_rest|^2.
-  if (wp > 0) g.head(n) += (2 * wp) * (q - rest_q_).transpose();
+  // d/dq of wp (q - q_rest)^T P (q - q_rest), P symmetric.
+  if (posture) g.head(n) += (2 * wp) * (posture_metric_ * (q - rest_q_)).transpose();
   return cost;
 }
 
@@ -364,6 +382,7 @@ Eigen::VectorXd NmpcController::compute(const MeasuredState& measured) {
   const bool far = dp_now >= settings_.switch_distance;
   q_ = far ? settings_.q_far : settings_.q_near;
   r_ = far ? settings_.r_far : settings_.r_near;
+  if (posture_joint_weights_.size() != 0) update_posture_metric(measured.q);
 
   // Warm start: the previous plan shifted by one sample (its last move repeated).
   shifted_ = plan_;

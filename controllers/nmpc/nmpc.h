@@ -15,14 +15,19 @@
 //
 // The posture term (ours, not the paper's): the end-effector task fixes 3 of the n joint
 // coordinates, so on a redundant arm (n > 3) nothing in the paper's cost holds the other n - 3 and
-// they may drift along the null space. w_p |q - q_rest|^2 (rad^2; q_rest = the scene's rest
-// posture, `posture_weight` in [controllers.nmpc]) pulls them back. Its default is 0 for n <= 3,
-// so that the paper's cost is unchanged, and kRedundantPostureWeight = 0.1 / rad^2 for n > 3: a
-// 0.1 rad error on each of four joints then costs 0.004 per stage, about 1/70 of what a 1 mm
-// position error costs (Q phi_p(1 mm) = 30 * 1e-3 / (e^0.1 - 1) = 0.29) or 1/150 of a 1 mm/s
-// velocity error (R phi_v = 0.59). The tracking terms grow linearly with the distance (slopes
-// ~285 per m and ~585 per m/s) while the posture term is quadratic, so the optimum trades no
-// visible tracking for posture; it only chooses among the postures that track equally well.
+// they drift along the null space (issue 26 measured the PUMA's wrist swivel through 140 degrees on
+// puma_circle with a constant 0.1 / rad^2). The term is
+//   w_p (q - q_rest)^T N^T W N (q - q_rest),   W = diag(posture_weights(arm, q_rest)) (dynamics.h),
+// q_rest the scene's rest posture and N = I - J^+ J the projector on the null space of the hand's
+// position Jacobian at the measured posture (fixed over one sample's horizon, so the term stays
+// quadratic in q). W comes from the arm: each joint's error as a fraction of its half-range,
+// weighted by its inertia at rest relative to the arm's average joint (dynamics.h says why). N
+// keeps the term out of the directions that move the hand, so it never trades tracking for
+// posture (to first order) and can be strong: w_p (`posture_weight` in [controllers.nmpc],
+// dimensionless) defaults to kRedundantPostureScale for n > 3 and to 0 for n <= 3, so that the
+// paper's cost is unchanged. At 1000 a wrist swivel of the PUMA (W = 0.004 / rad^2) held 5 degrees
+// off its rest costs 0.03 per stage; a joint of average inertia and a +-90 degree range held off
+// by 5 degrees, 3.1 - against 0.29 for a 1 mm position error far from the path.
 //
 // The prediction model is pluggable: the paper's 2n neural networks with on-line LM (`nmpc`), or
 // the controller's nominal MuJoCo model (`nmpc-model`, an oracle that separates the networks'
@@ -42,8 +47,9 @@ class ChainKinematics;
 using VectorRef = Eigen::Ref<Eigen::VectorXd>;
 using ConstVectorRef = const Eigen::Ref<const Eigen::VectorXd>&;
 
-// Posture weight (1/rad^2) for an arm of more than 3 joints when the scene sets none (see above).
-constexpr double kRedundantPostureWeight = 0.1;
+// Posture weight w_p (dimensionless: it scales the arm's own posture_weights) for an arm of more
+// than 3 joints when the scene sets none (see above).
+constexpr double kRedundantPostureScale = 1e5;
 
 // x_{k+1} = f(x_k, u_k) over one controller sample, with its Jacobians when it has them. For an
 // n-joint arm x and x_next have 2n entries, u has n.
@@ -75,8 +81,8 @@ struct NmpcSettings {
   double max_time = 0;  // s per sample; 0 = none (a time budget makes runs machine-dependent)
   double xtol_rel = 1e-3, ftol_rel = 1e-4;  // on volts: 1 mV at 1 V, far below what matters
   double constraint_tolerance = 1e-6;  // rad/s
-  // Posture term of the stage cost (1/rad^2; see the header comment). read_nmpc_settings sets
-  // the default by the joint count: 0 for n <= 3, kRedundantPostureWeight above.
+  // Posture term's scale w_p (see the header comment). read_nmpc_settings sets the default by
+  // the joint count: 0 for n <= 3, kRedundantPostureScale above.
   double posture_weight = 0;
   // Beyond the paper (off by default, so that the reproduction is unchanged): offset-free
   // prediction, every predicted step corrected by the model's last one-step error (the measured
@@ -134,6 +140,8 @@ class NmpcController : public Controller {
   // Stage cost L(x) of state x (2n) against `ref`; d L / d x goes to `gradient` (2n, overwritten)
   // when non-null.
   double stage_cost(ConstVectorRef x, const PathSample& ref, Eigen::RowVectorXd* gradient);
+  // posture_metric_ = N^T W N with N the null-space projector of the hand's Jacobian at q.
+  void update_posture_metric(ConstVectorRef q);
   // Rolls the plan out, keeping states and sensitivities S_j = d x_j / d U (2n x n Nc).
   void rollout(ConstVectorRef x0, const Eigen::VectorXd& U, bool sensitivities);
   // Cost, speeds and (if `with_gradients`) their derivatives of plan U from (x0_, t0_): NLopt asks
@@ -153,6 +161,8 @@ class NmpcController : public Controller {
   const ChainKinematics* chain_;  // kinematics_ when it is a chain (one forward pass per stage), else null
   int n_;  // joints
   Eigen::VectorXd rest_q_;  // n (zeros if the setup gave none)
+  Eigen::VectorXd posture_joint_weights_;  // n: W (1/rad^2; empty while the posture weight is 0)
+  Eigen::MatrixXd posture_metric_;         // n x n: N^T W N at the last measured posture
   double voltage_limit_;
   int algorithm_;  // an nlopt::algorithm; NLopt stays a private dependency of this header
 

@@ -4,7 +4,10 @@
 
 #include <Eigen/QR>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
+
+#include <armsim/arm/model.h>
 
 namespace armsim {
 
@@ -58,6 +61,20 @@ Eigen::MatrixXd joint_space_inertia(const mjModel* m, mjData* d, const Eigen::Ve
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> M(m->nv, m->nv);
   mj_fullM(m, M.data(), d->qM);
   return M;
+}
+
+Eigen::VectorXd posture_weights(const mjModel* m, const Eigen::VectorXd& rest) {
+  if (rest.size() != m->nv || m->nq != m->nv)
+    throw std::invalid_argument("posture_weights: the rest posture needs one entry per joint of a hinge/slide chain");
+  const DataPtr data = make_data(m);
+  const Eigen::VectorXd inertia = joint_space_inertia(m, data.get(), rest).diagonal();
+  Eigen::VectorXd w(m->nv);
+  for (int i = 0; i < m->nv; ++i) {
+    const int j = m->dof_jntid[i];
+    const double half_range = m->jnt_limited[j] ? 0.5 * (m->jnt_range[2 * j + 1] - m->jnt_range[2 * j]) : M_PI;
+    w[i] = inertia[i] / inertia.mean() / (half_range * half_range);
+  }
+  return w;
 }
 
 Eigen::VectorXd coriolis_product(const mjModel* m, mjData* d, const Eigen::VectorXd& q,

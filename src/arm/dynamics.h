@@ -34,6 +34,19 @@ Eigen::VectorXd nominal_joint_torques(const mjModel* m, mjData* data, const Eige
 // The joint-space inertia M(q) (joint armature included), dense.
 Eigen::MatrixXd joint_space_inertia(const mjModel* m, mjData* data, const Eigen::VectorXd& q);
 
+// Per-joint weights (1/rad^2) of a redundant arm's posture error, sum_i w_i (q_i - rest_i)^2, from
+// the arm itself rather than a constant tuned on one arm:
+//   w_i = (M_ii(rest) / mean_j M_jj(rest)) / h_i^2,
+// M the joint-space inertia at the rest posture (the armature, Jm n^2, included) and h_i half of
+// joint i's range (pi for an unlimited joint). Dividing by h_i^2 measures each joint's error as a
+// fraction of how far it can go (a 10 degree error on a wrist of +-265 degrees is not one on a
+// shoulder of +-45); M_ii / mean M_jj weights it by what moving that joint costs (its kinetic
+// energy per squared speed, relative to the arm's average joint), so that the posture is kept
+// mostly by the cheap joints, as a minimum-energy self-motion would move them. Dimensionless
+// on average: a joint of average inertia off by its whole half-range costs 1. Sizes from the
+// model (n = m->nv); `rest` has n entries. Throws std::invalid_argument otherwise.
+Eigen::VectorXd posture_weights(const mjModel* m, const Eigen::VectorXd& rest);
+
 // C(q, a) b for the Christoffel factorisation of the Coriolis and centrifugal torques: the
 // symmetric bilinear form whose diagonal C(q, v) v is the velocity product of RNE, obtained by
 // polarisation of two RNE passes, [c(q, a + b) - c(q, a - b)] / 4 (gravity cancels). With this C,
