@@ -25,9 +25,10 @@
 // keeps the term out of the directions that move the hand, so it never trades tracking for
 // posture (to first order) and can be strong: w_p (`posture_weight` in [controllers.nmpc],
 // dimensionless) defaults to kRedundantPostureScale for n > 3 and to 0 for n <= 3, so that the
-// paper's cost is unchanged. At 1000 a wrist swivel of the PUMA (W = 0.004 / rad^2) held 5 degrees
-// off its rest costs 0.03 per stage; a joint of average inertia and a +-90 degree range held off
-// by 5 degrees, 3.1 - against 0.29 for a 1 mm position error far from the path.
+// paper's cost is unchanged. At 1e5 the PUMA's wrist swivel (W about 0.004 / rad^2) held 5
+// degrees off rest costs about 3 per stage, a joint of average inertia and a +-90 degree range
+// about 300, against 0.29 for a 1 mm position error far from the path: on puma_circle the wrist
+// then stays within 2.3, 3.2 and 1.0 degrees of rest (41 degrees on the swivel at 1e3, 105 at 30).
 //
 // The prediction model is pluggable: the paper's 2n neural networks with on-line LM (`nmpc`), or
 // the controller's nominal MuJoCo model (`nmpc-model`, an oracle that separates the networks'

@@ -26,10 +26,6 @@ struct IkSettings {
   // Rest posture (rad, joints() entries, or empty for none): the first seed on a path, and on a
   // redundant arm (n > 3) the posture the null space is pulled to.
   Eigen::VectorXd rest;
-  // A redundant arm's posture metric: the null space is pulled to the minimum of
-  // sum_i w_i (q_i - rest_i)^2 rather than |q - rest|^2 (joints() positive entries, only their ratios
-  // matter; empty: all equal). Scenes pass posture_weights(arm, rest) (dynamics.h), as the NMPC does.
-  Eigen::VectorXd posture_weights;
   double tolerance = 1e-10;  // m: distance to the target that counts as reached
   int max_iterations = 200;
 };

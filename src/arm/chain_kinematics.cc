@@ -131,12 +131,6 @@ ChainKinematics::ChainKinematics(const mjModel* m, const IkSettings& ik)
     if (!ik.rest.allFinite()) throw std::invalid_argument("IK rest posture: entries must be finite");
     rest_ = clamp(ik.rest);
   }
-  weight_ = Vec::Ones(n_);
-  if (ik.posture_weights.size() != 0) {
-    if (ik.posture_weights.size() != n_ || !ik.posture_weights.allFinite() || !(ik.posture_weights.minCoeff() > 0))
-      throw std::invalid_argument(fmt::format("IK posture weights: need {} positive finite entries", n_));
-    weight_ = ik.posture_weights / ik.posture_weights.maxCoeff();
-  }
 }
 
 std::string ChainKinematics::kind() const { return fmt::format("serial chain of {} hinge joints", n_); }
@@ -300,10 +294,7 @@ ChainKinematics::Vec ChainKinematics::step(const Vec& q, const Eigen::Vector3d& 
       df = Jf.transpose() * A.ldlt().solve(r);
       if (null_target) {
         Vec g(m);
-        for (int i = 0; i < m; ++i) {
-          const int j = link_[i].joint;
-          g[i] = held[i] ? 0.0 : weight_[j] * ((*null_target)[j] - q[j]);
-        }
+        for (int i = 0; i < m; ++i) g[i] = held[i] ? 0.0 : (*null_target)[link_[i].joint] - q[link_[i].joint];
         // N g = g - J^+ J g over the free joints, J^+ = J^T (J J^T)^-1 (regularised at a singularity).
         Eigen::Matrix3d B = JJt;
         B.diagonal().array() += 1e-14 * std::max(JJt.trace(), 1e-300);
@@ -392,13 +383,12 @@ void ChainKinematics::pull_to_rest(const Eigen::Vector3d& p, Vec& q, int& iterat
     return norm;
   };
   Vec dq;
-  const auto posture_cost = [&](const Vec& x) { return (x - target).cwiseAbs2().dot(weight_); };
-  double null_norm = null_step(q, dq), cost = posture_cost(q);
+  double null_norm = null_step(q, dq), cost = (q - target).squaredNorm();
   for (int it = 0; it < max_iterations_ && null_norm > kNullTolerance; ++it) {
     Vec q_try = clamp(q + dq);
     if (solve_position(p, q_try, kLambdaMin, kPolish, iterations)) {
       Vec dq_try;
-      const double null_try = null_step(q_try, dq_try), cost_try = posture_cost(q_try);
+      const double null_try = null_step(q_try, dq_try), cost_try = (q_try - target).squaredNorm();
       // Progress: a lower cost, or, where the cost no longer resolves it (|N g|^2 below its
       // rounding), a smaller projected gradient.
       const double resolution = 1e-13 * (1 + cost);
@@ -440,8 +430,8 @@ bool ChainKinematics::newton_to_rest_sized(const Eigen::Vector3d& p, Vec& q, int
     ++iterations;
     const Mat3M z = zl, J = Jl;
     const Eigen::Vector3d e = p - f;
-    VecM g(m);  // the gradient of sum w (q - target)^2 / 2, by link
-    for (int i = 0; i < m; ++i) g[i] = weight_[link_[i].joint] * (x[link_[i].joint] - target[link_[i].joint]);
+    VecM g(m);  // the gradient of |q - target|^2 / 2, by link
+    for (int i = 0; i < m; ++i) g[i] = x[link_[i].joint] - target[link_[i].joint];
     // J^T = Y R, Y orthonormal (m x 3), R upper triangular: Gram-Schmidt, each column
     // orthogonalised twice. N = I - Y Y^T projects on the null space of J.
     MatM3 Y(m, 3);
@@ -476,8 +466,7 @@ bool ChainKinematics::newton_to_rest_sized(const Eigen::Vector3d& p, Vec& q, int
     MatMM W(m, m);
     for (int a = 0; a < m; ++a) {
       const Eigen::Vector3d w = lambda.cross(z.col(a));
-      for (int b = a; b < m; ++b)
-        W(a, b) = W(b, a) = (a == b ? weight_[link_[a].joint] : 0.0) - w.dot(J.col(b));
+      for (int b = a; b < m; ++b) W(a, b) = W(b, a) = (a == b ? 1.0 : 0.0) - w.dot(J.col(b));
     }
     // The Newton step dq = dy + v: J dq = e with dy = Y R^-T e in the row space, and v in the null
     // space solving N W v = -N (g + W dy), i.e. A v = -N (g + W dy) with A = N W N + Y Y^T, which

@@ -24,9 +24,8 @@
 //   - every limited joint inside [lower + kRangeMargin, upper - kRangeMargin] (jnt_range);
 //   - when more than 3 joints move the site (redundant for the 3-D position task): a posture
 //     nearest the rest posture (IkSettings::rest, or the mid-range posture when rest is empty)
-//     on the self-motion manifold, i.e. a local minimum of sum_i w_i (q_i - rest_i)^2 (w =
-//     IkSettings::posture_weights over their largest, or all 1; below, q - rest then reads
-//     w (q - rest) and I reads diag(w)) subject to position(q) = p and the stops. With a seed (along a path), Newton's method on the
+//     on the self-motion manifold, i.e. a local minimum of |q - rest|^2 subject to
+//     position(q) = p and the stops. With a seed (along a path), Newton's method on the
 //     optimality conditions is tried first: at q, with J^T = Y R (Gram-Schmidt), multipliers
 //     lambda = R^-1 Y^T (q - rest) and the Lagrangian's Hessian W = I - sum_c lambda_c d^2p_c/dq^2
 //     (from the Jacobian's partials above), the step dq with J dq = e and N W dq = -N (q - rest),
@@ -147,7 +146,7 @@ class ChainKinematics final : public ArmKinematics {
   bool solve_position(const Eigen::Vector3d& p, Vec& q, double lambda, double goal, int& iterations) const;
   // Null-space steps toward the rest posture, each followed by steps back to p.
   void pull_to_rest(const Eigen::Vector3d& p, Vec& q, int& iterations) const;
-  // Newton's method on the optimality conditions of min sum w (q - rest)^2 s.t. position(q) = p from q;
+  // Newton's method on the optimality conditions of min |q - rest|^2 s.t. position(q) = p from q;
   // true (q replaced) when it converged with every joint inside its stops.
   bool newton_to_rest(const Eigen::Vector3d& p, Vec& q, int& iterations) const;
   template <int M>  // M = links_ (fixed-size arithmetic) or Eigen::Dynamic
@@ -159,7 +158,6 @@ class ChainKinematics final : public ArmKinematics {
   Eigen::Vector3d p_end_ = Eigen::Vector3d::Zero();  // the site in the last link's turned frame
   Vec lower_, upper_;
   Vec rest_;  // clamped into the ranges; empty when none was given
-  Vec weight_;  // IkSettings::posture_weights over their largest (all 1 when none were given)
   Vec mid_;   // mid-range of limited joints, 0 for the others
   double tolerance_;
   int max_iterations_;

@@ -41,8 +41,9 @@ Eigen::MatrixXd joint_space_inertia(const mjModel* m, mjData* data, const Eigen:
 // joint i's range (pi for an unlimited joint). Dividing by h_i^2 measures each joint's error as a
 // fraction of how far it can go (a 10 degree error on a wrist of +-265 degrees is not one on a
 // shoulder of +-45); M_ii / mean M_jj weights it by what moving that joint costs (its kinetic
-// energy per squared speed, relative to the arm's average joint), so that the posture is kept
-// mostly by the cheap joints, as a minimum-energy self-motion would move them. Dimensionless
+// energy per squared speed, relative to the arm's average joint): among the postures that serve
+// the task equally, the one that moves the cheap joints, as a minimum-energy self-motion would.
+// The NMPC applies it on the hand's null space only, with a large scale (nmpc.h). Dimensionless
 // on average: a joint of average inertia off by its whole half-range costs 1. Sizes from the
 // model (n = m->nv); `rest` has n entries. Throws std::invalid_argument otherwise.
 Eigen::VectorXd posture_weights(const mjModel* m, const Eigen::VectorXd& rest);

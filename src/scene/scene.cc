@@ -14,7 +14,6 @@
 #include <armsim/core/errors.h>
 #include <armsim/core/text.h>
 #include <armsim/scene/feasibility.h>
-#include <armsim/arm/dynamics.h>
 #include <armsim/arm/motor.h>
 #include <armsim/core/units.h>
 
@@ -190,8 +189,6 @@ void read_start(const TableReader& r, Scene& s) {
   ik.elbow = elbow == "up" ? ElbowBranch::kUp : ElbowBranch::kDown;
   ik.rest = s.rest_q;
   try {
-    // A redundant arm keeps its posture in the metric the NMPC's posture term uses (dynamics.h).
-    if (n > 3) ik.posture_weights = posture_weights(s.model.get(), s.rest_q);
     s.kinematics = make_arm_kinematics(s.model.get(), ik);
   } catch (const std::invalid_argument& e) {
     r.fail("model", fmt::format("{}: {}", s.model_file, e.what()));
