@@ -49,9 +49,7 @@ NmpcRtiSettings read_nmpc_rti_settings(const ControllerSetup& setup) {
     r.fail("blocks", fmt::format("must be at most the horizon's {} samples (horizon_s / sample_time_s)", s.steps()));
   s.position_weight = r.number(kPositionWeight);
   s.velocity_weight = r.number(kVelocityWeight);
-  // The NMPC's own default for the arm (0 up to 3 joints): read from an empty table.
-  const double posture = read_nmpc_settings(TableReader(nullptr, r.file(), ""), n).posture_weight;
-  s.posture_weight = r.number("posture_weight", posture, Range::nonnegative(1e9));
+  s.posture_weight = r.number("posture_weight", n > 3 ? kRtiRedundantPostureWeight : 0.0, Range::nonnegative(1e9));
   s.move_weight = r.number(kMoveWeight);
   s.speed_penalty = r.number(kSpeedPenalty);
   const double fallback = r.number(kSpeedLimitDeg) * kDegree;
@@ -327,7 +325,7 @@ RtiTable read_rti_table(const ControllerSetup& setup) {
 
 std::unique_ptr<Controller> make_neuro_nmpc_rti(const ControllerSetup& setup) {
   const RtiTable t = read_rti_table(setup);
-  return std::make_unique<NmpcRtiController>(setup, t.optimiser, make_neural_prediction(setup, t.neural));
+  return std::make_unique<NmpcRtiController>(setup, t.optimiser, make_neural_prediction(setup, t.neural, t.optimiser.sample_time));
 }
 
 std::unique_ptr<Controller> make_model_nmpc_rti(const ControllerSetup& setup) {

@@ -17,8 +17,9 @@
 //   stage j = 1..N, each divided by sqrt(N) so that the weights do not depend on the horizon:
 //     sqrt(position_weight) (p(q_j) - p_ref(t_j)) in mm:  position_weight per mm^2 (1: 1 mm costs 1/2)
 //     sqrt(velocity_weight) (J(q_j) qdot_j - v_ref(t_j)) in mm/s: velocity_weight per (mm/s)^2
-//     sqrt(posture_weight) (q_j - q_rest) in rad: per rad^2, on the same scale; its default is
-//       read_nmpc_settings' (0 for n <= 3, the NMPC's redundant-arm default above)
+//     sqrt(posture_weight) (q_j - q_rest) in rad: per rad^2, on the same scale; its default is 0
+//       for n <= 3 (no null space) and kRtiRedundantPostureWeight above (not the NMPC's scale of
+//       its projected, arm-weighted term: this one is plain, so it must stay below tracking's)
 //   moves b = 0..blocks-1: sqrt(move_weight) (U_b - U_{b-1}) in V, U_{-1} the input applied last:
 //     move_weight per V^2, not divided by N (it regularises the step and keeps G'G definite)
 // The speed limit in the QP is lowered, joint by joint, by the model's largest one-step speed error
@@ -41,6 +42,10 @@
 #include <armsim/optim/dense_qp.h>
 
 namespace armsim {
+
+// nmpc-rti's posture weight on an arm of more than 3 joints (per rad^2): on the PUMA
+// (puma_circle) it keeps the wrist within a few degrees of rest at no visible tracking cost.
+constexpr double kRtiRedundantPostureWeight = 100;
 
 struct NmpcRtiSettings {
   double sample_time = 0.02;  // s
