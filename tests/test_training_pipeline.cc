@@ -36,14 +36,14 @@ std::string circle_copy(const std::string& file, const std::string& training) {
 TEST(TrainingPipeline, TrainWritesEveryFileAndIsByteIdenticalForTheSameSeed) {
   const std::string scene = circle_copy("short.toml", "duration_s = 40\nmax_epochs = 30");
   const std::string a = test::temp_dir("a"), b = test::temp_dir("b"), c = test::temp_dir("c");
-  const test::CommandResult ra = test::run_armsim(fmt::format("train {} --out {}/w.json --seed 3", scene, a));
+  const test::CommandResult ra = test::run_armsim(fmt::format("train {} --out {}/w.json --seed 3 --csv-dir {}", scene, a, a));
   ASSERT_EQ(ra.exit_code, 0) << ra.output;
   // Table 1 with units and the paper's values beside ours; progress on stderr.
   EXPECT_NE(ra.output.find("rad^2"), std::string::npos);
   EXPECT_NE(ra.output.find("(rad/s)^2"), std::string::npos);
   EXPECT_NE(ra.output.find("0.1106"), std::string::npos);
   EXPECT_NE(ra.output.find("epoch"), std::string::npos);
-  const test::CommandResult rb = test::run_armsim(fmt::format("train {} --out {}/w.json --seed 3 -q", scene, b));
+  const test::CommandResult rb = test::run_armsim(fmt::format("train {} --out {}/w.json --seed 3 -q --csv-dir {}", scene, b, b));
   ASSERT_EQ(rb.exit_code, 0) << rb.output;
   EXPECT_EQ(rb.output.find("epoch "), std::string::npos) << "--quiet prints no progress";
 
@@ -77,6 +77,12 @@ TEST(TrainingPipeline, TrainWritesEveryFileAndIsByteIdenticalForTheSameSeed) {
   EXPECT_NE(test::read_file(c + "/w.json"), weights);
   for (const char* f : kOutputs) EXPECT_TRUE(fs::is_regular_file(c + "/csv/" + f)) << f;
   EXPECT_FALSE(fs::exists(c + "/table1.csv"));
+  // Without --csv-dir: the weights alone (the figure data is a megabyte for the PUMA).
+  const std::string d = test::temp_dir("d");
+  const test::CommandResult rd = test::run_armsim(fmt::format("train {} --out {}/w.json --seed 4 --epochs 2 -q", scene, d));
+  ASSERT_EQ(rd.exit_code, 0) << rd.output;
+  EXPECT_EQ(std::distance(fs::directory_iterator(d), fs::directory_iterator{}), 1) << "more than w.json in " << d;
+  EXPECT_EQ(rd.output.find("figure data"), std::string::npos) << rd.output;
 }
 
 // The shipped weights against what docs/neural.md's commands make here, within a tolerance:

@@ -69,6 +69,12 @@ NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPred
       settings.weights.empty()
           ? default_weights_file(setup.model_file)
           : (std::filesystem::path(setup.scene_file).parent_path() / settings.weights).lexically_normal().string();
+  std::error_code exists_error;
+  if (!std::filesystem::exists(weights, exists_error))
+    throw MissingWeightsError(fmt::format(
+        "{}: field '{}': {} {}does not exist yet; make it: {}", p.file(), p.field("weights"), weights,
+        settings.weights.empty() ? "(the arm's default networks: the key is not set) " : "",
+        retrain_command(setup, sample_time, weights)));
   NeuralModel model;
   try {
     model = NeuralModel::load(weights, setup_joints(setup));

@@ -22,8 +22,9 @@ struct TrainCommand {
 int command_train(const TrainCommand& c) {
   const Scene scene = load_checked_scene(c.scene, /*check_controllers=*/false, c.overrides);
   const TrainOutcome t = train_and_write(scene, c.options);
-  fmt::print("{}weights: {}\nfigure data: {}/{{training_trajectory,test_predictions,mu_history,table1}}.csv\n",
-             t.table_text, t.weights_file, t.csv_dir);
+  fmt::print("{}weights: {}\n", t.table_text, t.weights_file);
+  if (!t.csv_dir.empty())
+    fmt::print("figure data: {}/{{training_trajectory,test_predictions,mu_history,table1}}.csv\n", t.csv_dir);
   return 0;
 }
 
@@ -43,7 +44,8 @@ void add_train_commands(CLI::App& app, CommandActions& actions) {
   train->add_option("--epochs", o.epochs, "Maximum LM epochs per network (default: the scene's, else 200)");
   train->add_option("--excitation", o.excitation, "paper (eq. 13) or operating_point (default: the scene's, else paper)")
       ->check(CLI::IsMember({"paper", "operating_point"}));
-  train->add_option("--csv-dir", o.csv_dir, "Directory of the CSV/JSON outputs (default: the weights file's)");
+  train->add_option("--csv-dir", o.csv_dir, "Directory of the figure data: training_trajectory, test_predictions, mu_history, table1 (.csv, and "
+                 "table1.json); without it none is written");
   add_set_option(train, c->overrides);  // e.g. --set training.sample_time_s=0.02
   train->add_flag("--quiet,-q", o.quiet, "No progress on stderr");
   actions[train] = [c] { return command_train(*c); };

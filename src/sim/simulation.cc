@@ -81,7 +81,7 @@ void load_scene_plugins(const Scene& s) {
   }
 }
 
-void check_scene_controllers(const Scene& s) {
+void check_scene_controllers(Scene& s) {
   load_scene_plugins(s);
   const TableReader root(s.document.get(), s.file, "");
   const std::optional<TableReader> tables = root.optional_table("controllers");
@@ -105,16 +105,19 @@ void check_scene_controllers(const Scene& s) {
     }
     variants.push_back(k);
   }
-  for (const ControllerEntry& e : controller_registry()) {
-    const std::string table = table_of(e);
-    if (!tables->has(table)) continue;
+  // Each controller reading a table checks it its way; one whose networks are not made yet is
+  // blocked alone (a run of it still fails with the same message).
+  const auto check = [&s](const std::string& name) {
     const ModelPtr nominal = copy_model(s.model.get());
-    build_controller(s, e.name, nominal.get());  // each controller reading the table checks it its way
-  }
-  for (const std::string& v : variants) {
-    const ModelPtr nominal = copy_model(s.model.get());
-    build_controller(s, v, nominal.get());
-  }
+    try {
+      build_controller(s, name, nominal.get());
+    } catch (const MissingWeightsError& e) {
+      s.warnings.push_back(fmt::format("controller '{}' cannot run yet: {}", name, e.what()));
+    }
+  };
+  for (const ControllerEntry& e : controller_registry())
+    if (tables->has(table_of(e))) check(e.name);
+  for (const std::string& v : variants) check(v);
 }
 
 Scene load_validated_scene(const std::string& path, const std::vector<std::string>& overrides) {

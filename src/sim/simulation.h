@@ -75,8 +75,9 @@ void load_scene_plugins(const Scene& scene);
 // controllers that read them: each must be a table some registered controller reads (nmpc-model
 // reads nmpc's), and building each such controller checks its keys, its files (network weights)
 // and that its sample time is a multiple of the physics timestep. Throws InputError naming the
-// file and field.
-void check_scene_controllers(const Scene& scene);
+// file and field; a controller whose networks are not made yet (MissingWeightsError) is a warning
+// appended to scene.warnings instead: it alone cannot run, the others can.
+void check_scene_controllers(Scene& scene);
 // load_scene, then check_scene_controllers: a scene refused whole, whichever controller a command
 // runs, before anything is written.
 Scene load_validated_scene(const std::string& path, const std::vector<std::string>& overrides = {});

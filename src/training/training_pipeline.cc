@@ -228,17 +228,19 @@ TrainOutcome train_and_write(const Scene& scene, const TrainOptions& o) {
     throw InputError(fmt::format("{}: required ({} has no [training] weights; the arm's default file, which nmpc "
                                  "reads, is {})", out_option, scene.file, default_weights_file(scene.model_file)));
   const fs::path out_dir = fs::path(out).parent_path();
-  const std::string csv_dir = !o.csv_dir.empty() ? o.csv_dir : out_dir.empty() ? "." : out_dir.string();
+  // The figure data (a megabyte for the PUMA) only where asked for: never beside the arm by default.
+  const std::string& csv_dir = o.csv_dir;
+  const bool with_csv = !csv_dir.empty();
   check_output_file(out, out_option);
-  check_path_option(csv_dir, csv_option);
-  if (fs::exists(csv_dir) && !fs::is_directory(csv_dir))
+  if (with_csv) check_path_option(csv_dir, csv_option);
+  if (with_csv && fs::exists(csv_dir) && !fs::is_directory(csv_dir))
     throw InputError(fmt::format("{} {}: exists and is not a directory", csv_option, csv_dir));
   // Every output is staged now (so an unwritable place fails before training) and renamed into
   // place together at the end; a failure or a signal in between leaves none of them.
   Staged weights(out, Staged::Kind::kFile, out_option);
   std::list<Staged> csv;
-  auto staged_csv = [&](const char* name) -> const std::string& {
-    return csv.emplace_back(csv_dir + "/" + name, Staged::Kind::kFile, csv_option).path();
+  auto staged_csv = [&](const char* name) -> std::string {
+    return with_csv ? csv.emplace_back(csv_dir + "/" + name, Staged::Kind::kFile, csv_option).path() : "";
   };
   const std::string trajectory_file = staged_csv("training_trajectory.csv"), predictions_file = staged_csv("test_predictions.csv"),
                     mu_file = staged_csv("mu_history.csv"), table_file = staged_csv("table1.csv"),
@@ -270,12 +272,14 @@ TrainOutcome train_and_write(const Scene& scene, const TrainOptions& o) {
   model.set_trained_for({settings.sample_time, fs::path(scene.model_file).filename().string(), scene.model_sha256});
 
   save_weights(model, weights);
-  write_whole_file(trajectory_file, trajectory_csv(traj));
-  write_whole_file(predictions_file, test_predictions_csv(model, data, traj.time, report.split.test));
-  write_whole_file(mu_file, mu_history_csv(report));
-  write_whole_file(table_file, table1_csv(report));
   const std::string table_json = table1_json(scene, settings, report).dump(2) + "\n";
-  write_whole_file(table_json_file, table_json);
+  if (with_csv) {
+    write_whole_file(trajectory_file, trajectory_csv(traj));
+    write_whole_file(predictions_file, test_predictions_csv(model, data, traj.time, report.split.test));
+    write_whole_file(mu_file, mu_history_csv(report));
+    write_whole_file(table_file, table1_csv(report));
+    write_whole_file(table_json_file, table_json);
+  }
   throw_if_interrupted();
   weights.commit();
   for (Staged& f : csv) f.commit();

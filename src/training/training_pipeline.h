@@ -13,7 +13,7 @@ namespace armsim {
 
 struct TrainOptions {
   std::string out;      // weights file; empty: the scene's [training] weights (else InputError)
-  std::string csv_dir;  // CSV/JSON outputs; empty: the weights file's directory
+  std::string csv_dir;  // the figure data (CSV, table1.json); empty: none written
   std::optional<std::int64_t> seed;  // signed, so that -1 is refused rather than wrapped
   std::optional<int> epochs;
   std::string excitation;  // "paper", "operating_point" or empty (the scene's)

@@ -97,9 +97,9 @@ def test_plugin_controllers_load_into_python(example_plugin):
 
 
 def test_train_writes_the_commands_files(cli, tmp_path):
-    code, out, err = cli(f"train circle --epochs 3 --seed 3 -q --out {tmp_path}/cli/w.json")
+    code, out, err = cli(f"train circle --epochs 3 --seed 3 -q --out {tmp_path}/cli/w.json --csv-dir {tmp_path}/cli")
     assert code == 0, err
-    table = armsim.train("circle", out=tmp_path / "py" / "w.json", epochs=3, seed=3)
+    table = armsim.train("circle", out=tmp_path / "py" / "w.json", epochs=3, seed=3, csv_dir=tmp_path / "py")
     for name in ("w.json", "table1.json", "table1.csv", "training_trajectory.csv", "test_predictions.csv", "mu_history.csv"):
         assert read(tmp_path / "cli" / name) == read(tmp_path / "py" / name), name
     assert table["weights_file"] == str(tmp_path / "py" / "w.json")

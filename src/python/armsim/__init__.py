@@ -305,7 +305,7 @@ def render_runs(runs, out="armsim.mp4", duration=None, width=1280, height=720, f
 def train(scene, out=None, seed=None, epochs=None, excitation=None, csv_dir=None, quiet=True):
     """Off-line training of the neural model, as `armsim train` does it: writes the weights
     (`out`, default the scene's [training] weights) and the figure data (table1.csv/json,
-    training_trajectory.csv, ... in `csv_dir`, default beside the weights); returns table1.json as a
+    training_trajectory.csv, ... in `csv_dir`, none without it); returns table1.json as a
     dict plus weights_file, csv_dir and table_text (the printed table 1)."""
     return _armsim.train(_scene(scene), "" if out is None else _os.fspath(out),
                          "" if csv_dir is None else _os.fspath(csv_dir), seed, epochs, excitation or "", quiet)
