@@ -60,9 +60,9 @@ const Training kOtherArms[] = {{"puma_circle", "", "models/puma560.neural.json",
                                {"planar_circle", "", "models/planar2.neural.json", "models/training/planar2/table1.json"}};
 
 std::vector<std::string> retrain_and_compare(const Training& t, int seed, const std::string& dir) {
-  const std::string command = fmt::format("train {} {} --seed {} --out {}/w.json -q",
+  const std::string command = fmt::format("train {} {} --seed {} --out {}/w.json --csv-dir {} -q",
                                           test::source_path(std::string("models/scenes/") + t.scene + ".toml"), t.extra,
-                                          seed, dir);
+                                          seed, dir, dir);
   const test::CommandResult r = test::run_armsim(command);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   if (r.exit_code != 0) return {"train failed"};

@@ -95,6 +95,10 @@ TEST(OwnArm, EveryControllerRunsAFourJointArmWrittenByTheUser) {
   const test::CommandResult train = test::run_armsim("train " + scene + " --out " + dir + "/arm4.neural.json -q");
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("qdot4"), std::string::npos) << "table 1 names all eight networks\n" << train.output;
+  // nmpc-rti's, for its 20 ms samples: beside the arm too, arm4.20ms.neural.json.
+  const test::CommandResult train20 = test::run_armsim("train " + scene + " --set training.sample_time_s=0.02 --out " +
+                                                       dir + "/arm4.20ms.neural.json -q");
+  ASSERT_EQ(train20.exit_code, 0) << train20.output;
   const test::CommandResult check = test::run_armsim("check " + scene);
   ASSERT_EQ(check.exit_code, 0) << check.output;
 

@@ -310,7 +310,7 @@ TEST(RenderCommand, BadInputsExitWithTwoAndLeaveNoVideo) {
       {"--gl vulkan --out " + out, "--gl"},
       {"--controllers ctc,nobody --out " + out, "nobody"},
       {"--layout diagonal --out " + out, "--layout"},
-      {"--layout overlay --controllers ctc,constant,nmpc,ctc,constant,nmpc --out " + out, "at most 5"},
+      {"--layout overlay --controllers ctc,constant,nmpc,ctc,constant,nmpc,ctc,constant,nmpc,ctc --out " + out, "at most 9"},
       {"--width 64 --controllers ctc,constant,nmpc,ctc,constant --out " + out, "--width"},
       {"--out " + dir + "/bad.avi", ".mp4"},
       {"--out " + dir + "/a_file/bad.mp4", "a_file"},

@@ -60,6 +60,21 @@ std::string retrain_command(const ControllerSetup& setup, double sample_time, co
                      setup.scene_file, sample_time, weights);
 }
 
+// The arm's own networks for a controller sampling every `sample_time` s: ARM.neural.json when it
+// was trained at that rate (or cannot be read: the load names the problem), else the file of that
+// rate beside it, ARM.<T>ms.neural.json (models/arm3.20ms.neural.json for nmpc-rti's 20 ms).
+std::string default_networks(const std::string& model_file, double sample_time) {
+  const std::string main_file = default_weights_file(model_file);
+  try {
+    const double trained = NeuralModel::load(main_file).trained_for().sample_time_s;
+    if (trained == 0 || std::abs(trained - sample_time) <= 1e-9 * std::max(trained, sample_time)) return main_file;
+  } catch (const ModelFileError&) {
+    return main_file;
+  }
+  const std::string stem = main_file.substr(0, main_file.size() - std::string(".neural.json").size());
+  return fmt::format("{}.{}ms.neural.json", stem, number_text(std::round(sample_time * 1e6) / 1e3));
+}
+
 }  // namespace
 
 NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPredictionSettings& settings,
@@ -67,11 +82,11 @@ NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPred
   const TableReader& p = setup.params;
   const std::string weights =
       settings.weights.empty()
-          ? default_weights_file(setup.model_file)
+          ? default_networks(setup.model_file, sample_time)
           : (std::filesystem::path(setup.scene_file).parent_path() / settings.weights).lexically_normal().string();
   std::error_code exists_error;
   if (!std::filesystem::exists(weights, exists_error))
-    throw MissingWeightsError(fmt::format(
+    throw UnfitWeightsError(fmt::format(
         "{}: field '{}': {} {}does not exist yet; make it: {}", p.file(), p.field("weights"), weights,
         settings.weights.empty() ? "(the arm's default networks: the key is not set) " : "",
         retrain_command(setup, sample_time, weights)));
@@ -84,8 +99,8 @@ NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPred
   const TrainedFor& trained = model.trained_for();
   const std::string rate_key = fmt::format("{} in {}", p.field("sample_time_s"), setup.scene_file);
   const auto refuse = [&](const char* field, const std::string& what, const char* remedy) {
-    throw InputError(fmt::format("{}: field '{}': {}; {}: {}", weights, field, what, remedy,
-                                 retrain_command(setup, sample_time, weights)));
+    throw UnfitWeightsError(fmt::format("{}: field '{}': {}; {}: {}", weights, field, what, remedy,
+                                        retrain_command(setup, sample_time, weights)));
   };
   const char* missing = "missing (the file was written before weights files recorded what they were trained for)";
   if (trained.sample_time_s == 0) refuse("sample_time_s", missing, "make a new one");

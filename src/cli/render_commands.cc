@@ -128,7 +128,7 @@ void add_render_commands(CLI::App& app, CommandActions& actions) {
   for (int i = 0; i < kMaxOverlaid; ++i) colours += fmt::format("{}{}", i > 0 ? ", " : "", controller_colour(i).name);
   render->add_option("--layout", rc->layout,
                      fmt::format("side-by-side: one view per controller, the same camera. overlay: one view; each "
-                                 "controller's arm and trace (at most {}) in its colour: {} (Okabe-Ito, colour-blind "
+                                 "controller's arm and trace (at most {}) in its colour: {} (Okabe-Ito with Tol's wine and indigo, colour-blind "
                                  "safe), named in the legend", kMaxOverlaid, colours))
       ->capture_default_str();
   render->add_option("--zoom", rc->zoom_mm,

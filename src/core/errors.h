@@ -11,9 +11,10 @@ struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A file a controller needs that is not made yet (its networks, before `armsim train`): it blocks
-// that controller alone; checking a scene warns with the command that makes it.
-struct MissingWeightsError : InputError {
+// Networks a controller needs that are not made yet (before `armsim train`) or not made for it
+// (another sample time or arm file): they block that controller alone; checking a scene warns
+// with the command that makes fitting ones.
+struct UnfitWeightsError : InputError {
   using InputError::InputError;
 };
 

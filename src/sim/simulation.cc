@@ -111,8 +111,8 @@ void check_scene_controllers(Scene& s) {
     const ModelPtr nominal = copy_model(s.model.get());
     try {
       build_controller(s, name, nominal.get());
-    } catch (const MissingWeightsError& e) {
-      s.warnings.push_back(fmt::format("controller '{}' cannot run yet: {}", name, e.what()));
+    } catch (const UnfitWeightsError& e) {
+      s.warnings.push_back(fmt::format("controller '{}' cannot run with these networks: {}", name, e.what()));
     }
   };
   for (const ControllerEntry& e : controller_registry())

@@ -75,7 +75,8 @@ void load_scene_plugins(const Scene& scene);
 // controllers that read them: each must be a table some registered controller reads (nmpc-model
 // reads nmpc's), and building each such controller checks its keys, its files (network weights)
 // and that its sample time is a multiple of the physics timestep. Throws InputError naming the
-// file and field; a controller whose networks are not made yet (MissingWeightsError) is a warning
+// file and field; a controller whose networks are missing or made for another rate or arm
+// (UnfitWeightsError) is a warning
 // appended to scene.warnings instead: it alone cannot run, the others can.
 void check_scene_controllers(Scene& scene);
 // load_scene, then check_scene_controllers: a scene refused whole, whichever controller a command

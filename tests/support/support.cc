@@ -87,6 +87,10 @@ std::string relocated_scene_text(std::string text) {
   text.replace(text.find(model), model.size(), "\"" + arm_model_path() + "\"");
   if (text.find(nmpc) != std::string::npos && text.find("\nweights =") == std::string::npos)
     text.replace(text.find(nmpc), nmpc.size(), nmpc + "\nweights = \"" + source_path("models/arm3.neural.json") + "\"");
+  // nmpc-rti's networks (20 ms), named relative to models/scenes/.
+  const std::string rti = "\"../arm3.20ms.neural.json\"";
+  if (text.find(rti) != std::string::npos)
+    text.replace(text.find(rti), rti.size(), "\"" + source_path("models/arm3.20ms.neural.json") + "\"");
   return text;
 }
 
