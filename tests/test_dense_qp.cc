@@ -12,6 +12,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -402,6 +403,116 @@ TEST(DenseQp, IterationLimitIsReported) {
   const QpResult cut = limited.solve(qp, x);
   EXPECT_EQ(cut.status, QpStatus::kIterationLimit);
   EXPECT_EQ(cut.iterations, full.iterations - 1);
+}
+
+// The nmpc-rti controller's problem (controllers/nmpc/nmpc_rti.cc): 3 joints x 4 blocks of input
+// steps in a voltage box, one slack s >= 0 with H = g = 1e7, and per joint and step the speed rows
+// S dU - s <= limit - qd and S dU + s >= -limit - qd; drifting from sample to sample.
+class RtiLikeSequence {
+ public:
+  static constexpr int kJoints = 3, kInputs = 12, kSteps = 5;
+  static constexpr int kN = kInputs + 1, kM = 2 * kJoints * kSteps;
+  explicit RtiLikeSequence(unsigned seed) : rng_(seed), qp_(kN, kM), G_(40, kInputs), S_(kM / 2, kInputs) {
+    G_ = random(40, kInputs, 30);
+    S_ = random(kM / 2, kInputs, 0.5);
+    r_ = random(40, 1, 50);
+    qd_ = random(kM / 2, 1, 0.5);
+  }
+  const DenseQp& next(const Eigen::VectorXd& applied) {
+    G_ += random(40, kInputs, 3 * uniform_(rng_));
+    S_ += random(kM / 2, kInputs, 0.05);
+    r_ += random(40, 1, 20);
+    qd_ += random(kM / 2, 1, 0.2);
+    qp_.H.setZero();
+    qp_.H.topLeftCorner(kInputs, kInputs) = G_.transpose() * G_ + 1e-3 * Eigen::MatrixXd::Identity(kInputs, kInputs);
+    qp_.H(kInputs, kInputs) = qp_.g(kInputs) = 1e7;
+    qp_.g.head(kInputs) = G_.transpose() * r_;
+    qp_.lower.head(kInputs) = (-12.0 - applied.array()).matrix();
+    qp_.upper.head(kInputs) = (12.0 - applied.array()).matrix();
+    qp_.lower(kInputs) = 0, qp_.upper(kInputs) = kNoBound;
+    for (int j = 0; j < kSteps; ++j) {
+      const int row = 2 * kJoints * j;
+      for (int half = 0; half < 2; ++half) {
+        qp_.A.block(row + half * kJoints, 0, kJoints, kInputs) = S_.middleRows(kJoints * j, kJoints);
+        qp_.A.block(row + half * kJoints, kInputs, kJoints, 1).setConstant(half ? 1 : -1);
+      }
+      const Eigen::ArrayXd qd = qd_.segment(kJoints * j, kJoints).array();
+      qp_.constraint_upper.segment(row, kJoints) = (0.6 - qd).matrix();
+      qp_.constraint_lower.segment(row, kJoints).setConstant(-kNoBound);
+      qp_.constraint_lower.segment(row + kJoints, kJoints) = (-0.6 - qd).matrix();
+      qp_.constraint_upper.segment(row + kJoints, kJoints).setConstant(kNoBound);
+    }
+    return qp_;
+  }
+
+ private:
+  Eigen::MatrixXd random(int rows, int cols, double scale) {
+    return Eigen::MatrixXd::NullaryExpr(rows, cols, [&] { return scale * normal_(rng_); });
+  }
+  std::mt19937 rng_;
+  std::normal_distribution<double> normal_;
+  std::uniform_real_distribution<double> uniform_;
+  DenseQp qp_;
+  Eigen::MatrixXd G_, S_;
+  Eigen::VectorXd r_, qd_;
+};
+
+// The largest breach of a bound or row at x in units of the solver's own test (the tolerance
+// relative to the side's size over the normal's length): above 1, x is not feasible to it.
+double breach_in_tolerances(const DenseQp& qp, const Eigen::VectorXd& x, double tolerance) {
+  double worst = 0;
+  auto side = [&](double value, double lower, double upper, double norm) {
+    if (std::isfinite(upper)) worst = std::max(worst, (value - upper) / norm / (tolerance * (1 + std::abs(upper) / norm)));
+    if (std::isfinite(lower)) worst = std::max(worst, (lower - value) / norm / (tolerance * (1 + std::abs(lower) / norm)));
+  };
+  for (int i = 0; i < qp.variables(); ++i) side(x(i), qp.lower(i), qp.upper(i), 1.0);
+  const Eigen::VectorXd Ax = qp.A * x;
+  for (int j = 0; j < qp.constraints(); ++j)
+    if (qp.A.row(j).norm() > 0) side(Ax(j), qp.constraint_lower(j), qp.constraint_upper(j), qp.A.row(j).norm());
+  return worst;
+}
+
+// kSolved promises an x feasible to the tolerance, whatever the tolerance: the point returned (the
+// active set's, recomputed without the steps' rounding) is checked too, not only the last iterate.
+// Before that, at 1e-15 most solves of this sequence reported kSolved beyond it. At the default
+// tolerance every solve is kSolved, the warm start agreeing with the cold one.
+TEST(DenseQp, SolvedMeansFeasibleToTheToleranceOnRtiLikeSequences) {
+  for (const double tolerance : {1e-10, 1e-14, 1e-15}) {
+    int solved = 0, solves = 0;
+    for (unsigned seed = 0; seed < 6; ++seed) {
+      RtiLikeSequence sequence(seed);
+      QpSettings warm_settings, cold_settings;
+      warm_settings.tolerance = cold_settings.tolerance = tolerance;
+      cold_settings.warm_start = false;
+      DenseQpSolver warm(RtiLikeSequence::kN, RtiLikeSequence::kM, warm_settings);
+      DenseQpSolver cold(RtiLikeSequence::kN, RtiLikeSequence::kM, cold_settings);
+      Eigen::VectorXd applied = Eigen::VectorXd::Zero(RtiLikeSequence::kInputs), x_warm, x_cold;
+      for (int sample = 0; sample < 60; ++sample) {
+        const DenseQp& qp = sequence.next(applied);
+        const QpResult w = warm.solve(qp, x_warm), c = cold.solve(qp, x_cold);
+        solves += 2;
+        for (const auto& [result, x, name] : {std::tuple(w, x_warm, "warm"), std::tuple(c, x_cold, "cold")}) {
+          if (result.status != QpStatus::kSolved) continue;
+          ++solved;
+          EXPECT_LE(breach_in_tolerances(qp, x, tolerance), 1.0)
+              << name << ", tolerance " << tolerance << ", seed " << seed << ", sample " << sample << ", slack " << x(RtiLikeSequence::kInputs);
+        }
+        if (tolerance == 1e-10) {
+          ASSERT_EQ(w.status, QpStatus::kSolved) << "seed " << seed << " sample " << sample;
+          ASSERT_EQ(c.status, QpStatus::kSolved) << "seed " << seed << " sample " << sample;
+          EXPECT_LT((x_warm - x_cold).lpNorm<Eigen::Infinity>(), 1e-9 * (1 + x_cold.lpNorm<Eigen::Infinity>()));
+        }
+        if (w.status != QpStatus::kSolved) warm.reset();  // as the controller does
+        // The controller applies the first block and shifts the plan.
+        applied = (applied + x_warm.head(RtiLikeSequence::kInputs)).cwiseMax(-12).cwiseMin(12);
+        applied.head(RtiLikeSequence::kInputs - 3) = applied.tail(RtiLikeSequence::kInputs - 3).eval();
+      }
+    }
+    if (tolerance == 1e-10) {
+      EXPECT_EQ(solved, solves);
+    }
+    EXPECT_GT(solved, solves / 2) << "tolerance " << tolerance;  // the guard is not all it does
+  }
 }
 
 // The message names the field.

@@ -214,11 +214,9 @@ QpResult DenseQpSolver::finish(const DenseQp& qp, QpStatus status, Eigen::Vector
   previous_.clear();
   previous_side_.clear();
   if (status == QpStatus::kNotConvex) return result;
-  if (status == QpStatus::kSolved) {
-    equality_constrained_point(qp);  // the same point, without the steps' rounding
+  if (status == QpStatus::kSolved)  // x_ and u_ are the active set's (solve): rounding's signs clipped
     for (int i = 0; i < q_; ++i)
       if (!is_equality_[i]) u_(i) = std::max(u_(i), 0.0);
-  }
   if (status != QpStatus::kInfeasible) {
     for (int i = 0; i < q_; ++i) {
       const int k = active_[i];
@@ -243,7 +241,17 @@ QpResult DenseQpSolver::solve(const DenseQp& qp, Eigen::VectorXd& x) {
   QpResult counts;
   QpStatus status = start(qp, counts);
   int p = -1, side = 0;
-  while (status == QpStatus::kSolved && most_violated(qp, p, side)) status = add_constraint(qp, p, side, counts);
+  for (int stepped = counts.iterations;;) {
+    while (status == QpStatus::kSolved && most_violated(qp, p, side)) status = add_constraint(qp, p, side, counts);
+    if (status != QpStatus::kSolved || counts.iterations == stepped) break;  // start's x_ is the active set's
+    // The point returned is recomputed from the active set, without the steps' rounding: the
+    // search goes on from it should it violate what the iterate did not.
+    stepped = counts.iterations;
+    equality_constrained_point(qp);
+    if (!most_violated(qp, p, side)) break;
+  }
+  // The guard: kSolved only for an x that meets every bound and row, active or not.
+  if (status == QpStatus::kSolved && !primal_feasible(qp)) status = QpStatus::kIterationLimit;
   QpResult result = finish(qp, status, x);
   result.iterations = counts.iterations;
   result.warm_start_constraints = counts.warm_start_constraints;
@@ -302,23 +310,46 @@ void DenseQpSolver::activate(const DenseQp& qp, int k, int side) {
   side_of_[k] = side;
 }
 
+// How far `value` (of constraint k, normal length `norm`) lies beyond a side, relative to the
+// normal's length; `side` the side beyond which by more than the tolerance, else 0.
+double DenseQpSolver::violation(const DenseQp& qp, int k, double value, double norm, int& side) const {
+  const double tolerance = settings_.tolerance;
+  const double lo = k < n_ ? qp.lower(k) : qp.constraint_lower(k - n_);
+  const double hi = k < n_ ? qp.upper(k) : qp.constraint_upper(k - n_);
+  const double above = (value - hi) / norm, below = (lo - value) / norm;
+  side = 0;
+  if (above > tolerance * (1 + std::abs(hi) / norm)) {
+    side = 1;
+    return above;
+  }
+  if (below > tolerance * (1 + std::abs(lo) / norm)) side = -1;
+  return below;
+}
+
+// The bounds and rows most_violated skips as active, at x_ (Ax_ its own): with its pass, every one.
+bool DenseQpSolver::primal_feasible(const DenseQp& qp) const {
+  int side = 0;
+  for (int k = 0; k < n_ + m_ && side == 0; ++k) {
+    if (side_of_[k] == 0) continue;  // most_violated has just passed these at x_
+    if (k < n_)
+      violation(qp, k, x_(k), 1.0, side);
+    else if (row_norm_(k - n_) > 0)
+      violation(qp, k, Ax_(k - n_), row_norm_(k - n_), side);
+  }
+  return side == 0;
+}
+
 bool DenseQpSolver::most_violated(const DenseQp& qp, int& p, int& p_side) {
   Ax_.noalias() = qp.A * x_;
-  const double tolerance = settings_.tolerance;
   p = -1;
   double worst = 0;  // violation relative to the normal's length
   auto consider = [&](int k, double value, double norm) {
-    const double lo = k < n_ ? qp.lower(k) : qp.constraint_lower(k - n_);
-    const double hi = k < n_ ? qp.upper(k) : qp.constraint_upper(k - n_);
-    const double above = (value - hi) / norm, below = (lo - value) / norm;
-    if (above > tolerance * (1 + std::abs(hi) / norm) && above > worst) {
-      worst = above;
+    int side = 0;
+    const double excess = violation(qp, k, value, norm, side);
+    if (side != 0 && excess > worst) {
+      worst = excess;
       p = k;
-      p_side = 1;
-    } else if (below > tolerance * (1 + std::abs(lo) / norm) && below > worst) {
-      worst = below;
-      p = k;
-      p_side = -1;
+      p_side = side;
     }
   };
   for (int k = 0; k < n_; ++k)

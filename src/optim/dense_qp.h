@@ -21,7 +21,8 @@
 // J = L^-T Q and R (J' N = [R; 0]), updated by Givens rotations as constraints come and go.
 // The two sides of a bound or row are one constraint, never both active. A warm start re-adds
 // the previous solve's active set, drops those whose multiplier has the wrong sign, and goes on
-// from that point.
+// from that point. The point returned is recomputed from the final active set and checked
+// against every bound and row: kSolved only if it is feasible to the tolerance.
 #pragma once
 
 #include <vector>
@@ -46,6 +47,7 @@ enum class QpStatus {
   kSolved,          // x satisfies the KKT conditions to the tolerance
   kInfeasible,      // no x satisfies the bounds and constraints
   kIterationLimit,  // x is the last iterate: optimal for the active set, may violate other constraints
+                    // (also when rounding leaves it beyond the tolerance on an active one)
   kNotConvex,       // H is not positive definite (its Cholesky factorisation failed)
 };
 const char* to_string(QpStatus status);
@@ -83,7 +85,9 @@ class DenseQpSolver {
   // Constraint k < n is the bound on x_k, k >= n the row A_(k-n); side +1 its upper, -1 its lower.
   void check(const DenseQp& qp) const;
   QpStatus start(const DenseQp& qp, QpResult& counts);  // factorise H, the (warm) starting point
-  bool most_violated(const DenseQp& qp, int& p, int& side);
+  double violation(const DenseQp& qp, int k, double value, double norm, int& side) const;
+  bool most_violated(const DenseQp& qp, int& p, int& side);  // also sets Ax_ = A x_
+  bool primal_feasible(const DenseQp& qp) const;  // x_ against every bound and row (Ax_ current)
   QpStatus add_constraint(const DenseQp& qp, int p, int side, QpResult& counts);
   void activate(const DenseQp& qp, int k, int side);     // the last column of R_ is (k, side)
   double row_dot(const DenseQp& qp, int k, const Eigen::VectorXd& v) const;
