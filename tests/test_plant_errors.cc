@@ -188,7 +188,7 @@ TEST(PlantEvents, CheckGivesAVerdictPerPhaseAndFailsOnAnyExcess) {
   const auto good = test::run_armsim("check " + ok);
   EXPECT_EQ(good.exit_code, 0) << good.output;
   EXPECT_NE(good.output.find("event at 30 s: plant ra_scale [1.3, 1.3, 1.3]"), std::string::npos) << good.output;
-  EXPECT_EQ(std::count(good.output.begin(), good.output.end(), '\n') - 0, 8) << good.output;
+  EXPECT_EQ(std::count(good.output.begin(), good.output.end(), '\n') - 0, 9) << good.output;  // 3 tables, path, 3 phases
 
   const std::string heavy = test::write_temp_file("check_heavy.toml", test::shipped_scene_text("circle") +
                                                                          "\n[[events]]\ntime_s = 40.0\npayload_kg = 20.0\n");

@@ -24,6 +24,7 @@ std::string write_scene(const std::string& text, const std::string& name = "scen
   std::filesystem::create_directories(dir + "/scenes");
   std::filesystem::copy_file(test::arm_model_path(), dir + "/arm3.xml");
   std::filesystem::copy_file(test::source_path("models/arm3.neural.json"), dir + "/arm3.neural.json");
+  std::filesystem::copy_file(test::source_path("models/arm3.20ms.neural.json"), dir + "/arm3.20ms.neural.json");
   const std::string path = dir + "/scenes/variant.toml";
   std::ofstream(path) << text;
   return path;
