@@ -25,6 +25,7 @@ constexpr NumberKey kVelocityWeight{"velocity_weight", 0.01, Range::nonnegative(
 constexpr NumberKey kMoveWeight{"move_weight", 0.03, Range::positive(1e9)};
 constexpr NumberKey kSpeedPenalty{"speed_penalty", 1e7, Range::positive(1e12)};
 constexpr NumberKey kSpeedLimitDeg{"qdot_max_deg_s", 35.0, Range::positive(3600.0)};
+constexpr NumberKey kSpeedLimitShare{"speed_limit_share", 0.75, Range::positive(1.0)};
 constexpr int kMaxSteps = 400;
 
 double elapsed_us(std::chrono::steady_clock::time_point since) {
@@ -53,7 +54,9 @@ NmpcRtiSettings read_nmpc_rti_settings(const ControllerSetup& setup) {
   s.move_weight = r.number(kMoveWeight);
   s.speed_penalty = r.number(kSpeedPenalty);
   const double fallback = r.number(kSpeedLimitDeg) * kDegree;
-  s.qdot_max = setup.joint_speed_limit > 0 ? setup.joint_speed_limit : fallback;
+  // The QP holds the speed at the sample instants only; within a held sample a joint that is
+  // accelerating overshoots, so the QP plans under a share of the limit (as the approach does).
+  s.qdot_max = (setup.joint_speed_limit > 0 ? setup.joint_speed_limit : fallback) * r.number(kSpeedLimitShare);
   s.speed_margin = r.boolean("speed_margin", kDefaults.speed_margin);
   s.speed_margin_samples = static_cast<int>(r.integer("speed_margin_samples", kDefaults.speed_margin_samples, 1, 1000));
   return s;
