@@ -127,14 +127,23 @@ def test_render_makes_the_commands_video(cli, tmp_path):
     assert not os.path.exists(tmp_path / "bad.mp4")
 
 
-def test_the_summary_carries_the_speed_verdict():
-    # rectangle states 35 deg/s; pid reaches the path far faster (the verdict's rule: 1.05 x limit).
-    pid = armsim.run("rectangle", controller="pid", duration=2).summary
+def test_the_summary_carries_the_speed_verdict(tmp_path):
+    # rectangle states 35 deg/s; pid on the direct reference reaches the path far faster (the
+    # verdict's rule: 1.05 x limit), on the limited approach it keeps the limit.
+    direct = armsim.load_scene("rectangle", **{"controllers.pid.approach": "direct"})
+    pid = armsim.run(direct, controller="pid", duration=2).summary
     assert pid["max_speed_ratio"] == pytest.approx(pid["max_any_joint_speed_deg_s"] / 35.0)
     assert pid["max_speed_ratio"] > 1.05
     assert pid["compliance_verdict"] == "non-compliant" and pid["speed_limit_compliant"] == 0
     assert pid["speed_excess_integral_deg"] > 0
-    # puma_circle states no limit: no verdict, no ratio.
-    puma = armsim.run("puma_circle", controller="ctc", duration=1).summary
-    assert puma["compliance_verdict"] == "no limit"
-    assert puma["speed_limit_compliant"] is None and puma["max_speed_ratio"] is None
+    limited = armsim.run("rectangle", controller="pid", duration=2).summary
+    assert limited["compliance_verdict"] == "compliant" and limited["max_speed_ratio"] <= 1.05
+    # A scene that states no limit: no verdict, no ratio.
+    text = open(os.path.join(os.path.dirname(__file__), "..", "..", "models", "scenes", "rectangle.toml")).read()
+    models = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", "models"))
+    text = "\n".join(l for l in text.splitlines() if not l.startswith("joint_speed_limit_deg_s"))
+    text = text.replace('"../', '"' + models + "/")
+    (tmp_path / "no_limit.toml").write_text(text)
+    free = armsim.run(str(tmp_path / "no_limit.toml"), controller="ctc", duration=1).summary
+    assert free["compliance_verdict"] == "no limit"
+    assert free["speed_limit_compliant"] is None and free["max_speed_ratio"] is None
