@@ -207,7 +207,8 @@ struct RtiCase {
 const std::vector<RtiCase>& rti_cases() {
   static const std::vector<RtiCase> cases = {
       {"paper", "rectangle", "nmpc-rti",
-       {"controllers.nmpc-rti.sample_time_s=0.2", "controllers.nmpc-rti.horizon_s=1.0", "controllers.nmpc-rti.blocks=2"}, 20},
+       {"controllers.nmpc-rti.sample_time_s=0.2", "controllers.nmpc-rti.horizon_s=1.0", "controllers.nmpc-rti.blocks=2",
+        "controllers.nmpc-rti.weights=\"../arm3.neural.json\""}, 20},  // the 0.2 s networks
       {"20ms", "rectangle", "nmpc-rti",
        {"controllers.nmpc-rti.sample_time_s=0.02", "controllers.nmpc-rti.horizon_s=0.5"}, 100},
       {"puma", "puma_circle", "nmpc-rti", {}, 300},
