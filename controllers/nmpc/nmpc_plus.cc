@@ -21,7 +21,11 @@ std::string nmpc_plus_summary() {
 }
 
 std::unique_ptr<Controller> make_neuro_nmpc_plus(const ControllerSetup& setup) {
-  return make_neuro_nmpc_with(setup, nmpc_plus_defaults());
+  NmpcSettings defaults = nmpc_plus_defaults();
+  // Under the scene's limit, which binds it like every controller: its predictions hold at 0.2 s
+  // samples only, so it plans under kNmpcPlusSpeedShare of the limit (see nmpc_plus.h).
+  if (setup.joint_speed_limit > 0) defaults.qdot_max = kNmpcPlusSpeedShare * setup.joint_speed_limit;
+  return make_neuro_nmpc_with(setup, defaults);
 }
 
 }  // namespace armsim

@@ -28,6 +28,12 @@
 // 41.1 on the PUMA rectangle, so a back-off does not bound the plant's speed reliably and none
 // is kept.
 //
+// Kept since the league judges every run by the scene's limit (issue 26: never above 1.05 x it over
+// the whole run): without a qdot_max_deg_s of its own, nmpc-plus plans under 0.7 of the scene's
+// joint_speed_limit_deg_s. At 35 deg/s it reached 39-44 deg/s on nine of ten scenes; at 24 deg/s
+// (0.7) rectangle 28.9, pick_place 33.7, puma_circle 28.4 deg/s, MSE 0.167 / 0.339 / 0.710 mm^2
+// (from 0.164 / 0.376 / 0.679). At 28 (0.8) pick_place still reached 37.4.
+//
 // Measured and not kept: a smooth blend of the two weight sets in D_p instead of the switch
 // (circle 1.91 -> 2.23, PUMA circle 1.11 -> 1.61; the code was removed); a terminal weight of 3
 // on the last stage (rectangle 0.158 -> 0.243; removed); tighter solver tolerances (xtol_rel
@@ -44,6 +50,8 @@
 
 namespace armsim {
 
+// The share of the scene's joint speed limit nmpc-plus plans under (above).
+constexpr double kNmpcPlusSpeedShare = 0.7;
 // nmpc-plus's defaults: NmpcSettings{} with the changes above.
 NmpcSettings nmpc_plus_defaults();
 // For `armsim list`, with those defaults.
