@@ -213,4 +213,38 @@ void ParameterErrors::apply(mjModel* m) const {
 ModelPtr copy_model(const mjModel* m) { return ModelPtr(mj_copyModel(nullptr, m)); }
 DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
 
+std::vector<std::string> arm_warnings(const mjModel* m) {
+  std::vector<std::string> out;
+  auto label = [m](mjtObj type, int id) {
+    const char* name = mj_id2name(m, type, id);
+    return name && *name ? fmt::format("'{}'", name) : fmt::format("#{}", id);
+  };
+  bool drawn = false;
+  for (int g = 0; g < m->ngeom; ++g) drawn = drawn || (m->geom_bodyid[g] > 0 && m->geom_group[g] < kDrawnGeomGroups);
+  if (!drawn && m->nbody > 1)
+    out.push_back(fmt::format("no geom of the arm's bodies is in a drawn group (armsim draws geom groups 0-{}): the arm "
+                              "is invisible in videos; set group=\"0\" on its collision geoms", kDrawnGeomGroups - 1));
+  for (int a = 0; a < m->nu; ++a)
+    if (m->actuator_forcelimited[a])
+      out.push_back(fmt::format("actuator {}: forcerange clips the motor's torque, which no controller knows of; remove "
+                                "it (the voltage limit bounds the torque)", label(mjOBJ_ACTUATOR, a)));
+  if (m->opt.timestep != 0.001)
+    out.push_back(fmt::format("timestep {} s: the shipped controllers sample at 1 ms, a multiple of the timestep; set "
+                              "<option timestep=\"0.001\"/>", m->opt.timestep));
+  std::vector<MotorParams> motors;
+  try {
+    motors = motor_params(m);
+  } catch (const std::exception&) {
+    return out;  // not armsim's motors: the contract's violations say so
+  }
+  for (int j = 0; j < m->njnt && j < static_cast<int>(motors.size()); ++j) {
+    const double back_emf = motors[j].joint_damping(), damping = m->dof_damping[m->jnt_dofadr[j]];
+    if (damping > kServoDampingFraction * back_emf)
+      out.push_back(fmt::format("joint {}: damping {} N m s/rad is {:.1f}x the motor's back-EMF damping {:.4g}: a servo's "
+                                "D term rather than friction? (docs/own-arm.md)",
+                                label(mjOBJ_JOINT, j), damping, damping / back_emf, back_emf));
+  }
+  return out;
+}
+
 }  // namespace armsim

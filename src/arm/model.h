@@ -30,6 +30,15 @@ struct ArmViolation {
 // Every violation of the contract, in the order load_arm_model checks them (it throws the first):
 // `armsim check ARM.xml` lists them all. Empty: the model is an arm armsim can drive.
 std::vector<ArmViolation> arm_contract_violations(const mjModel* m);
+// Joint damping above this fraction of the motor's back-EMF damping is a servo's D term, not friction.
+constexpr double kServoDampingFraction = 0.1;
+// The geom groups armsim's renderer draws (it keeps MuJoCo's default visual options: 0, 1 and 2).
+constexpr int kDrawnGeomGroups = 3;
+// What an arm may legally have but what defeats armsim's motor model or its pictures, each with
+// its fix: a forcerange on a motor (a torque clip no controller knows of), servo-sized joint
+// damping, no geom in a drawn group, a timestep other than 1 ms. `armsim check ARM.xml` prints
+// them, and a scene's warnings carry them.
+std::vector<std::string> arm_warnings(const mjModel* m);
 ModelPtr copy_model(const mjModel* m);
 // Sets the mass of body "payload" (a solid sphere of its geom's radius) and shows or hides its
 // geom; derived quantities are refreshed by the caller's next mj_setConst / mj_forward.

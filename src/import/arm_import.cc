@@ -301,9 +301,6 @@ bool below(const mjModel* m, int body, int ancestor) {
   return body == ancestor;
 }
 
-// The drawn geom groups: armsim's renderer keeps MuJoCo's default visual options (mjv_defaultOption:
-// groups 0, 1 and 2 drawn, 3 to 5 hidden).
-constexpr int kDrawnGeomGroups = 3;
 
 // Rest postures to try for the scene template, deterministic: the model's reference posture,
 // then postures spread inside the central part of the joint ranges.
@@ -744,11 +741,6 @@ ArmCheckReport check_arm_file(const std::string& path) {
   ModelPtr m = compile_xml(fs::absolute(path).string(), to_text(doc), error);
   if (!m) throw InputError(fmt::format("{}: MuJoCo cannot compile it: {}", path, error));
   r.violations = arm_contract_violations(m.get());
-  bool drawn = false;
-  for (int g = 0; g < m->ngeom; ++g) drawn = drawn || (m->geom_bodyid[g] > 0 && m->geom_group[g] < kDrawnGeomGroups);
-  if (!drawn && m->nbody > 1)
-    r.warnings.push_back("no geom of the arm's bodies is in a drawn group (armsim draws geom groups 0-2): the arm is "
-                         "invisible in videos; set group=\"0\" on its collision geoms");
   // The scene loader's check of the motors' voltage limit (scene.cc, read_voltage_limit), on the arm alone.
   for (int a = 0; a < m->nu; ++a) {
     const double limit = m->actuator_ctrlrange[1];
@@ -757,24 +749,11 @@ ArmCheckReport check_arm_file(const std::string& path) {
       r.violations.push_back({fmt::format("actuator {}: every motor needs ctrllimited=\"true\" and the same symmetric "
                                           "ctrlrange (\"-L L\" volts) as the first", label(m.get(), mjOBJ_ACTUATOR, a)),
                               "set ctrllimited=\"true\" ctrlrange=\"-L L\" with the bus voltage L on every motor"});
-    // Terms the DC motor model does not have: a clip the controllers do not know of, a bias.
-    if (m->actuator_forcelimited[a])
-      r.warnings.push_back(fmt::format("actuator {}: forcerange clips the motor's torque, which no controller knows of; "
-                                       "remove it (the voltage limit bounds the torque)", label(m.get(), mjOBJ_ACTUATOR, a)));
   }
-  if (m->opt.timestep != 0.001)
-    r.warnings.push_back(fmt::format("timestep {} s: the shipped controllers sample at 1 ms, a multiple of the timestep; "
-                                     "set <option timestep=\"0.001\"/>", m->opt.timestep));
+  for (std::string& w : arm_warnings(m.get())) r.warnings.push_back(std::move(w));
   if (!r.violations.empty()) return r;
 
   const std::vector<MotorParams> motors = motor_params(m.get());
-  for (int j = 0; j < m->njnt; ++j) {
-    const double back_emf = motors[j].joint_damping(), damping = m->dof_damping[m->jnt_dofadr[j]];
-    if (damping > kServoDampingFraction * back_emf)
-      r.warnings.push_back(fmt::format("joint {}: damping {} N m s/rad is {:.1f}x the motor's back-EMF damping {:.4g}: a "
-                                       "servo's D term rather than friction? (docs/own-arm.md)",
-                                       label(m.get(), mjOBJ_JOINT, j), damping, damping / back_emf, back_emf));
-  }
   DataPtr d = make_data(m.get());
   const int ee = mj_name2id(m.get(), mjOBJ_SITE, "ee");
   mj_forward(m.get(), d.get());

@@ -29,8 +29,6 @@ constexpr double kMotorNoLoadSpeed = 300.0;         // rad/s at the motor shaft 
 constexpr double kMechanicalTimeConstant = 0.005;   // s
 constexpr double kDefaultBusVoltage = 24.0;         // V
 constexpr double kDefaultSpeedLimit = 2.0;          // rad/s, when the file states none
-// Joint damping above this fraction of the motor's back-EMF damping is a servo's D term, not friction.
-constexpr double kServoDampingFraction = 0.1;
 
 // A DC motor whose joint-side stall torque n KT V / Ra is kStallTorquePerTorqueLimit x
 // torque_limit and whose no-load speed V / (KE n) is kNoLoadSpeedPerSpeedLimit x speed_limit, at

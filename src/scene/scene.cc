@@ -153,6 +153,8 @@ void read_identity(const TableReader& r, const std::string& file_bytes, Scene& s
   } catch (const InputError& e) {
     r.fail("model", e.what());
   }
+  // Legal in MJCF but defeating the motor model (forcerange, servo damping) or the pictures.
+  for (const std::string& w : arm_warnings(s.model.get())) s.warnings.push_back(fmt::format("{}: {}", s.model_file, w));
   s.file_sha256 = sha256_hex(file_bytes);
   s.model_sha256 = sha256_hex(read_whole_file(s.model_file));
 }
