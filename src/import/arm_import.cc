@@ -514,9 +514,11 @@ ArmImportResult import_arm(const ArmImportOptions& o) {
     r.motors.push_back(im);
   }
   if (!o.motors_file.empty())
-    for (const auto& [joint, params] : table)
+    for (const auto& entry : table) {
+      const std::string& joint = entry.first;  // a named variable: a lambda cannot capture a structured binding in C++17
       if (std::none_of(r.motors.begin(), r.motors.end(), [&](const ImportedMotor& im) { return im.joint == joint; }))
         throw InputError(fmt::format("{}: joint '{}' is not a joint of {} (--motors)", o.motors_file, joint, input));
+    }
 
   // 5. The edits. Actuators (and their defaults, which would set the new motors' terms) go.
   for (int a = 0; a < m->nu; ++a)
