@@ -60,6 +60,9 @@ std::string retrain_command(const ControllerSetup& setup, double sample_time, co
                      setup.scene_file, sample_time, weights);
 }
 
+// Equal up to the rounding of a decimal number of seconds written and read back.
+bool same_sample_time(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(a, b); }
+
 // The arm's own networks for a controller sampling every `sample_time` s: ARM.neural.json when it
 // was trained at that rate (or cannot be read: the load names the problem), else the file of that
 // rate beside it, ARM.<T>ms.neural.json (models/arm3.20ms.neural.json for nmpc-rti's 20 ms).
@@ -67,7 +70,7 @@ std::string default_networks(const std::string& model_file, double sample_time) 
   const std::string main_file = default_weights_file(model_file);
   try {
     const double trained = NeuralModel::load(main_file).trained_for().sample_time_s;
-    if (trained == 0 || std::abs(trained - sample_time) <= 1e-9 * std::max(trained, sample_time)) return main_file;
+    if (trained == 0 || same_sample_time(trained, sample_time)) return main_file;
   } catch (const ModelFileError&) {
     return main_file;
   }
@@ -104,8 +107,7 @@ NeuralModel load_trained_networks(const ControllerSetup& setup, const NeuralPred
   };
   const char* missing = "missing (the file was written before weights files recorded what they were trained for)";
   if (trained.sample_time_s == 0) refuse("sample_time_s", missing, "make a new one");
-  // Equal up to the rounding of a decimal number of seconds written and read back.
-  if (std::abs(trained.sample_time_s - sample_time) > 1e-9 * std::max(trained.sample_time_s, sample_time))
+  if (!same_sample_time(trained.sample_time_s, sample_time))
     refuse("sample_time_s",
            fmt::format("trained at {} s, controller samples at {} s ({})", trained.sample_time_s, sample_time, rate_key),
            "retrain");

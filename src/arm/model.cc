@@ -215,10 +215,6 @@ DataPtr make_data(const mjModel* m) { return DataPtr(mj_makeData(m)); }
 
 std::vector<std::string> arm_warnings(const mjModel* m) {
   std::vector<std::string> out;
-  auto label = [m](mjtObj type, int id) {
-    const char* name = mj_id2name(m, type, id);
-    return name && *name ? fmt::format("'{}'", name) : fmt::format("#{}", id);
-  };
   bool drawn = false;
   for (int g = 0; g < m->ngeom; ++g) drawn = drawn || (m->geom_bodyid[g] > 0 && m->geom_group[g] < kDrawnGeomGroups);
   if (!drawn && m->nbody > 1)
@@ -227,7 +223,7 @@ std::vector<std::string> arm_warnings(const mjModel* m) {
   for (int a = 0; a < m->nu; ++a)
     if (m->actuator_forcelimited[a])
       out.push_back(fmt::format("actuator {}: forcerange clips the motor's torque, which no controller knows of; remove "
-                                "it (the voltage limit bounds the torque)", label(mjOBJ_ACTUATOR, a)));
+                                "it (the voltage limit bounds the torque)", name_of(m, mjOBJ_ACTUATOR, a)));
   if (m->opt.timestep != 0.001)
     out.push_back(fmt::format("timestep {} s: the shipped controllers sample at 1 ms, a multiple of the timestep; set "
                               "<option timestep=\"0.001\"/>", m->opt.timestep));
@@ -242,7 +238,7 @@ std::vector<std::string> arm_warnings(const mjModel* m) {
     if (damping > kServoDampingFraction * back_emf)
       out.push_back(fmt::format("joint {}: damping {} N m s/rad is {:.1f}x the motor's back-EMF damping {:.4g}: a servo's "
                                 "D term rather than friction? (docs/own-arm.md)",
-                                label(mjOBJ_JOINT, j), damping, damping / back_emf, back_emf));
+                                name_of(m, mjOBJ_JOINT, j), damping, damping / back_emf, back_emf));
   }
   return out;
 }
